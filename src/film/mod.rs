@@ -1,0 +1,124 @@
+//! The film: per-pixel sums of weighted radiance samples and of weights, so that renders of
+//! disjoint sample ranges merge exactly; pixel filters; tone mapping and image output.
+
+mod filter;
+mod output;
+mod tonemap;
+
+pub use filter::Filter;
+pub use output::{write_exr, write_image, write_png, ImageError};
+pub use tonemap::{linear_to_srgb, tonemap_8bit};
+
+use crate::spectrum::Spectrum;
+
+/// An image being accumulated: Σ w·L and Σ w per pixel, row-major, y down.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Film {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    sum: Vec<[f32; 3]>,
+    weight: Vec<f32>,
+    /// Samples rejected because their value was NaN or infinite.
+    pub rejected: u64,
+}
+
+impl Film {
+    /// A black film.
+    pub fn new(width: u32, height: u32) -> Self {
+        let n = width as usize * height as usize;
+        Self {
+            width,
+            height,
+            sum: vec![[0.0; 3]; n],
+            weight: vec![0.0; n],
+            rejected: 0,
+        }
+    }
+
+    /// Adds the sample `l` with filter weight `w` to pixel (x, y). Non-finite or negative
+    /// samples never reach the image: they are counted in `rejected` instead.
+    #[inline]
+    pub fn add_sample(&mut self, x: u32, y: u32, l: Spectrum, w: f32) {
+        let i = (y * self.width + x) as usize;
+        if !(l.is_finite() && w.is_finite()) || l.0.min_element() < 0.0 {
+            self.rejected += 1;
+            return;
+        }
+        let s = &mut self.sum[i];
+        s[0] += w * l.0.x;
+        s[1] += w * l.0.y;
+        s[2] += w * l.0.z;
+        self.weight[i] += w;
+    }
+
+    /// Adds another film's sums into this one at offset (x0, y0) (tiles, or a render of other
+    /// sample indices of the same image).
+    pub fn merge(&mut self, other: &Film, x0: u32, y0: u32) {
+        for y in 0..other.height {
+            for x in 0..other.width {
+                let (dx, dy) = (x + x0, y + y0);
+                if dx >= self.width || dy >= self.height {
+                    continue;
+                }
+                let i = (dy * self.width + dx) as usize;
+                let j = (y * other.width + x) as usize;
+                for c in 0..3 {
+                    self.sum[i][c] += other.sum[j][c];
+                }
+                self.weight[i] += other.weight[j];
+            }
+        }
+        self.rejected += other.rejected;
+    }
+
+    /// The estimate Σ w·L / Σ w of pixel (x, y); black where no sample landed.
+    pub fn pixel(&self, x: u32, y: u32) -> Spectrum {
+        let i = (y * self.width + x) as usize;
+        let w = self.weight[i];
+        if w > 0.0 {
+            Spectrum::from_array(self.sum[i]) / w
+        } else {
+            Spectrum::ZERO
+        }
+    }
+
+    /// All pixels, row-major.
+    pub fn pixels(&self) -> Vec<Spectrum> {
+        (0..self.height)
+            .flat_map(|y| (0..self.width).map(move |x| (x, y)))
+            .map(|(x, y)| self.pixel(x, y))
+            .collect()
+    }
+
+    /// Mean radiance over the image.
+    pub fn mean(&self) -> Spectrum {
+        let n = (self.width * self.height).max(1) as f32;
+        self.pixels().into_iter().fold(Spectrum::ZERO, |a, b| a + b) / n
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weighted_mean_merge_and_rejection() {
+        let mut a = Film::new(2, 1);
+        a.add_sample(0, 0, Spectrum::splat(1.0), 1.0);
+        a.add_sample(0, 0, Spectrum::splat(3.0), 3.0);
+        a.add_sample(1, 0, Spectrum::splat(f32::NAN), 1.0);
+        a.add_sample(1, 0, Spectrum::splat(f32::INFINITY), 1.0);
+        assert_eq!(a.pixel(0, 0), Spectrum::splat(2.5));
+        assert_eq!(a.pixel(1, 0), Spectrum::ZERO);
+        assert_eq!(a.rejected, 2);
+        let mut b = Film::new(2, 1);
+        b.add_sample(1, 0, Spectrum::splat(4.0), 1.0);
+        let mut m = Film::new(2, 1);
+        m.merge(&a, 0, 0);
+        m.merge(&b, 0, 0);
+        assert_eq!(m.pixel(1, 0), Spectrum::splat(4.0));
+        assert_eq!(m.pixel(0, 0), Spectrum::splat(2.5));
+    }
+}

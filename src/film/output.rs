@@ -1,0 +1,74 @@
+//! Image files: 8-bit sRGB PNG and linear float OpenEXR.
+
+use super::{tonemap_8bit, Film};
+use std::path::{Path, PathBuf};
+
+/// Failure to write an image, naming the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ImageError {
+    /// The file could not be created or written.
+    #[error("cannot write {path}: {message}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// The extension names no format lancer writes.
+    #[error("cannot write {path}: unknown image format (expected a .png or .exr file name)")]
+    UnknownFormat {
+        /// The file.
+        path: PathBuf,
+    },
+}
+
+fn write_err(path: &Path, e: impl std::fmt::Display) -> ImageError {
+    ImageError::Write {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// Writes the film as an 8-bit sRGB PNG after scaling by 2^exposure and clamping.
+pub fn write_png(film: &Film, path: &Path, exposure: f32) -> Result<(), ImageError> {
+    let mut data = Vec::with_capacity(film.width as usize * film.height as usize * 3);
+    for y in 0..film.height {
+        for x in 0..film.width {
+            data.extend_from_slice(&tonemap_8bit(film.pixel(x, y), exposure));
+        }
+    }
+    let file = std::fs::File::create(path).map_err(|e| write_err(path, e))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), film.width, film.height);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    let mut w = enc.write_header().map_err(|e| write_err(path, e))?;
+    w.write_image_data(&data).map_err(|e| write_err(path, e))?;
+    w.finish().map_err(|e| write_err(path, e))
+}
+
+/// Writes the film's linear radiance as 32-bit float RGB OpenEXR.
+pub fn write_exr(film: &Film, path: &Path) -> Result<(), ImageError> {
+    let (w, h) = (film.width as usize, film.height as usize);
+    exr::prelude::write_rgb_file(path, w, h, |x, y| {
+        let p = film.pixel(x as u32, y as u32).0;
+        (p.x, p.y, p.z)
+    })
+    .map_err(|e| write_err(path, e))
+}
+
+/// Writes `.png` or `.exr` by the file's extension.
+pub fn write_image(film: &Film, path: &Path, exposure: f32) -> Result<(), ImageError> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .as_deref()
+    {
+        Some("png") => write_png(film, path, exposure),
+        Some("exr") => write_exr(film, path),
+        _ => Err(ImageError::UnknownFormat {
+            path: path.to_path_buf(),
+        }),
+    }
+}

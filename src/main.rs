@@ -1,0 +1,201 @@
+//! The `lancer` command line: parses arguments, loads a scene, renders, writes files.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use lancer::film::write_image;
+use lancer::render::{render, Progress, RenderOptions};
+use lancer::scene::{self, builtin, Scene, MAX_PIXELS};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// lancer: a physically based ray tracer. With no arguments it renders the built-in Cornell
+/// box to lancer.png; `lancer render SCENE.toml` renders a scene file (the render options
+/// also work without the word `render`).
+#[derive(Parser, Debug)]
+#[command(name = "lancer", version, about, args_conflicts_with_subcommands = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    render: RenderArgs,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Render a scene file (or the built-in Cornell box when no file is given) to an image.
+    Render(RenderArgs),
+    /// Print what a scene holds (camera, film, materials, shapes, lights, bounds) and check
+    /// it, without rendering.
+    Info {
+        /// The scene file (TOML); the built-in Cornell box when omitted.
+        scene: Option<PathBuf>,
+    },
+}
+
+#[derive(Args, Debug)]
+struct RenderArgs {
+    /// The scene file (TOML); the built-in Cornell box when omitted.
+    scene: Option<PathBuf>,
+    /// Output image: .png (8-bit sRGB, clamped after --exposure) or .exr (linear float RGB).
+    #[arg(short, long, default_value = "lancer.png")]
+    output: PathBuf,
+    /// Samples per pixel (overrides the scene's film.spp).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=(1 << 20)))]
+    spp: Option<u32>,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    threads: Option<u32>,
+    /// Seed of the random numbers; the same seed, scene and spp give the same image.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Image width in pixels (overrides film.width; the field of view is kept).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    width: Option<u32>,
+    /// Image height in pixels (overrides film.height).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    height: Option<u32>,
+    /// Exposure in stops for PNG output: pixel values are scaled by 2^exposure before clamping.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    exposure: f32,
+    /// Write render statistics (size, spp, threads, seconds, ray counts) as JSON to this file.
+    #[arg(long)]
+    stats_json: Option<PathBuf>,
+    /// Print nothing but errors.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => run_render(cli.render),
+        Some(Command::Render(args)) => run_render(args),
+        Some(Command::Info { scene }) => run_info(scene.as_deref()),
+    };
+    match result {
+        Ok(code) => std::process::exit(code),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::exit(1);
+        }
+    }
+}
+
+fn load(path: Option<&Path>) -> Result<Scene> {
+    Ok(match path {
+        Some(p) => scene::load_file(p)?,
+        None => builtin::cornell()?,
+    })
+}
+
+fn run_info(path: Option<&Path>) -> Result<i32> {
+    let scene = load(path)?;
+    let name = path.map_or(builtin::CORNELL_NAME.to_string(), |p| p.display().to_string());
+    println!("scene: {name}");
+    print!("{}", scene::describe(&scene));
+    println!("ok: the scene loads and can be rendered");
+    Ok(0)
+}
+
+fn run_render(args: RenderArgs) -> Result<i32> {
+    let ext = args
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase());
+    if !matches!(ext.as_deref(), Some("png") | Some("exr")) {
+        bail!(
+            "cannot write {}: the output must be a .png or .exr file",
+            args.output.display()
+        );
+    }
+    if !args.exposure.is_finite() {
+        bail!("--exposure must be a finite number of stops");
+    }
+    let mut scene = load(args.scene.as_deref())?;
+    if args.width.is_some() || args.height.is_some() {
+        let (w, h) = (
+            args.width.unwrap_or(scene.film.width),
+            args.height.unwrap_or(scene.film.height),
+        );
+        if w as u64 * h as u64 > MAX_PIXELS {
+            bail!("an image of {w} × {h} pixels is too large (at most {MAX_PIXELS} pixels)");
+        }
+        scene.set_resolution(w, h);
+    }
+    let spp = args.spp.unwrap_or(scene.film.spp);
+    let opts = RenderOptions {
+        spp,
+        first_sample: 0,
+        threads: args.threads.unwrap_or(0) as usize,
+        seed: args.seed,
+    };
+
+    let cancel = Arc::new(AtomicBool::new(false));
+    {
+        let cancel = cancel.clone();
+        // A second Ctrl-C while the image is being written falls back to the default action.
+        let _ = ctrlc::set_handler(move || {
+            if cancel.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        });
+    }
+    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
+        let tiles = scene.film.width.div_ceil(lancer::render::TILE) * scene.film.height.div_ceil(lancer::render::TILE);
+        let bar = indicatif::ProgressBar::new(tiles as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {percent:>3}%  {elapsed_precise} elapsed, ETA {eta}  {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    });
+    let start = std::time::Instant::now();
+    let progress = |p: Progress| {
+        if let Some(bar) = &bar {
+            bar.set_position(p.tiles_done as u64);
+            let secs = start.elapsed().as_secs_f64().max(1e-9);
+            bar.set_message(format!("{:.1} Mrays/s", p.rays as f64 / secs / 1e6));
+        }
+    };
+    let out = render(&scene, &opts, &cancel, &progress).context("cannot start the render threads")?;
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    write_image(&out.film, &args.output, args.exposure)?;
+    let (w, h) = (out.film.width, out.film.height);
+    let total = out.stats.total();
+    if !args.quiet {
+        eprintln!(
+            "{w}×{h}, {spp} spp, {:.2} s, {:.2} Mrays/s ({} rays on {} threads){}",
+            out.seconds,
+            total as f64 / out.seconds.max(1e-9) / 1e6,
+            total,
+            out.threads,
+            if out.film.rejected > 0 {
+                format!(", {} non-finite samples dropped", out.film.rejected)
+            } else {
+                String::new()
+            }
+        );
+        println!("wrote {}", args.output.display());
+    }
+    if let Some(path) = &args.stats_json {
+        let s = &out.stats;
+        let json = serde_json::json!({
+            "width": w, "height": h, "spp": spp, "threads": out.threads, "seconds": out.seconds,
+            "interrupted": out.interrupted,
+            "rays": {"camera": s.camera, "shadow": s.shadow, "secondary": s.secondary, "total": total},
+        });
+        std::fs::write(path, format!("{json}\n")).with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    if out.interrupted {
+        eprintln!("interrupted: the image holds the tiles finished before Ctrl-C");
+        return Ok(130);
+    }
+    Ok(0)
+}

@@ -1,0 +1,74 @@
+//! Smooth dielectric interface: Fresnel-weighted mirror reflection and Snell refraction.
+
+use super::{fresnel_dielectric, refract, SpecularLobe, SpecularLobes, TransportMode};
+use crate::math::Vec3A;
+use crate::spectrum::Spectrum;
+
+/// A smooth interface between an exterior medium of index `ext_ior` (on the side the
+/// normal points to) and an interior of index `ior`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dielectric {
+    /// Relative index η = ior / ext_ior.
+    pub eta: f32,
+}
+
+impl Dielectric {
+    /// Reflection with weight F and, unless totally reflected, refraction with weight
+    /// (1 − F), divided by η_rel² for radiance (radiance is compressed into the smaller solid
+    /// angle inside the denser medium; pbrt-v4 §9.5.2), with F the exact Fresnel term.
+    pub fn specular(&self, wo: Vec3A, mode: TransportMode) -> SpecularLobes {
+        let f = fresnel_dielectric(wo.z, self.eta);
+        let reflection = Some(SpecularLobe {
+            wi: Vec3A::new(-wo.x, -wo.y, wo.z),
+            weight: Spectrum::splat(f),
+        });
+        // Relative index seen from the side of wo, and the normal on that side.
+        let (eta_rel, n) = if wo.z > 0.0 {
+            (self.eta, Vec3A::Z)
+        } else {
+            (1.0 / self.eta, -Vec3A::Z)
+        };
+        let transmission = if f < 1.0 {
+            refract(wo, n, eta_rel).map(|wi| {
+                let mut t = 1.0 - f;
+                if mode == TransportMode::Radiance {
+                    t /= eta_rel * eta_rel;
+                }
+                SpecularLobe {
+                    wi,
+                    weight: Spectrum::splat(t),
+                }
+            })
+        } else {
+            None
+        };
+        SpecularLobes {
+            reflection,
+            transmission,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn energy_splits_between_lobes() {
+        let d = Dielectric { eta: 1.5 };
+        let wo = Vec3A::new(0.3, 0.1, 0.9).normalize();
+        let l = d.specular(wo, TransportMode::Importance);
+        let r = l.reflection.unwrap().weight.0.x;
+        let t = l.transmission.unwrap();
+        assert!((r + t.weight.0.x - 1.0).abs() < 1e-6);
+        assert!(t.wi.z < 0.0, "refracted into the interior");
+        // Radiance entering glass is scaled by 1/η².
+        let lr = d.specular(wo, TransportMode::Radiance);
+        assert!((lr.transmission.unwrap().weight.0.x * 2.25 - t.weight.0.x).abs() < 1e-6);
+        // From inside at a steep angle: total internal reflection, no transmission.
+        let inside = Vec3A::new(0.8, 0.0, -0.6);
+        let l = d.specular(inside, TransportMode::Radiance);
+        assert!(l.transmission.is_none());
+        assert_eq!(l.reflection.unwrap().weight, Spectrum::ONE);
+    }
+}

@@ -1,0 +1,160 @@
+//! The render loop: image tiles over rayon threads, deterministic per-sample seeding,
+//! progress reporting and cancellation.
+//!
+//! Every camera sample draws its random numbers from `Rng::for_sample(seed, pixel, index)`,
+//! and every sample lands in its own pixel only, so the image is bit-identical whatever the
+//! thread count or tile order, and renders of disjoint sample ranges merge exactly.
+
+use crate::film::Film;
+use crate::integrator::{Integrator, IntegratorConfig, RayStats};
+use crate::math::Vec2;
+use crate::sampling::{sample_filter_offset, stratum_jitter, Rng};
+use crate::scene::Scene;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// Edge length of a square tile in pixels.
+pub const TILE: u32 = 16;
+
+/// What to render beyond the scene itself.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// Samples per pixel.
+    pub spp: u32,
+    /// First sample index (to render a later range of samples and merge it).
+    pub first_sample: u32,
+    /// Worker threads (0 = all cores).
+    pub threads: usize,
+    /// Seed of the random numbers.
+    pub seed: u64,
+}
+
+/// The result of a render.
+#[derive(Clone, Debug)]
+pub struct RenderOutput {
+    /// The accumulated image.
+    pub film: Film,
+    /// Rays traced.
+    pub stats: RayStats,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+    /// Threads used.
+    pub threads: usize,
+    /// True when `cancel` stopped the render early: tiles not started stay black.
+    pub interrupted: bool,
+}
+
+/// Progress seen by a [`render`] callback.
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    /// Tiles finished.
+    pub tiles_done: usize,
+    /// Tiles in the image.
+    pub tiles_total: usize,
+    /// Rays traced so far.
+    pub rays: u64,
+}
+
+/// Renders `scene` at its film settings. `cancel` may be set from another thread (Ctrl-C) to
+/// stop after the tiles in flight; `on_progress` is called after every tile.
+pub fn render(
+    scene: &Scene,
+    opts: &RenderOptions,
+    cancel: &AtomicBool,
+    on_progress: &(dyn Fn(Progress) + Sync),
+) -> Result<RenderOutput, rayon::ThreadPoolBuildError> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(opts.threads).build()?;
+    let threads = pool.current_num_threads();
+    let start = Instant::now();
+    let out = pool.install(|| match &scene.integrator {
+        IntegratorConfig::Whitted(w) => render_with(scene, w, opts, cancel, on_progress),
+    });
+    let (film, stats, interrupted) = out;
+    Ok(RenderOutput {
+        film,
+        stats,
+        seconds: start.elapsed().as_secs_f64(),
+        threads,
+        interrupted,
+    })
+}
+
+fn render_with<I: Integrator>(
+    scene: &Scene,
+    integrator: &I,
+    opts: &RenderOptions,
+    cancel: &AtomicBool,
+    on_progress: &(dyn Fn(Progress) + Sync),
+) -> (Film, RayStats, bool) {
+    use rayon::prelude::*;
+    let (w, h) = (scene.film.width, scene.film.height);
+    let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
+    let tiles: Vec<(u32, u32)> = (0..ty)
+        .flat_map(|y| (0..tx).map(move |x| (x * TILE, y * TILE)))
+        .collect();
+    let done = AtomicUsize::new(0);
+    let rays = AtomicU64::new(0);
+    let results: Vec<Option<(u32, u32, Film, RayStats)>> = tiles
+        .par_iter()
+        .map(|&(x0, y0)| {
+            if cancel.load(Ordering::Relaxed) {
+                return None;
+            }
+            let (film, stats) = render_tile(scene, integrator, opts, x0, y0);
+            let r = rays.fetch_add(stats.total(), Ordering::Relaxed) + stats.total();
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            on_progress(Progress {
+                tiles_done: d,
+                tiles_total: tiles.len(),
+                rays: r,
+            });
+            Some((x0, y0, film, stats))
+        })
+        .collect();
+    let mut film = Film::new(w, h);
+    let mut stats = RayStats::default();
+    let mut interrupted = false;
+    for r in results {
+        match r {
+            Some((x0, y0, tile, s)) => {
+                film.merge(&tile, x0, y0);
+                stats += s;
+            }
+            None => interrupted = true,
+        }
+    }
+    (film, stats, interrupted)
+}
+
+/// Renders the tile whose top-left pixel is (x0, y0).
+fn render_tile<I: Integrator>(
+    scene: &Scene,
+    integrator: &I,
+    opts: &RenderOptions,
+    x0: u32,
+    y0: u32,
+) -> (Film, RayStats) {
+    let (w, h) = (scene.film.width, scene.film.height);
+    let (tw, th) = (TILE.min(w - x0), TILE.min(h - y0));
+    let mut film = Film::new(tw, th);
+    let mut stats = RayStats::default();
+    let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
+    let total = opts.first_sample + opts.spp;
+    for y in 0..th {
+        for x in 0..tw {
+            let (px, py) = (x0 + x, y0 + y);
+            let pixel = py as u64 * w as u64 + px as u64;
+            for s in opts.first_sample..total {
+                let mut rng = Rng::for_sample(opts.seed, pixel, s as u64);
+                let jitter = stratum_jitter(s, total, rng.uniform2());
+                let (offset, weight) = sample_filter_offset(scene.film.filter, jitter);
+                let film_pos = (Vec2::new(px as f32 + 0.5, py as f32 + 0.5) + offset) * inv;
+                let lens = rng.uniform2();
+                let ray = scene.camera.generate_ray(film_pos, lens);
+                let l = integrator.li(scene, &ray, &mut rng, &mut stats);
+                film.add_sample(x, y, l, weight);
+            }
+        }
+    }
+    (film, stats)
+}

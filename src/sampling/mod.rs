@@ -1,0 +1,13 @@
+//! Random numbers and the warps that turn uniform samples into distributions over pixels,
+//! disks, cones and triangles, each with its pdf.
+
+mod pixel;
+mod rng;
+mod warp;
+
+pub use pixel::{sample_filter_offset, stratum_jitter};
+pub use rng::{hash_u64, Rng};
+pub use warp::{
+    square_to_cone, square_to_cone_pdf, square_to_disk_concentric, square_to_tent, square_to_triangle,
+    square_to_uniform_sphere,
+};

@@ -1,0 +1,487 @@
+//! The scene file format: serde types that mirror the TOML text one to one.
+//!
+//! Every table is `deny_unknown_fields`, so a misspelt key is an error at its line. Tagged
+//! families (camera, integrator, materials, shapes, lights) carry a `type` key, dispatched by
+//! `parse.rs` so that errors inside them keep their exact position. `load.rs` turns these into
+//! the render-ready [`crate::scene::Scene`].
+
+use super::values::{Bounded, Direction, Finite, Fov, NonNegative, Point3, Positive, Reflectance, Rgb};
+use crate::camera::FovAxis;
+use crate::film::Filter;
+use serde::Deserialize;
+use std::ops::Range;
+use toml::Spanned;
+
+/// A whole scene file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneDesc {
+    /// `[camera]`.
+    pub camera: Located<CameraDesc>,
+    /// `[film]`.
+    pub film: Located<FilmDesc>,
+    /// `[integrator]`.
+    pub integrator: IntegratorDesc,
+    /// `[materials.NAME]`, in file order.
+    pub materials: Vec<NamedMaterial>,
+    /// `[[shapes]]`, in file order.
+    pub shapes: Vec<Located<ShapeDesc>>,
+    /// `[[lights]]`, in file order.
+    pub lights: Vec<Located<LightDesc>>,
+}
+
+/// A material with its name (and the name's position).
+pub type NamedMaterial = (Spanned<String>, Located<MaterialDesc>);
+
+/// A value with the byte range of its table in the file, for errors found after parsing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Located<T> {
+    /// Byte range in the source.
+    pub span: Range<usize>,
+    /// The value.
+    pub value: T,
+}
+
+/// `type` of `[camera]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CameraKind {
+    /// Pinhole.
+    Perspective,
+    /// Thin lens with depth of field.
+    ThinLens,
+}
+
+/// `[camera]`: placed by `origin`/`target`/`up` or by `to_world`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraDesc {
+    /// Filled in from `type`.
+    #[serde(skip, default = "default_camera_kind")]
+    pub kind: CameraKind,
+    /// Eye position.
+    pub origin: Option<Point3>,
+    /// Point looked at.
+    pub target: Option<Point3>,
+    /// Up direction (default +y).
+    pub up: Option<Direction>,
+    /// Camera → world instead of origin/target/up (Mitsuba camera space: +z forward, +x left).
+    pub to_world: Option<Spanned<TransformDesc>>,
+    /// Field of view in degrees (default 39.3, the Cornell box's).
+    #[serde(default = "default_fov")]
+    pub fov: Fov,
+    /// Axis along which `fov` is measured.
+    #[serde(default = "default_fov_axis")]
+    pub fov_axis: FovAxis,
+    /// Lens radius (thin lens only).
+    pub aperture_radius: Option<Spanned<NonNegative>>,
+    /// Distance in focus (thin lens only).
+    pub focus_distance: Option<Spanned<Positive>>,
+}
+
+fn default_camera_kind() -> CameraKind {
+    CameraKind::Perspective
+}
+fn default_fov() -> Fov {
+    Fov(39.3)
+}
+fn default_fov_axis() -> FovAxis {
+    FovAxis::Smaller
+}
+
+/// The largest image side accepted.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+/// The largest sample count per pixel accepted.
+pub const MAX_SPP: u32 = 1 << 20;
+
+/// `[film]`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FilmDesc {
+    /// Width in pixels (default 640).
+    #[serde(default = "default_width")]
+    pub width: Bounded<1, MAX_IMAGE_SIDE>,
+    /// Height in pixels (default 480).
+    #[serde(default = "default_height")]
+    pub height: Bounded<1, MAX_IMAGE_SIDE>,
+    /// Samples per pixel (default 16).
+    #[serde(default = "default_spp")]
+    pub spp: Bounded<1, MAX_SPP>,
+    /// Pixel filter (default box).
+    #[serde(default)]
+    pub filter: Filter,
+}
+
+impl Default for FilmDesc {
+    fn default() -> Self {
+        Self {
+            width: default_width(),
+            height: default_height(),
+            spp: default_spp(),
+            filter: Filter::Box,
+        }
+    }
+}
+
+fn default_width() -> Bounded<1, MAX_IMAGE_SIDE> {
+    Bounded(640)
+}
+fn default_height() -> Bounded<1, MAX_IMAGE_SIDE> {
+    Bounded(480)
+}
+fn default_spp() -> Bounded<1, MAX_SPP> {
+    Bounded(16)
+}
+
+/// `type` of `[integrator]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorKind {
+    /// Whitted-style recursive ray tracing.
+    Whitted,
+}
+
+/// `[integrator]` (default: Whitted).
+#[derive(Clone, Debug, PartialEq)]
+pub enum IntegratorDesc {
+    /// Whitted ray tracing.
+    Whitted(WhittedDesc),
+}
+
+/// Parameters of `type = "whitted"`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WhittedDesc {
+    /// Longest chain of specular bounces after the camera ray (default 8).
+    #[serde(default = "default_depth")]
+    pub max_depth: Bounded<0, 1000>,
+    /// Shadow rays per area light at each diffuse hit (default 1).
+    #[serde(default = "default_light_samples")]
+    pub light_samples: Bounded<1, 4096>,
+}
+
+impl Default for WhittedDesc {
+    fn default() -> Self {
+        Self {
+            max_depth: default_depth(),
+            light_samples: default_light_samples(),
+        }
+    }
+}
+
+fn default_depth() -> Bounded<0, 1000> {
+    Bounded(8)
+}
+fn default_light_samples() -> Bounded<1, 4096> {
+    Bounded(1)
+}
+
+/// `type` of a material.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MaterialKind {
+    /// Lambertian.
+    Diffuse,
+    /// Perfect mirror.
+    Mirror,
+    /// Smooth glass.
+    Dielectric,
+    /// Modified Phong.
+    Phong,
+}
+
+/// `[materials.NAME]`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MaterialDesc {
+    /// `type = "diffuse"`.
+    Diffuse(DiffuseDesc),
+    /// `type = "mirror"`.
+    Mirror(MirrorDesc),
+    /// `type = "dielectric"`.
+    Dielectric(DielectricDesc),
+    /// `type = "phong"`.
+    Phong(PhongDesc),
+}
+
+/// Lambertian: `reflectance` (default 0.5).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiffuseDesc {
+    /// Albedo ρ.
+    #[serde(default = "half")]
+    pub reflectance: Reflectance,
+}
+
+/// Mirror: `reflectance` (default 1).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MirrorDesc {
+    /// Reflectance R.
+    #[serde(default = "one")]
+    pub reflectance: Reflectance,
+}
+
+/// Dielectric: `ior` inside (default 1.5), `ext_ior` outside (default 1).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DielectricDesc {
+    /// Interior index of refraction.
+    #[serde(default = "glass_ior")]
+    pub ior: Positive,
+    /// Exterior index of refraction.
+    #[serde(default = "vacuum_ior")]
+    pub ext_ior: Positive,
+}
+
+/// Phong: `diffuse` (0.5), `specular` (0.2), `exponent` (30); diffuse + specular ≤ 1.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhongDesc {
+    /// k_d.
+    #[serde(default = "half")]
+    pub diffuse: Reflectance,
+    /// k_s.
+    #[serde(default = "fifth")]
+    pub specular: Reflectance,
+    /// Exponent n.
+    #[serde(default = "thirty")]
+    pub exponent: Positive,
+}
+
+fn half() -> Reflectance {
+    Reflectance::from_grey(0.5)
+}
+fn one() -> Reflectance {
+    Reflectance::from_grey(1.0)
+}
+fn fifth() -> Reflectance {
+    Reflectance::from_grey(0.2)
+}
+fn thirty() -> Positive {
+    Positive(30.0)
+}
+fn glass_ior() -> Positive {
+    Positive(1.5)
+}
+fn vacuum_ior() -> Positive {
+    Positive(1.0)
+}
+
+impl<const M: bool> super::values::Color<M> {
+    /// The same value in every channel.
+    pub const fn from_grey(v: f32) -> Self {
+        super::values::Color([v; 3])
+    }
+}
+
+/// `type` of a shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShapeKind {
+    /// Sphere.
+    Sphere,
+    /// Infinite plane.
+    Plane,
+    /// [-1,1]² in z = 0, facing +z.
+    Rectangle,
+    /// [-1,1]³.
+    Cube,
+    /// One triangle.
+    Triangle,
+}
+
+/// Keys every shape accepts.
+#[derive(Clone, Debug, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ShapeCommon {
+    /// Name of a `[materials.NAME]` (default: diffuse, reflectance 0.5).
+    pub material: Option<Spanned<String>>,
+    /// Emitted radiance: makes the shape an area light.
+    pub emission: Option<Spanned<Rgb>>,
+    /// Emit from both sides.
+    #[serde(default)]
+    pub two_sided: bool,
+    /// Object → world.
+    pub to_world: Option<Spanned<TransformDesc>>,
+}
+
+/// `[[shapes]]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShapeDesc {
+    /// Keys common to all shapes.
+    pub common: ShapeCommon,
+    /// The geometry.
+    pub geometry: GeometryDesc,
+}
+
+/// The shape-specific keys.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GeometryDesc {
+    /// `center` (origin), `radius` (1).
+    Sphere(SphereDesc),
+    /// `point` (origin), `normal` (+z).
+    Plane(PlaneDesc),
+    /// No keys of its own.
+    Rectangle(EmptyDesc),
+    /// No keys of its own.
+    Cube(EmptyDesc),
+    /// `vertices`.
+    Triangle(TriangleDesc),
+}
+
+/// Sphere keys.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphereDesc {
+    /// Centre.
+    #[serde(default = "origin")]
+    pub center: Point3,
+    /// Radius.
+    #[serde(default = "unit")]
+    pub radius: Positive,
+}
+
+/// Plane keys.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneDesc {
+    /// A point on the plane.
+    #[serde(default = "origin")]
+    pub point: Point3,
+    /// Normal (need not be unit length).
+    #[serde(default = "plus_z")]
+    pub normal: Direction,
+}
+
+/// Triangle keys.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TriangleDesc {
+    /// Three vertices, counter-clockwise seen from the front.
+    pub vertices: Spanned<[Point3; 3]>,
+}
+
+/// A shape with no keys of its own.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EmptyDesc {}
+
+fn origin() -> Point3 {
+    Point3([0.0; 3])
+}
+fn unit() -> Positive {
+    Positive(1.0)
+}
+fn plus_z() -> Direction {
+    Direction([0.0, 0.0, 1.0])
+}
+
+/// `type` of a light.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LightKind {
+    /// Isotropic point light.
+    Point,
+}
+
+/// `[[lights]]`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LightDesc {
+    /// `type = "point"`.
+    Point(PointLightDesc),
+}
+
+/// Point light keys.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointLightDesc {
+    /// Position.
+    pub position: Point3,
+    /// Radiant intensity in W/sr (default 1).
+    #[serde(default = "white")]
+    pub intensity: Rgb,
+}
+
+fn white() -> Rgb {
+    Rgb::from_grey(1.0)
+}
+
+/// `to_world`: one step `{ matrix = … }` or a list of steps applied in the order written.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TransformDesc(pub Vec<TransformStep>);
+
+/// One step of a `to_world`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum TransformStep {
+    /// Move by a vector.
+    Translate(Point3),
+    /// Scale by one number or per axis.
+    Scale(ScaleDesc),
+    /// Rotate by `angle` degrees about `axis` (right-handed).
+    Rotate(RotateDesc),
+    /// A 4×4 row-major matrix whose last row is [0, 0, 0, 1].
+    Matrix([[Finite; 4]; 4]),
+    /// Mitsuba's look_at: +z towards `target`, +y near `up`, +x = up × z, at `origin`.
+    LookAt(LookAtDesc),
+}
+
+/// A uniform or per-axis scale.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum ScaleDesc {
+    /// Uniform.
+    Uniform(f32),
+    /// Per axis.
+    PerAxis([f32; 3]),
+}
+
+/// `rotate = { axis, angle }`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotateDesc {
+    /// Axis (need not be unit length).
+    pub axis: Direction,
+    /// Angle in degrees.
+    pub angle: Finite,
+}
+
+/// `look_at = { origin, target, up }`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LookAtDesc {
+    /// Eye.
+    pub origin: Point3,
+    /// Looked-at point.
+    pub target: Point3,
+    /// Up direction.
+    #[serde(default = "plus_y")]
+    pub up: Direction,
+}
+
+fn plus_y() -> Direction {
+    Direction([0.0, 1.0, 0.0])
+}
+
+impl<'de> Deserialize<'de> for TransformDesc {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = TransformDesc;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a transform step such as { translate = [x, y, z] } or a list of them")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut s: A) -> Result<TransformDesc, A::Error> {
+                let mut steps = Vec::new();
+                while let Some(step) = s.next_element()? {
+                    steps.push(step);
+                }
+                Ok(TransformDesc(steps))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, m: A) -> Result<TransformDesc, A::Error> {
+                let step = TransformStep::deserialize(serde::de::value::MapAccessDeserializer::new(m))?;
+                Ok(TransformDesc(vec![step]))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}

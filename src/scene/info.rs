@@ -1,0 +1,91 @@
+//! `lancer info`: a readable summary of what a scene holds.
+
+use super::Scene;
+use crate::camera::Camera;
+use crate::integrator::IntegratorConfig;
+use crate::light::Light;
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
+/// A multi-line description of the scene: camera, film, integrator, materials, shapes,
+/// lights and bounds.
+pub fn describe(scene: &Scene) -> String {
+    let mut s = String::new();
+    let cam = match &scene.camera {
+        Camera::Perspective(c) => format!("perspective at {:?}", c.to_world.point(Default::default()).to_array()),
+        Camera::ThinLens(c) => format!(
+            "thin lens at {:?}, aperture radius {}, focus distance {}",
+            c.pinhole.to_world.point(Default::default()).to_array(),
+            c.aperture_radius,
+            c.focus_distance
+        ),
+    };
+    let axis = format!("{:?}", scene.fov.1).to_lowercase();
+    let _ = writeln!(s, "camera: {cam}, fov {}° along the {axis} image axis", scene.fov.0);
+    let f = &scene.film;
+    let _ = writeln!(
+        s,
+        "film: {} × {}, {} spp, {} filter",
+        f.width,
+        f.height,
+        f.spp,
+        f.filter.name()
+    );
+    let IntegratorConfig::Whitted(w) = &scene.integrator;
+    let _ = writeln!(
+        s,
+        "integrator: {} (max_depth {}, light_samples {})",
+        scene.integrator.name(),
+        w.max_depth,
+        w.light_samples
+    );
+    let _ = writeln!(s, "materials: {}", scene.materials.len());
+    for (name, m) in scene.material_names.iter().zip(&scene.materials) {
+        let _ = writeln!(s, "  {name}: {}", m.kind());
+    }
+    let mut kinds: BTreeMap<&str, usize> = BTreeMap::new();
+    for shape in &scene.shapes {
+        *kinds.entry(shape.kind()).or_default() += 1;
+    }
+    let list: Vec<String> = kinds.iter().map(|(k, n)| format!("{n} {k}")).collect();
+    let _ = writeln!(
+        s,
+        "shapes: {} in the file, {} primitives ({})",
+        scene.source_shapes,
+        scene.shapes.len(),
+        list.join(", ")
+    );
+    let _ = writeln!(s, "lights: {}", scene.lights.len());
+    for light in &scene.lights {
+        let power = light.power(&scene.shapes).to_array();
+        match light {
+            Light::Point(p) => {
+                let _ = writeln!(
+                    s,
+                    "  point at {:?}, intensity {:?} W/sr, power {:?} W",
+                    p.position.to_array(),
+                    p.intensity.to_array(),
+                    power
+                );
+            }
+            Light::Area(a) => {
+                let kind = scene.shapes[a.prim as usize].kind();
+                let _ = writeln!(
+                    s,
+                    "  area ({kind} #{}), emission {:?} W/(m²·sr){}, power {:?} W",
+                    a.prim,
+                    a.emission.to_array(),
+                    if a.two_sided { ", two-sided" } else { "" },
+                    power
+                );
+            }
+        }
+    }
+    let b = scene.bounds();
+    if b.is_empty() {
+        let _ = writeln!(s, "bounds: empty (only unbounded shapes)");
+    } else {
+        let _ = writeln!(s, "bounds: {:?} to {:?}", b.min.to_array(), b.max.to_array());
+    }
+    s
+}

@@ -1,0 +1,361 @@
+//! [`SceneDesc`] → render-ready [`Scene`]: resolves material names, applies transforms,
+//! expands cubes into rectangles, creates area lights, builds the acceleration structure.
+
+use super::description::*;
+use super::error::{SceneError, SpanError};
+use super::parse::parse_scene;
+use super::{FilmSettings, PrimInfo, Scene};
+use crate::accel::Accel;
+use crate::camera::{tan_half_extents, Camera, Perspective, ThinLens};
+use crate::integrator::{IntegratorConfig, Whitted};
+use crate::light::{AreaLight, Light, PointLight};
+use crate::material::{Dielectric, Diffuse, Material, Mirror, Phong};
+use crate::math::{Affine3A, Mat4, Transform, Vec3, Vec3A, Vec4};
+use crate::shape::{Plane, Rectangle, Shape, Sphere, Triangle};
+use crate::spectrum::Spectrum;
+use std::collections::HashMap;
+use std::path::Path;
+use toml::Spanned;
+
+/// The most pixels an image may have (64 Mpixel: the film then needs about 1 GiB).
+pub const MAX_PIXELS: u64 = 1 << 26;
+
+/// Reads and loads a scene file.
+pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
+    let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let src = String::from_utf8(bytes).map_err(|e| {
+        let valid = e.utf8_error().valid_up_to();
+        let src = String::from_utf8_lossy(e.as_bytes()).into_owned();
+        SceneError::at(path, &src, valid..valid + 1, "the file is not valid UTF-8 text")
+    })?;
+    load_str(&src, path)
+}
+
+/// Loads a scene from its text; `path` names it in errors.
+pub fn load_str(src: &str, path: &Path) -> Result<Scene, SceneError> {
+    let desc = parse_scene(src).map_err(|e| e.in_file(path, src))?;
+    build(&desc).map_err(|e| e.in_file(path, src))
+}
+
+fn v3(p: [f32; 3]) -> Vec3A {
+    Vec3A::from_array(p)
+}
+
+/// Composes the steps of a `to_world` in the order written.
+pub fn transform(desc: &Spanned<TransformDesc>) -> Result<Transform, SpanError> {
+    let span = desc.span();
+    let bad = |m: &str| SpanError::new(span.clone(), m.to_string());
+    let mut total = Transform::IDENTITY;
+    for step in &desc.get_ref().0 {
+        let m = match step {
+            TransformStep::Translate(t) => Affine3A::from_translation(Vec3::from_array(t.0)),
+            TransformStep::Scale(s) => {
+                let s = match s {
+                    ScaleDesc::Uniform(v) => Vec3::splat(*v),
+                    ScaleDesc::PerAxis(v) => Vec3::from_array(*v),
+                };
+                if !s.is_finite() || s.cmpeq(Vec3::ZERO).any() {
+                    return Err(bad("a scale must be finite and non-zero on every axis"));
+                }
+                Affine3A::from_scale(s)
+            }
+            TransformStep::Rotate(r) => {
+                Affine3A::from_axis_angle(Vec3::from_array(r.axis.0).normalize(), r.angle.0.to_radians())
+            }
+            TransformStep::Matrix(rows) => {
+                let r = |i: usize| Vec4::new(rows[i][0].0, rows[i][1].0, rows[i][2].0, rows[i][3].0);
+                if r(3) != Vec4::W {
+                    return Err(bad("the last row of a to_world matrix must be [0, 0, 0, 1] (projective matrices are not supported)"));
+                }
+                Affine3A::from_mat4(Mat4::from_cols(r(0), r(1), r(2), r(3)).transpose())
+            }
+            TransformStep::LookAt(l) => {
+                Transform::look_at(v3(l.origin.0), v3(l.target.0), v3(l.up.0))
+                    .ok_or_else(|| {
+                        bad("look_at needs distinct origin and target and an up direction not parallel to the view")
+                    })?
+                    .m
+            }
+        };
+        let t = Transform::new(m).ok_or_else(|| bad("this transform is singular (not invertible)"))?;
+        total = total.then(&t);
+    }
+    Transform::new(total.m).ok_or_else(|| bad("the composed transform is singular (not invertible)"))
+}
+
+fn build(desc: &SceneDesc) -> Result<Scene, SpanError> {
+    let film_desc = &desc.film.value;
+    let (width, height) = (film_desc.width.0, film_desc.height.0);
+    if width as u64 * height as u64 > MAX_PIXELS {
+        return Err(SpanError::new(
+            desc.film.span.clone(),
+            format!("an image of {width} × {height} pixels is too large (at most {MAX_PIXELS} pixels)"),
+        ));
+    }
+    let film = FilmSettings {
+        width,
+        height,
+        spp: film_desc.spp.0,
+        filter: film_desc.filter,
+    };
+    let (camera, fov) = build_camera(&desc.camera, width, height)?;
+    let integrator = match &desc.integrator {
+        IntegratorDesc::Whitted(w) => IntegratorConfig::Whitted(Whitted {
+            max_depth: w.max_depth.0,
+            light_samples: w.light_samples.0,
+        }),
+    };
+
+    let mut materials = Vec::new();
+    let mut material_names = Vec::new();
+    let mut by_name = HashMap::new();
+    for (name, m) in &desc.materials {
+        by_name.insert(name.get_ref().clone(), materials.len() as u32);
+        materials.push(build_material(m)?);
+        material_names.push(name.get_ref().clone());
+    }
+
+    let mut shapes = Vec::new();
+    let mut prims = Vec::new();
+    let mut lights = Vec::new();
+    let mut default_material = None;
+    for (source, s) in desc.shapes.iter().enumerate() {
+        let common = &s.value.common;
+        let material = match &common.material {
+            Some(name) => *by_name.get(name.get_ref()).ok_or_else(|| {
+                let mut known: Vec<_> = by_name.keys().map(|k| format!("`{k}`")).collect();
+                known.sort();
+                let known = if known.is_empty() {
+                    "no materials are defined".to_string()
+                } else {
+                    format!("defined: {}", known.join(", "))
+                };
+                SpanError::new(name.span(), format!("unknown material `{}` ({known})", name.get_ref()))
+            })?,
+            None => *default_material.get_or_insert_with(|| {
+                materials.push(Material::Diffuse(Diffuse {
+                    reflectance: Spectrum::splat(0.5),
+                }));
+                material_names.push("<default diffuse>".to_string());
+                materials.len() as u32 - 1
+            }),
+        };
+        let to_world = match &common.to_world {
+            Some(t) => transform(t)?,
+            None => Transform::IDENTITY,
+        };
+        let new_shapes = build_geometry(s, &to_world)?;
+        let emission = common
+            .emission
+            .as_ref()
+            .map(|e| e.get_ref().spectrum())
+            .filter(|e| !e.is_black());
+        if let (Some(e), GeometryDesc::Plane(_)) = (&common.emission, &s.value.geometry) {
+            return Err(SpanError::new(
+                e.span(),
+                "an infinite plane cannot emit light (it would have infinite power); use a rectangle",
+            ));
+        }
+        for shape in new_shapes {
+            let prim = shapes.len() as u32;
+            let light = emission.map(|emission| {
+                lights.push(Light::Area(AreaLight {
+                    prim,
+                    emission,
+                    two_sided: common.two_sided,
+                }));
+                lights.len() as u32 - 1
+            });
+            shapes.push(shape);
+            prims.push(PrimInfo {
+                material,
+                light,
+                source: source as u32,
+            });
+        }
+    }
+    for l in &desc.lights {
+        match &l.value {
+            LightDesc::Point(p) => lights.push(Light::Point(PointLight {
+                position: v3(p.position.0),
+                intensity: p.intensity.spectrum(),
+            })),
+        }
+    }
+    let accel = Accel::build(&shapes);
+    Ok(Scene {
+        camera,
+        fov,
+        film,
+        integrator,
+        shapes,
+        prims,
+        materials,
+        material_names,
+        lights,
+        source_shapes: desc.shapes.len(),
+        accel,
+    })
+}
+
+fn build_camera(
+    c: &Located<CameraDesc>,
+    width: u32,
+    height: u32,
+) -> Result<(Camera, (f32, crate::camera::FovAxis)), SpanError> {
+    let d = &c.value;
+    let to_world = match (&d.to_world, &d.origin, &d.target) {
+        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+            return Err(SpanError::new(
+                c.span.clone(),
+                "give the camera either to_world or origin/target/up, not both",
+            ))
+        }
+        (Some(t), None, None) => transform(t)?,
+        (None, Some(o), Some(t)) => {
+            let up = d.up.map_or(Vec3A::Y, |u| v3(u.0));
+            Transform::look_at(v3(o.0), v3(t.0), up).ok_or_else(|| {
+                SpanError::new(
+                    c.span.clone(),
+                    "the camera needs distinct origin and target and an up direction not parallel to the view",
+                )
+            })?
+        }
+        _ => {
+            return Err(SpanError::new(
+                c.span.clone(),
+                "the camera needs `origin` and `target` (and optionally `up`), or `to_world`",
+            ))
+        }
+    };
+    let pinhole = Perspective {
+        to_world,
+        tan_half: tan_half_extents(d.fov.0, d.fov_axis, width, height),
+    };
+    let fov = (d.fov.0, d.fov_axis);
+    let camera = match d.kind {
+        CameraKind::Perspective => {
+            if let Some(a) = d
+                .aperture_radius
+                .as_ref()
+                .map(|a| a.span())
+                .or(d.focus_distance.as_ref().map(|f| f.span()))
+            {
+                return Err(SpanError::new(
+                    a,
+                    "aperture_radius and focus_distance apply to type = \"thin_lens\" only",
+                ));
+            }
+            Camera::Perspective(pinhole)
+        }
+        CameraKind::ThinLens => {
+            let aperture = d
+                .aperture_radius
+                .as_ref()
+                .ok_or_else(|| SpanError::new(c.span.clone(), "a thin_lens camera needs `aperture_radius`"))?;
+            let focus = d
+                .focus_distance
+                .as_ref()
+                .ok_or_else(|| SpanError::new(c.span.clone(), "a thin_lens camera needs `focus_distance`"))?;
+            Camera::ThinLens(ThinLens {
+                pinhole,
+                aperture_radius: aperture.get_ref().0,
+                focus_distance: focus.get_ref().0,
+            })
+        }
+    };
+    Ok((camera, fov))
+}
+
+fn build_material(m: &Located<MaterialDesc>) -> Result<Material, SpanError> {
+    Ok(match &m.value {
+        MaterialDesc::Diffuse(d) => Material::Diffuse(Diffuse {
+            reflectance: d.reflectance.spectrum(),
+        }),
+        MaterialDesc::Mirror(d) => Material::Mirror(Mirror {
+            reflectance: d.reflectance.spectrum(),
+        }),
+        MaterialDesc::Dielectric(d) => Material::Dielectric(Dielectric {
+            eta: d.ior.0 / d.ext_ior.0,
+        }),
+        MaterialDesc::Phong(p) => {
+            let (kd, ks) = (p.diffuse.spectrum(), p.specular.spectrum());
+            if (kd + ks).max_component() > 1.0 + 1e-6 {
+                return Err(SpanError::new(
+                    m.span.clone(),
+                    format!(
+                        "phong: diffuse + specular must not exceed 1 in any channel (energy conservation), found {:?}",
+                        (kd + ks).to_array()
+                    ),
+                ));
+            }
+            Material::Phong(Phong {
+                diffuse: kd,
+                specular: ks,
+                exponent: p.exponent.0,
+            })
+        }
+    })
+}
+
+fn build_geometry(s: &Located<ShapeDesc>, t: &Transform) -> Result<Vec<Shape>, SpanError> {
+    let where_ = |span: Option<std::ops::Range<usize>>| span.unwrap_or_else(|| s.span.clone());
+    let tw_span = s.value.common.to_world.as_ref().map(|t| t.span());
+    Ok(match &s.value.geometry {
+        GeometryDesc::Sphere(d) => {
+            let scale = t.uniform_scale().ok_or_else(|| {
+                SpanError::new(
+                    where_(tw_span.clone()),
+                    "a sphere's to_world may only rotate, scale uniformly and translate (a non-uniform scale or shear would make an ellipsoid)",
+                )
+            })?;
+            vec![Shape::Sphere(Sphere {
+                center: t.point(v3(d.center.0)),
+                radius: d.radius.0 * scale,
+            })]
+        }
+        GeometryDesc::Plane(d) => {
+            let normal = t.normal(v3(d.normal.0)).normalize();
+            vec![Shape::Plane(Plane {
+                point: t.point(v3(d.point.0)),
+                normal,
+            })]
+        }
+        GeometryDesc::Rectangle(_) => {
+            vec![Shape::Rectangle(Rectangle::new(t).ok_or_else(|| {
+                SpanError::new(where_(tw_span), "this rectangle has zero area")
+            })?)]
+        }
+        GeometryDesc::Cube(_) => {
+            let mut faces = Vec::with_capacity(6);
+            for axis in 0..3 {
+                let (a, b, c) = (
+                    Vec3A::AXES[axis],
+                    Vec3A::AXES[(axis + 1) % 3],
+                    Vec3A::AXES[(axis + 2) % 3],
+                );
+                for sign in [1.0f32, -1.0] {
+                    let n = sign * a;
+                    let face = Rectangle::from_edges(t.point(n), t.vector(b), t.vector(c), t.normal(n))
+                        .ok_or_else(|| SpanError::new(where_(tw_span.clone()), "this cube is degenerate"))?;
+                    faces.push(Shape::Rectangle(face));
+                }
+            }
+            faces
+        }
+        GeometryDesc::Triangle(d) => {
+            let p = d.vertices.get_ref().map(|v| t.point(v3(v.0)));
+            let tri = Triangle { p };
+            if tri.area().is_nan() || tri.area() <= 0.0 {
+                return Err(SpanError::new(
+                    d.vertices.span(),
+                    "this triangle is degenerate (its vertices are collinear)",
+                ));
+            }
+            vec![Shape::Triangle(tri)]
+        }
+    })
+}

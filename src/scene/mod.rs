@@ -1,0 +1,115 @@
+//! Scenes: the file format (`description`, `parse`), loading into a render-ready [`Scene`]
+//! (`load`), the scenes compiled into the binary (`builtin`) and `lancer info` (`info`).
+
+pub mod builtin;
+pub mod description;
+mod error;
+mod info;
+mod interaction;
+mod load;
+mod parse;
+pub mod values;
+
+pub use error::{SceneError, SpanError};
+pub use info::describe;
+pub use interaction::Interaction;
+pub use load::{load_file, load_str, MAX_PIXELS};
+pub use parse::parse_scene;
+
+use crate::accel::Accel;
+use crate::camera::{tan_half_extents, Camera, FovAxis};
+use crate::film::Filter;
+use crate::integrator::IntegratorConfig;
+use crate::light::Light;
+use crate::material::Material;
+use crate::math::{Aabb, Ray};
+use crate::shape::{Hit, Shape};
+
+/// Image settings of a scene: resolution, samples per pixel, filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilmSettings {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Pixel filter.
+    pub filter: Filter,
+}
+
+/// What the renderer needs to know about each primitive besides its geometry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PrimInfo {
+    /// Index into [`Scene::materials`].
+    pub material: u32,
+    /// Index into [`Scene::lights`] when the primitive is emissive.
+    pub light: Option<u32>,
+    /// Index of the `[[shapes]]` entry it came from.
+    pub source: u32,
+}
+
+/// A render-ready scene: names resolved to indices, transforms applied, lights and the
+/// acceleration structure built.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The camera.
+    pub camera: Camera,
+    /// Field of view and its axis, to rebuild the camera at another resolution.
+    pub fov: (f32, FovAxis),
+    /// Resolution, spp, filter.
+    pub film: FilmSettings,
+    /// The integrator and its parameters.
+    pub integrator: IntegratorConfig,
+    /// All primitives.
+    pub shapes: Vec<Shape>,
+    /// Per-primitive material and light, parallel to `shapes`.
+    pub prims: Vec<PrimInfo>,
+    /// Materials, referenced by index.
+    pub materials: Vec<Material>,
+    /// Material names, parallel to `materials`.
+    pub material_names: Vec<String>,
+    /// Lights: point lights and one area light per emissive primitive.
+    pub lights: Vec<Light>,
+    /// Number of `[[shapes]]` entries in the file.
+    pub source_shapes: usize,
+    accel: Accel,
+}
+
+impl Scene {
+    /// The closest hit along `ray` with 0 < t < t_max.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
+        self.accel.intersect(&self.shapes, ray, t_max)
+    }
+
+    /// True when something blocks `ray` before `t_max`.
+    #[inline]
+    pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
+        self.accel.occluded(&self.shapes, ray, t_max)
+    }
+
+    /// The full description of a hit (second phase of intersection).
+    #[inline]
+    pub fn interaction(&self, ray: &Ray, hit: &Hit) -> Interaction {
+        let g = self.shapes[hit.prim as usize].geometry(ray, hit.t, hit.uv);
+        let info = self.prims[hit.prim as usize];
+        Interaction::new(g, -ray.d.normalize(), hit.prim, info.material, info.light)
+    }
+
+    /// Bounds of everything bounded (planes excluded).
+    pub fn bounds(&self) -> Aabb {
+        self.accel.bounds()
+    }
+
+    /// Changes the resolution, keeping the field of view along its axis.
+    pub fn set_resolution(&mut self, width: u32, height: u32) {
+        self.film.width = width;
+        self.film.height = height;
+        let tan = tan_half_extents(self.fov.0, self.fov.1, width, height);
+        match &mut self.camera {
+            Camera::Perspective(c) => c.tan_half = tan,
+            Camera::ThinLens(c) => c.pinhole.tan_half = tan,
+        }
+    }
+}

@@ -1,0 +1,134 @@
+//! Geometric primitives and their ray intersections.
+//!
+//! Intersection is two-phase (DESIGN.md): `Shape::intersect` only finds the parametric
+//! distance `t` and two shape-specific numbers `uv` (barycentrics for triangles, local
+//! coordinates for rectangles); `Shape::geometry` then builds the full hit description for
+//! the closest hit alone.
+//!
+//! Scene-level shapes map to these primitives at load time: `rectangle` is a [`Rectangle`]
+//! (a parallelogram once transformed), `cube` becomes six rectangles, `sphere` a [`Sphere`],
+//! `plane` a [`Plane`], `triangle` a [`Triangle`].
+
+mod plane;
+mod rectangle;
+mod sphere;
+mod triangle;
+
+pub use plane::Plane;
+pub use rectangle::Rectangle;
+pub use sphere::Sphere;
+pub use triangle::Triangle;
+
+use crate::math::{Aabb, Ray, Vec2, Vec3A};
+
+/// Where a ray hits a primitive, as found by the cheap first phase.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Ray parameter of the hit point.
+    pub t: f32,
+    /// Index of the primitive in the scene.
+    pub prim: u32,
+    /// Shape-specific surface coordinates (barycentrics (b1, b2) for triangles).
+    pub uv: Vec2,
+}
+
+/// The full description of a hit point, built once for the closest hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Geometry {
+    /// The hit point, reprojected onto the surface where possible.
+    pub p: Vec3A,
+    /// Bound on the absolute rounding error of `p`, per axis.
+    pub p_err: Vec3A,
+    /// Unit geometric normal, pointing to the shape's outside (sphere), its +z side
+    /// (rectangle), its given normal (plane) or its counter-clockwise side (triangle).
+    pub n: Vec3A,
+    /// Surface parameterisation in [0,1]².
+    pub uv: Vec2,
+}
+
+/// A point sampled on a shape's surface, for area lights.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AreaSample {
+    /// The point.
+    pub p: Vec3A,
+    /// Unit normal there, oriented as in [`Geometry::n`].
+    pub n: Vec3A,
+    /// Density with respect to surface area (1/area for uniform sampling).
+    pub pdf_area: f32,
+}
+
+/// The closed set of primitives lancer intersects.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// A sphere, hit from outside or inside.
+    Sphere(Sphere),
+    /// An infinite plane.
+    Plane(Plane),
+    /// A parallelogram: Mitsuba's `rectangle` ([-1,1]² in z = 0) under an affine map.
+    Rectangle(Rectangle),
+    /// A triangle.
+    Triangle(Triangle),
+}
+
+impl Shape {
+    /// The parametric distance `t ∈ (0, t_max)` and surface coordinates of the nearest hit.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
+        match self {
+            Shape::Sphere(s) => s.intersect(ray, t_max),
+            Shape::Plane(s) => s.intersect(ray, t_max),
+            Shape::Rectangle(s) => s.intersect(ray, t_max),
+            Shape::Triangle(s) => s.intersect(ray, t_max),
+        }
+    }
+
+    /// The full geometry of a hit found by `intersect`.
+    pub fn geometry(&self, ray: &Ray, t: f32, uv: Vec2) -> Geometry {
+        match self {
+            Shape::Sphere(s) => s.geometry(ray, t),
+            Shape::Plane(s) => s.geometry(ray, t),
+            Shape::Rectangle(s) => s.geometry(uv),
+            Shape::Triangle(s) => s.geometry(uv),
+        }
+    }
+
+    /// Bounding box; `None` for unbounded shapes (planes).
+    pub fn bounds(&self) -> Option<Aabb> {
+        match self {
+            Shape::Sphere(s) => Some(s.bounds()),
+            Shape::Plane(_) => None,
+            Shape::Rectangle(s) => Some(s.bounds()),
+            Shape::Triangle(s) => Some(s.bounds()),
+        }
+    }
+
+    /// Surface area (infinite for planes).
+    pub fn area(&self) -> f32 {
+        match self {
+            Shape::Sphere(s) => s.area(),
+            Shape::Plane(_) => f32::INFINITY,
+            Shape::Rectangle(s) => s.area(),
+            Shape::Triangle(s) => s.area(),
+        }
+    }
+
+    /// A point distributed uniformly by area; `None` for planes.
+    pub fn sample_area(&self, u: Vec2) -> Option<AreaSample> {
+        match self {
+            Shape::Sphere(s) => Some(s.sample_area(u)),
+            Shape::Plane(_) => None,
+            Shape::Rectangle(s) => Some(s.sample_area(u)),
+            Shape::Triangle(s) => Some(s.sample_area(u)),
+        }
+    }
+
+    /// A short lowercase name for messages and `lancer info`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Shape::Sphere(_) => "sphere",
+            Shape::Plane(_) => "plane",
+            Shape::Rectangle(_) => "rectangle",
+            Shape::Triangle(_) => "triangle",
+        }
+    }
+}

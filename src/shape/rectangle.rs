@@ -1,0 +1,146 @@
+//! Ray–rectangle intersection: Mitsuba's `rectangle`, [-1,1]² in the plane z = 0 facing +z,
+//! under an affine map, i.e. a parallelogram p₀ + a·eₓ + b·e_y with |a|, |b| ≤ 1.
+
+use super::{AreaSample, Geometry};
+use crate::math::{gamma, Aabb, Ray, Transform, Vec2, Vec3A};
+
+/// A parallelogram centred on `center` with half-edge vectors `ex`, `ey`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rectangle {
+    /// Centre (the image of the origin).
+    pub center: Vec3A,
+    /// Half edge along local x (the image of (1, 0, 0)).
+    pub ex: Vec3A,
+    /// Half edge along local y.
+    pub ey: Vec3A,
+    /// Unit normal (the image of +z under the normal transform).
+    pub n: Vec3A,
+    /// Dual vectors: a = dx·(p − centre), b = dy·(p − centre) for p in the plane.
+    dx: Vec3A,
+    dy: Vec3A,
+}
+
+impl Rectangle {
+    /// The image of [-1,1]² × {0} under `t`; `None` when it is degenerate (zero area).
+    pub fn new(t: &Transform) -> Option<Self> {
+        Self::from_edges(
+            t.point(Vec3A::ZERO),
+            t.vector(Vec3A::X),
+            t.vector(Vec3A::Y),
+            t.normal(Vec3A::Z),
+        )
+    }
+
+    /// From a centre, half edges and a (not necessarily unit) normal whose side is the front.
+    pub fn from_edges(center: Vec3A, ex: Vec3A, ey: Vec3A, normal: Vec3A) -> Option<Self> {
+        let c = ex.cross(ey);
+        let l2 = c.length_squared();
+        if l2.is_nan() || l2 <= 0.0 || !center.is_finite() {
+            return None;
+        }
+        let n = c.normalize();
+        let n = if n.dot(normal) < 0.0 { -n } else { n };
+        let dx = ey.cross(n) / ex.dot(ey.cross(n));
+        let dy = n.cross(ex) / ey.dot(n.cross(ex));
+        Some(Self {
+            center,
+            ex,
+            ey,
+            n,
+            dx,
+            dy,
+        })
+    }
+
+    /// Plane hit, then the local coordinates (a, b) of the hit point; inside when both lie in
+    /// [-1, 1]. The returned uv are (a, b).
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
+        let denom = ray.d.dot(self.n);
+        if denom == 0.0 {
+            return None;
+        }
+        let t = (self.center - ray.o).dot(self.n) / denom;
+        if !(t > 0.0 && t < t_max) {
+            return None;
+        }
+        let rel = ray.at(t) - self.center;
+        let a = self.dx.dot(rel);
+        let b = self.dy.dot(rel);
+        (a.abs() <= 1.0 && b.abs() <= 1.0).then_some((t, Vec2::new(a, b)))
+    }
+
+    /// The point centre + a·eₓ + b·e_y (exactly on the plane up to rounding), its error
+    /// bound, the normal, and uv = ((a+1)/2, (b+1)/2).
+    pub fn geometry(&self, ab: Vec2) -> Geometry {
+        let (pa, pb) = (ab.x * self.ex, ab.y * self.ey);
+        let p = self.center + pa + pb;
+        let p_err = gamma(6) * (self.center.abs() + pa.abs() + pb.abs());
+        Geometry {
+            p,
+            p_err,
+            n: self.n,
+            uv: (ab + Vec2::ONE) * 0.5,
+        }
+    }
+
+    /// Bounding box of the four corners.
+    pub fn bounds(&self) -> Aabb {
+        let mut b = Aabb::EMPTY;
+        for (sa, sb) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            b = b.grow(self.center + sa * self.ex + sb * self.ey);
+        }
+        b
+    }
+
+    /// 4·|eₓ × e_y|.
+    pub fn area(&self) -> f32 {
+        4.0 * self.ex.cross(self.ey).length()
+    }
+
+    /// Uniform point by area.
+    pub fn sample_area(&self, u: Vec2) -> AreaSample {
+        let p = self.center + (2.0 * u.x - 1.0) * self.ex + (2.0 * u.y - 1.0) * self.ey;
+        AreaSample {
+            p,
+            n: self.n,
+            pdf_area: 1.0 / self.area(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Affine3A;
+    use glam::Vec3;
+
+    #[test]
+    fn transformed_rectangle_hits_inside_only() {
+        let t = Transform::new(
+            Affine3A::from_translation(Vec3::new(0.0, 0.99, 0.0))
+                * Affine3A::from_rotation_x(90f32.to_radians())
+                * Affine3A::from_scale(Vec3::new(0.25, 0.2, 1.0)),
+        )
+        .unwrap();
+        let r = Rectangle::new(&t).unwrap();
+        assert!(
+            (r.n - Vec3A::new(0.0, -1.0, 0.0)).length() < 1e-6,
+            "rotated +z faces down"
+        );
+        assert!((r.area() - 0.5 * 0.4).abs() < 1e-6);
+        let up = Ray::new(Vec3A::new(0.2, 0.0, 0.1), Vec3A::Y);
+        let (t_hit, ab) = r.intersect(&up, f32::INFINITY).unwrap();
+        assert!((t_hit - 0.99).abs() < 1e-6);
+        let g = r.geometry(ab);
+        assert!((g.p - Vec3A::new(0.2, 0.99, 0.1)).length() < 1e-5);
+        assert!(r
+            .intersect(&Ray::new(Vec3A::new(0.3, 0.0, 0.0), Vec3A::Y), f32::INFINITY)
+            .is_none());
+        assert!(
+            r.intersect(&Ray::new(Vec3A::ZERO, Vec3A::X), f32::INFINITY).is_none(),
+            "parallel"
+        );
+        assert!(Rectangle::new(&Transform::IDENTITY).is_some());
+    }
+}

@@ -1,0 +1,253 @@
+//! Ray–triangle intersection by barycentric coordinates, watertight (Woop, Benthin & Wald
+//! 2013, "Watertight Ray/Triangle Intersection").
+
+use super::{AreaSample, Geometry};
+use crate::math::{gamma, Aabb, Ray, Vec2, Vec3A};
+use crate::sampling::square_to_triangle;
+
+/// A triangle with vertices p0, p1, p2; its normal is (p1 − p0) × (p2 − p0).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triangle {
+    /// Vertices, counter-clockwise seen from the front.
+    pub p: [Vec3A; 3],
+}
+
+impl Triangle {
+    /// The ray is sheared so it runs along +z from the origin; the triangle's vertices, projected
+    /// to the xy plane, give three 2-D edge functions U, V, W (twice the signed areas of the
+    /// sub-triangles opposite p0, p1, p2). The hit is inside when all three have the same sign;
+    /// the barycentric coordinates are (U, V, W)/(U + V + W), the area ratios of the course.
+    /// Shared edges are evaluated with the same floating-point operations in both triangles,
+    /// so no ray slips between them; an edge function that is exactly zero (the ray goes
+    /// through the edge) is decided first in f64, then by a top-left rule on the projected
+    /// edge, so a ray through a shared edge of two consistently wound triangles hits exactly
+    /// one of them.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
+        let d = ray.d;
+        let ad = d.abs();
+        let kz = if ad.x > ad.y {
+            if ad.x > ad.z {
+                0
+            } else {
+                2
+            }
+        } else if ad.y > ad.z {
+            1
+        } else {
+            2
+        };
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        if d[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        let sx = d[kx] / d[kz];
+        let sy = d[ky] / d[kz];
+        let sz = 1.0 / d[kz];
+        let a = self.p[0] - ray.o;
+        let b = self.p[1] - ray.o;
+        let c = self.p[2] - ray.o;
+        let (ax, ay) = (a[kx] - sx * a[kz], a[ky] - sy * a[kz]);
+        let (bx, by) = (b[kx] - sx * b[kz], b[ky] - sy * b[kz]);
+        let (cx, cy) = (c[kx] - sx * c[kz], c[ky] - sy * c[kz]);
+        let mut u = cx * by - cy * bx;
+        let mut v = ax * cy - ay * cx;
+        let mut w = bx * ay - by * ax;
+        // An edge function that rounds to exactly zero is recomputed in f64 (products of f32
+        // are exact there). Each is redone on its own, so the two triangles sharing an edge
+        // always evaluate it the same way and get exact negatives of each other.
+        let f = |px: f32, py: f32, qx: f32, qy: f32| (px as f64 * qy as f64 - py as f64 * qx as f64) as f32;
+        if u == 0.0 {
+            u = f(cx, cy, bx, by);
+        }
+        if v == 0.0 {
+            v = f(ax, ay, cx, cy);
+        }
+        if w == 0.0 {
+            w = f(bx, by, ax, ay);
+        }
+        // Top-left tie-break for points exactly on an edge: the edge from vertex i to vertex j
+        // counts as inside only when its projected direction is "top-left".
+        let top_left = |ex: f32, ey: f32| ey > 0.0 || (ey == 0.0 && ex < 0.0);
+        let inside = |e: f32, ex: f32, ey: f32, s: f32| if e == 0.0 { top_left(ex, ey) } else { e * s > 0.0 };
+        let det = u + v + w;
+        if det == 0.0 {
+            return None;
+        }
+        let s = det.signum();
+        if !(inside(u, cx - bx, cy - by, s) && inside(v, ax - cx, ay - cy, s) && inside(w, bx - ax, by - ay, s)) {
+            return None;
+        }
+        let (az, bz, cz) = (sz * a[kz], sz * b[kz], sz * c[kz]);
+        let tt = u * az + v * bz + w * cz;
+        // t = tt / det must lie in (0, t_max): compare without dividing.
+        if (det > 0.0 && (tt <= 0.0 || tt >= t_max * det)) || (det < 0.0 && (tt >= 0.0 || tt <= t_max * det)) {
+            return None;
+        }
+        let inv = 1.0 / det;
+        let t = tt * inv;
+        (t > 0.0).then_some((t, Vec2::new(v * inv, w * inv)))
+    }
+
+    /// Hit point b0·p0 + b1·p1 + b2·p2 from the barycentrics (b1, b2), its error bound
+    /// γ(7)·Σ|bᵢ·pᵢ| (pbrt-v4 §6.8.4), and the geometric normal. uv are the barycentrics.
+    pub fn geometry(&self, b: Vec2) -> Geometry {
+        let b0 = (1.0 - b.x - b.y).max(0.0);
+        let (q0, q1, q2) = (b0 * self.p[0], b.x * self.p[1], b.y * self.p[2]);
+        let p = q0 + q1 + q2;
+        let p_err = gamma(7) * (q0.abs() + q1.abs() + q2.abs());
+        Geometry {
+            p,
+            p_err,
+            n: self.normal(),
+            uv: b,
+        }
+    }
+
+    /// Unit normal (p1 − p0) × (p2 − p0) / ‖·‖ (zero for a degenerate triangle).
+    pub fn normal(&self) -> Vec3A {
+        (self.p[1] - self.p[0]).cross(self.p[2] - self.p[0]).normalize_or_zero()
+    }
+
+    /// Bounding box.
+    pub fn bounds(&self) -> Aabb {
+        Aabb::from_points(self.p[0], self.p[1]).grow(self.p[2])
+    }
+
+    /// Area ½‖(p1 − p0) × (p2 − p0)‖.
+    pub fn area(&self) -> f32 {
+        0.5 * (self.p[1] - self.p[0]).cross(self.p[2] - self.p[0]).length()
+    }
+
+    /// Uniform point by area.
+    pub fn sample_area(&self, u: Vec2) -> AreaSample {
+        let b = square_to_triangle(u);
+        let p = b.x * self.p[0] + b.y * self.p[1] + (1.0 - b.x - b.y) * self.p[2];
+        AreaSample {
+            p,
+            n: self.normal(),
+            pdf_area: 1.0 / self.area(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Rng;
+
+    fn tri() -> Triangle {
+        Triangle {
+            p: [
+                Vec3A::new(-1.0, -1.0, -1.0),
+                Vec3A::new(1.0, -1.0, -1.0),
+                Vec3A::new(0.0, 1.0, -1.0),
+            ],
+        }
+    }
+
+    /// Area of a triangle, for the area-ratio definition of barycentric coordinates.
+    fn area(a: Vec3A, b: Vec3A, c: Vec3A) -> f32 {
+        0.5 * (b - a).cross(c - a).length()
+    }
+
+    #[test]
+    fn barycentrics_match_area_ratios() {
+        let t = tri();
+        let mut rng = Rng::new(9, 9);
+        for _ in 0..1000 {
+            let o = Vec3A::new(rng.uniform() * 4.0 - 2.0, rng.uniform() * 4.0 - 2.0, 2.0);
+            let target = Vec3A::new(rng.uniform() * 2.0 - 1.0, rng.uniform() * 2.0 - 1.0, -1.0);
+            let r = Ray::new(o, (target - o).normalize());
+            let total = area(t.p[0], t.p[1], t.p[2]);
+            let (a0, a1, a2) = (
+                area(target, t.p[1], t.p[2]) / total,
+                area(t.p[0], target, t.p[2]) / total,
+                area(t.p[0], t.p[1], target) / total,
+            );
+            // Inside, the three sub-areas add up to the whole; outside they exceed it.
+            let sum = a0 + a1 + a2;
+            let clearly_inside = (sum - 1.0).abs() < 1e-4 && a0.min(a1).min(a2) > 1e-3;
+            let clearly_outside = sum > 1.0 + 1e-3;
+            match t.intersect(&r, f32::INFINITY) {
+                Some((th, b)) => {
+                    assert!(!clearly_outside, "hit outside the triangle");
+                    assert!((b.x - a1).abs() < 1e-3 && (b.y - a2).abs() < 1e-3, "{b:?} vs {a1} {a2}");
+                    let b0 = 1.0 - b.x - b.y;
+                    for bi in [b0, b.x, b.y] {
+                        assert!((-1e-6..=1.0 + 1e-6).contains(&bi));
+                    }
+                    assert!((r.at(th) - target).length() < 1e-4);
+                }
+                None => assert!(!clearly_inside, "missed a point inside the triangle"),
+            }
+        }
+    }
+
+    #[test]
+    fn parallel_behind_and_back_side() {
+        let t = tri();
+        assert!(t
+            .intersect(&Ray::new(Vec3A::new(0.0, 0.0, 0.0), Vec3A::X), f32::INFINITY)
+            .is_none());
+        assert!(
+            t.intersect(&Ray::new(Vec3A::ZERO, Vec3A::Z), f32::INFINITY).is_none(),
+            "behind"
+        );
+        // From behind, the triangle is still hit (two-sided intersection).
+        let (th, _) = t
+            .intersect(&Ray::new(Vec3A::new(0.0, 0.0, -3.0), Vec3A::Z), f32::INFINITY)
+            .unwrap();
+        assert!((th - 2.0).abs() < 1e-6);
+        assert!(t
+            .intersect(&Ray::new(Vec3A::new(0.0, 0.0, -3.0), Vec3A::Z), 1.9)
+            .is_none());
+        assert!((t.normal() - Vec3A::Z).length() < 1e-6);
+    }
+
+    #[test]
+    fn shared_edge_is_hit_exactly_once() {
+        // Two triangles of a quad, sharing the diagonal from (0,0) to (1,1), wound consistently.
+        let a = Triangle {
+            p: [
+                Vec3A::new(0.0, 0.0, 0.0),
+                Vec3A::new(1.0, 0.0, 0.0),
+                Vec3A::new(1.0, 1.0, 0.0),
+            ],
+        };
+        let b = Triangle {
+            p: [
+                Vec3A::new(0.0, 0.0, 0.0),
+                Vec3A::new(1.0, 1.0, 0.0),
+                Vec3A::new(0.0, 1.0, 0.0),
+            ],
+        };
+        let mut rng = Rng::new(5, 5);
+        for i in 0..20_000 {
+            let s = if i < 100 { i as f32 / 100.0 } else { rng.uniform() };
+            let on_edge = Vec3A::new(s, s, 0.0);
+            // Exactly vertical rays for the first ones (edge functions exactly zero), then random
+            // origins above and below.
+            let o = if i < 100 {
+                on_edge + Vec3A::Z
+            } else {
+                Vec3A::new(
+                    rng.uniform() * 4.0 - 2.0,
+                    rng.uniform() * 4.0 - 2.0,
+                    if i % 2 == 0 { 3.0 } else { -3.0 },
+                )
+            };
+            let r = Ray::new(o, (on_edge - o).normalize());
+            if s <= 0.0 || s >= 1.0 {
+                continue;
+            }
+            let hits =
+                a.intersect(&r, f32::INFINITY).is_some() as u32 + b.intersect(&r, f32::INFINITY).is_some() as u32;
+            assert_eq!(
+                hits, 1,
+                "ray {i} through the shared edge at s = {s} hit {hits} triangles"
+            );
+        }
+    }
+}
