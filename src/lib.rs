@@ -9,7 +9,7 @@
 //! ```no_run
 //! use std::sync::atomic::AtomicBool;
 //! let scene = lancer::scene::load_file("scenes/cornell.toml".as_ref())?;
-//! let opts = lancer::render::RenderOptions { spp: scene.film.spp, first_sample: 0, threads: 0, seed: 0 };
+//! let opts = lancer::render::RenderOptions::new(scene.film.spp, 0, 0);
 //! let out = lancer::render::render(&scene, &opts, &AtomicBool::new(false), &|_| {})?;
 //! lancer::film::write_png(&out.film, "cornell.png".as_ref(), 0.0)?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())

@@ -126,12 +126,7 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         scene.set_resolution(w, h);
     }
     let spp = args.spp.unwrap_or(scene.film.spp);
-    let opts = RenderOptions {
-        spp,
-        first_sample: 0,
-        threads: args.threads.unwrap_or(0) as usize,
-        seed: args.seed,
-    };
+    let opts = RenderOptions::new(spp, args.threads.unwrap_or(0) as usize, args.seed);
 
     let cancel = Arc::new(AtomicBool::new(false));
     {

@@ -19,14 +19,30 @@ pub const TILE: u32 = 16;
 /// What to render beyond the scene itself.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderOptions {
-    /// Samples per pixel.
+    /// Samples per pixel of the whole render; the pixel strata are laid out for this count.
     pub spp: u32,
-    /// First sample index (to render a later range of samples and merge it).
+    /// First sample index rendered now (0 for a whole render).
     pub first_sample: u32,
+    /// How many samples per pixel are rendered now, from `first_sample` on (`spp` for a whole
+    /// render). Films of disjoint ranges of the same `spp` merge into exactly the whole render.
+    pub sample_count: u32,
     /// Worker threads (0 = all cores).
     pub threads: usize,
     /// Seed of the random numbers.
     pub seed: u64,
+}
+
+impl RenderOptions {
+    /// A whole render of `spp` samples per pixel on `threads` threads (0 = all cores).
+    pub fn new(spp: u32, threads: usize, seed: u64) -> Self {
+        Self {
+            spp,
+            first_sample: 0,
+            sample_count: spp,
+            threads,
+            seed,
+        }
+    }
 }
 
 /// The result of a render.
@@ -139,14 +155,14 @@ fn render_tile<I: Integrator>(
     let mut film = Film::new(tw, th);
     let mut stats = RayStats::default();
     let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
-    let total = opts.first_sample + opts.spp;
+    let end = opts.first_sample.saturating_add(opts.sample_count).min(opts.spp);
     for y in 0..th {
         for x in 0..tw {
             let (px, py) = (x0 + x, y0 + y);
             let pixel = py as u64 * w as u64 + px as u64;
-            for s in opts.first_sample..total {
+            for s in opts.first_sample..end {
                 let mut rng = Rng::for_sample(opts.seed, pixel, s as u64);
-                let jitter = stratum_jitter(s, total, rng.uniform2());
+                let jitter = stratum_jitter(s, opts.spp, rng.uniform2());
                 let (offset, weight) = sample_filter_offset(scene.film.filter, jitter);
                 let film_pos = (Vec2::new(px as f32 + 0.5, py as f32 + 0.5) + offset) * inv;
                 let lens = rng.uniform2();

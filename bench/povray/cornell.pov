@@ -145,12 +145,12 @@ sphere { <-0.42, -0.65, 0.3>, 0.35 texture { M_Mirror } }
 // Glass sphere, lancer center [0.45, -0.65, 0.35].
 sphere { <0.45, -0.65, -0.35>, 0.35 texture { M_Glass } interior { ior 1.5 } }
 
-// Blue Phong cube: scale 0.18, rotate 30 degrees about +y (right-handed), translate
-// [0.45, -0.82, -0.5]. Under the z mirror the y rotation changes sign.
+// Blue Phong cube: scale 0.17, rotate 30 degrees about +y (right-handed), translate
+// [0.12, -0.83, -0.62]. Under the z mirror the y rotation changes sign.
 box {
   <-1, -1, -1>, <1, 1, 1>
   texture { M_Shiny }
-  scale 0.18
+  scale 0.17
   rotate <0, -30, 0>
-  translate <0.45, -0.82, 0.5>
+  translate <0.12, -0.83, 0.62>
 }

@@ -1,0 +1,74 @@
+//! Renders are deterministic: the same scene, seed and spp give identical bytes whatever
+//! the thread count, and renders of disjoint sample ranges merge into the whole render.
+
+mod common;
+use common::*;
+use lancer::film::{write_png, Film};
+use lancer::render::{render, RenderOptions};
+use std::sync::atomic::AtomicBool;
+
+#[test]
+fn one_and_two_threads_give_identical_bytes() {
+    let mut s = lancer::scene::builtin::cornell().unwrap();
+    s.set_resolution(48, 40);
+    let a = render_scene(&s, 4, 1, 7);
+    let b = render_scene(&s, 4, 2, 7);
+    assert_eq!(a, b, "films differ between 1 and 2 threads");
+    let dir = std::env::temp_dir();
+    let (pa, pb) = (dir.join("lancer-det-1.png"), dir.join("lancer-det-2.png"));
+    write_png(&a, &pa, 0.0).unwrap();
+    write_png(&b, &pb, 0.0).unwrap();
+    assert_eq!(std::fs::read(&pa).unwrap(), std::fs::read(&pb).unwrap());
+    // And a different seed gives a different image (the test can fail).
+    assert_ne!(a, render_scene(&s, 4, 2, 8));
+}
+
+#[test]
+fn disjoint_sample_ranges_merge_into_the_whole_render() {
+    let mut s = lancer::scene::builtin::cornell().unwrap();
+    s.set_resolution(24, 24);
+    let whole = render_scene(&s, 8, 2, 3);
+    let part = |first: u32, count: u32| {
+        let opts = RenderOptions {
+            first_sample: first,
+            sample_count: count,
+            ..RenderOptions::new(8, 2, 3)
+        };
+        render(&s, &opts, &AtomicBool::new(false), &|_| {}).unwrap().film
+    };
+    let mut merged = Film::new(24, 24);
+    merged.merge(&part(0, 3), 0, 0);
+    merged.merge(&part(3, 5), 0, 0);
+    for y in 0..24 {
+        for x in 0..24 {
+            let (a, b) = (whole.pixel(x, y).0, merged.pixel(x, y).0);
+            assert!(
+                (a - b).abs().max_element() <= 1e-5 * a.max_element().max(1.0),
+                "({x}, {y}): {a:?} vs {b:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_cancelled_render_keeps_finished_tiles() {
+    let mut s = lancer::scene::builtin::cornell().unwrap();
+    s.set_resolution(64, 64);
+    let cancel = AtomicBool::new(false);
+    // Cancel after the first tile finishes: later tiles are skipped, finished ones are kept.
+    let out = render(&s, &RenderOptions::new(2, 1, 0), &cancel, &|p| {
+        if p.tiles_done >= 1 {
+            cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    })
+    .unwrap();
+    assert!(out.interrupted);
+    let full = render_scene(&s, 2, 1, 0);
+    // The first tile (top-left 16 × 16) is identical to the full render's.
+    for y in 0..16 {
+        for x in 0..16 {
+            assert_eq!(out.film.pixel(x, y), full.pixel(x, y));
+        }
+    }
+    assert!(out.stats.camera < full.width as u64 * full.height as u64 * 2);
+}
