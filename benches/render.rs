@@ -1,1 +1,45 @@
-fn main() {}
+//! Render throughput on the built-in Cornell box: `cargo bench`.
+//!
+//! - `cornell_whitted`: whole Whitted renders (160 × 160, 4 spp, all cores); the counter is
+//!   camera rays, so divan reports camera rays per second.
+//! - `camera_rays_closest_hit`: primary rays only (generation + closest hit + hit geometry),
+//!   one thread, 65,536 rays per iteration.
+
+use divan::counter::ItemsCount;
+use divan::Bencher;
+use lancer::math::Vec2;
+use lancer::render::{render, RenderOptions};
+use std::sync::atomic::AtomicBool;
+
+fn main() {
+    divan::main();
+}
+
+#[divan::bench(sample_count = 10)]
+fn cornell_whitted(bencher: Bencher) {
+    let mut scene = lancer::scene::builtin::cornell().unwrap();
+    scene.set_resolution(160, 160);
+    let opts = RenderOptions::new(4, 0, 0);
+    bencher
+        .counter(ItemsCount::new(160usize * 160 * 4))
+        .bench(|| render(&scene, &opts, &AtomicBool::new(false), &|_| {}).unwrap().stats);
+}
+
+#[divan::bench(sample_count = 20)]
+fn camera_rays_closest_hit(bencher: Bencher) {
+    let scene = lancer::scene::builtin::cornell().unwrap();
+    let n = 256u32;
+    bencher.counter(ItemsCount::new((n * n) as usize)).bench(|| {
+        let mut sum = 0.0f32;
+        for y in 0..n {
+            for x in 0..n {
+                let film = Vec2::new((x as f32 + 0.5) / n as f32, (y as f32 + 0.5) / n as f32);
+                let ray = scene.camera.generate_ray(film, Vec2::ZERO);
+                if let Some(hit) = scene.intersect(&ray, f32::INFINITY) {
+                    sum += scene.interaction(&ray, &hit).geo.p.x;
+                }
+            }
+        }
+        divan::black_box(sum)
+    });
+}

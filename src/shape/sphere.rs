@@ -153,4 +153,43 @@ mod tests {
         let expected = 1.0e4 - (1.0f32 - 0.25).sqrt();
         assert!((t - expected).abs() < 2e-3, "t = {t}");
     }
+
+    use proptest::prelude::*;
+
+    fn dir(theta: f64, phi: f64) -> Vec3A {
+        Vec3A::new(
+            (theta.sin() * phi.cos()) as f32,
+            (theta.sin() * phi.sin()) as f32,
+            theta.cos() as f32,
+        )
+    }
+
+    proptest! {
+        /// Random rays and spheres: a reported hit lies on the sphere, and the hit/miss answer
+        /// agrees with the f64 distance from the centre to the ray (away from tangency).
+        #[test]
+        fn hits_lie_on_the_sphere(
+            c in prop::array::uniform3(-10.0f32..10.0), r in 0.1f32..5.0,
+            o in prop::array::uniform3(-20.0f32..20.0), theta in 0.0f64..std::f64::consts::PI, phi in 0.0f64..6.2831,
+        ) {
+            let s = Sphere { center: Vec3A::from_array(c), radius: r };
+            let ray = Ray::new(Vec3A::from_array(o), dir(theta, phi));
+            let scale = 1.0 + ray.o.abs().max_element() + s.center.abs().max_element() + r;
+            // Closest approach of the ray (t ≥ 0) to the centre, in f64.
+            let (oc, d) = ((s.center - ray.o).as_dvec3(), ray.d.as_dvec3());
+            let t_close = oc.dot(d).max(0.0);
+            let dist = (oc - t_close * d).length();
+            let inside = oc.length() < r as f64;
+            match s.intersect(&ray, f32::INFINITY) {
+                Some((t, _)) => {
+                    let p = ray.at(t);
+                    prop_assert!(((p - s.center).length() - r).abs() < 2e-5 * scale, "off the surface by {}", (p - s.center).length() - r);
+                    let g = s.geometry(&ray, t);
+                    prop_assert!(((g.p - s.center).length() - r).abs() < 1e-5 * scale);
+                    prop_assert!(dist < r as f64 * (1.0 + 1e-4) + 1e-4);
+                }
+                None => prop_assert!(!inside && dist > r as f64 * (1.0 - 1e-4) - 1e-4, "missed: dist {dist}, r {r}"),
+            }
+        }
+    }
 }

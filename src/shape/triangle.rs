@@ -250,4 +250,43 @@ mod tests {
             );
         }
     }
+
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Random rays and triangles: a reported hit lies in the triangle's plane with
+        /// barycentrics in [0, 1] that reproduce the point, and points clearly inside (by an
+        /// f64 computation) are never missed.
+        #[test]
+        fn hits_lie_on_the_triangle(
+            v in prop::array::uniform3(prop::array::uniform3(-5.0f32..5.0)),
+            o in prop::array::uniform3(-10.0f32..10.0),
+            b in prop::array::uniform2(0.0f32..1.0),
+        ) {
+            let t = Triangle { p: v.map(Vec3A::from_array) };
+            prop_assume!(t.area() > 1e-2);
+            // Aim at a point of the triangle's plane given by (possibly outside) barycentrics.
+            let (b1, b2) = (b[0] * 1.4 - 0.2, b[1] * 1.4 - 0.2);
+            let target = (1.0 - b1 - b2) * t.p[0] + b1 * t.p[1] + b2 * t.p[2];
+            let ray = Ray::new(Vec3A::from_array(o), (target - Vec3A::from_array(o)).normalize_or_zero());
+            prop_assume!(ray.d != Vec3A::ZERO);
+            let n = t.normal();
+            prop_assume!(ray.d.dot(n).abs() > 1e-3);
+            let clearly_inside = b1 > 1e-3 && b2 > 1e-3 && b1 + b2 < 1.0 - 1e-3;
+            match t.intersect(&ray, f32::INFINITY) {
+                Some((th, bc)) => {
+                    let p = ray.at(th);
+                    let scale = 1.0 + ray.o.abs().max_element() + 5.0;
+                    prop_assert!((p - t.p[0]).dot(n).abs() < 1e-4 * scale, "off the plane");
+                    let b0 = 1.0 - bc.x - bc.y;
+                    for bi in [b0, bc.x, bc.y] {
+                        prop_assert!((-1e-5..=1.0 + 1e-5).contains(&bi));
+                    }
+                    let g = t.geometry(bc);
+                    prop_assert!((g.p - p).length() < 1e-3 * scale);
+                }
+                None => prop_assert!(!clearly_inside, "missed barycentrics ({b1}, {b2})"),
+            }
+        }
+    }
 }
