@@ -170,7 +170,7 @@ mod tests {
         #[test]
         fn hits_lie_on_the_sphere(
             c in prop::array::uniform3(-10.0f32..10.0), r in 0.1f32..5.0,
-            o in prop::array::uniform3(-20.0f32..20.0), theta in 0.0f64..std::f64::consts::PI, phi in 0.0f64..6.2831,
+            o in prop::array::uniform3(-20.0f32..20.0), theta in 0.0f64..std::f64::consts::PI, phi in 0.0f64..std::f64::consts::TAU,
         ) {
             let s = Sphere { center: Vec3A::from_array(c), radius: r };
             let ray = Ray::new(Vec3A::from_array(o), dir(theta, phi));

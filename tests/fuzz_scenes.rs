@@ -1,0 +1,71 @@
+//! Scene-parser robustness: thousands of random corruptions of valid scene files (byte edits,
+//! deleted and duplicated lines, truncation) must each load or fail with an error, never
+//! panic. (A property-based stand-in for a coverage-guided fuzzer, run on every `cargo test`.)
+
+use proptest::prelude::*;
+
+const SOURCES: [&str; 2] = [
+    include_str!("../scenes/example.toml"),
+    include_str!("../scenes/cornell.toml"),
+];
+
+/// Characters that matter to TOML and to our validators.
+const ALPHABET: &[u8] = b"[]{}=\",.#-+0123456789eEnaifxyz \n\t'_\\";
+
+fn mutate(src: &str, edits: &[(usize, usize, u8)]) -> String {
+    let mut bytes = src.as_bytes().to_vec();
+    for &(kind, pos, b) in edits {
+        if bytes.is_empty() {
+            break;
+        }
+        let pos = pos % bytes.len();
+        let c = ALPHABET[b as usize % ALPHABET.len()];
+        match kind % 5 {
+            0 => bytes[pos] = c,
+            1 => {
+                bytes.insert(pos, c);
+            }
+            2 => {
+                bytes.remove(pos);
+            }
+            3 => bytes.truncate(pos),
+            _ => {
+                // Duplicate or delete the line holding `pos`.
+                let start = bytes[..pos].iter().rposition(|&x| x == b'\n').map_or(0, |i| i + 1);
+                let end = bytes[pos..]
+                    .iter()
+                    .position(|&x| x == b'\n')
+                    .map_or(bytes.len(), |i| pos + i + 1);
+                let line: Vec<u8> = bytes[start..end].to_vec();
+                if b % 2 == 0 {
+                    bytes.splice(start..start, line);
+                } else {
+                    bytes.drain(start..end);
+                }
+            }
+        }
+    }
+    String::from_utf8_lossy(&bytes).into_owned()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+    #[test]
+    fn corrupted_scenes_never_panic(which in 0usize..2, edits in prop::collection::vec((0usize..5, 0usize..100_000, 0u8..255), 1..6)) {
+        let text = mutate(SOURCES[which], &edits);
+        match lancer::scene::load_str(&text, "fuzz.toml".as_ref()) {
+            Ok(scene) => {
+                // A scene that loads must also render (tiny, so this stays fast).
+                let mut scene = scene;
+                scene.set_resolution(4, 3);
+                let opts = lancer::render::RenderOptions::new(1, 1, 0);
+                let out = lancer::render::render(&scene, &opts, &std::sync::atomic::AtomicBool::new(false), &|_| {}).unwrap();
+                prop_assert!(out.film.mean().is_finite());
+            }
+            Err(e) => {
+                let msg = e.to_string();
+                prop_assert!(msg.starts_with("fuzz.toml:"), "{msg}");
+            }
+        }
+    }
+}
