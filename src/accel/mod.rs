@@ -1,8 +1,11 @@
-//! Ray queries over all primitives of a scene: closest hit and any hit.
-//!
-//! Today this is a flat list (every bounded primitive, then every unbounded one, tested in
-//! turn, with a bounding-box reject for the bounded ones); the BVH of the meshes issue
-//! replaces it behind the same two methods, so no caller changes.
+//! Ray queries over all primitives of a scene: closest hit and any hit, through a bounding
+//! volume hierarchy (binned SAH, `bvh.rs` and `build.rs`) over the bounded primitives, plus a
+//! list of the unbounded ones (infinite planes).
+
+mod build;
+mod bvh;
+
+pub use bvh::{Bvh, Node, RayBoxTest};
 
 use crate::math::{Aabb, Ray};
 use crate::shape::{Hit, Shape};
@@ -10,8 +13,8 @@ use crate::shape::{Hit, Shape};
 /// The acceleration structure over a scene's primitives.
 #[derive(Clone, Debug, Default)]
 pub struct Accel {
-    /// Bounded primitives with their boxes.
-    bounded: Vec<(Aabb, u32)>,
+    /// Hierarchy over the bounded primitives (indices into the scene's shapes).
+    bvh: Bvh,
     /// Unbounded primitives (planes).
     unbounded: Vec<u32>,
 }
@@ -19,51 +22,162 @@ pub struct Accel {
 impl Accel {
     /// Builds the structure over `shapes` (primitive i is `shapes[i]`).
     pub fn build(shapes: &[Shape]) -> Self {
-        let mut a = Accel::default();
-        for (i, s) in shapes.iter().enumerate() {
-            match s.bounds() {
-                Some(b) => a.bounded.push((b, i as u32)),
-                None => a.unbounded.push(i as u32),
-            }
+        let bounds: Vec<Aabb> = shapes.iter().map(|s| s.bounds().unwrap_or(Aabb::EMPTY)).collect();
+        let unbounded = shapes
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.bounds().is_none())
+            .map(|(i, _)| i as u32)
+            .collect();
+        Accel {
+            bvh: Bvh::build(&bounds),
+            unbounded,
         }
-        a
     }
 
     /// The closest hit with 0 < t < t_max.
     #[inline]
     pub fn intersect(&self, shapes: &[Shape], ray: &Ray, t_max: f32) -> Option<Hit> {
         let mut best: Option<Hit> = None;
-        let mut t_max = t_max;
-        let mut test = |prim: u32, t_max: &mut f32| {
-            if let Some((t, uv)) = shapes[prim as usize].intersect(ray, *t_max) {
-                *t_max = t;
-                best = Some(Hit { t, prim, uv });
-            }
+        let mut test = |prim: u32, t_max: f32| {
+            let h = shapes[prim as usize].intersect(ray, t_max)?;
+            best = Some(Hit {
+                t: h.t,
+                prim,
+                uv: h.uv,
+                sub: h.sub,
+            });
+            Some(h.t)
         };
-        for &(ref b, prim) in &self.bounded {
-            if b.intersect(ray, t_max).is_some() {
-                test(prim, &mut t_max);
+        let mut t_max = t_max;
+        for &prim in &self.unbounded {
+            if let Some(t) = test(prim, t_max) {
+                t_max = t;
             }
         }
-        for &prim in &self.unbounded {
-            test(prim, &mut t_max);
-        }
+        self.bvh.closest(ray, t_max, test);
         best
     }
 
     /// True when anything is hit with 0 < t < t_max (shadow rays stop at the first hit).
     #[inline]
     pub fn occluded(&self, shapes: &[Shape], ray: &Ray, t_max: f32) -> bool {
-        self.bounded.iter().any(|(b, prim)| {
-            b.intersect(ray, t_max).is_some() && shapes[*prim as usize].intersect(ray, t_max).is_some()
-        }) || self
-            .unbounded
+        self.unbounded
             .iter()
-            .any(|&prim| shapes[prim as usize].intersect(ray, t_max).is_some())
+            .any(|&prim| shapes[prim as usize].occludes(ray, t_max))
+            || self
+                .bvh
+                .any(ray, t_max, |prim, t_max| shapes[prim as usize].occludes(ray, t_max))
     }
 
     /// Bounds of all bounded primitives.
     pub fn bounds(&self) -> Aabb {
-        self.bounded.iter().fold(Aabb::EMPTY, |a, (b, _)| a.union(b))
+        self.bvh.bounds()
+    }
+
+    /// Bytes used by the hierarchy.
+    pub fn memory_bytes(&self) -> usize {
+        self.bvh.memory_bytes() + self.unbounded.len() * 4
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec3A;
+    use crate::sampling::Rng;
+    use crate::shape::{Plane, Sphere, Triangle};
+    use proptest::prelude::*;
+
+    fn soup(seed: u64, n: usize, spheres: bool) -> Vec<Shape> {
+        let mut rng = Rng::new(seed, 3);
+        let mut v = |s: f32| {
+            Vec3A::new(
+                rng.uniform() * 2.0 - 1.0,
+                rng.uniform() * 2.0 - 1.0,
+                rng.uniform() * 2.0 - 1.0,
+            ) * s
+        };
+        (0..n)
+            .map(|i| {
+                let c = v(4.0);
+                if spheres && i % 5 == 0 {
+                    Shape::Sphere(Sphere {
+                        center: c,
+                        radius: 0.05 + v(0.2).x.abs(),
+                    })
+                } else {
+                    Shape::Triangle(Triangle {
+                        p: [c + v(0.5), c + v(0.5), c + v(0.5)],
+                    })
+                }
+            })
+            .collect()
+    }
+
+    fn brute(shapes: &[Shape], ray: &Ray, t_max: f32) -> Option<(f32, u32)> {
+        let mut best: Option<(f32, u32)> = None;
+        for (i, s) in shapes.iter().enumerate() {
+            if let Some(h) = s.intersect(ray, best.map_or(t_max, |b| b.0)) {
+                best = Some((h.t, i as u32));
+            }
+        }
+        best
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+        /// The BVH finds exactly the brute-force closest hit (same t and primitive) and the same
+        /// any-hit answer, for random triangle-and-sphere soups and random rays.
+        #[test]
+        fn bvh_matches_brute_force(seed in 0u64..1000, n in 1usize..600, with_plane in any::<bool>()) {
+            let mut shapes = soup(seed, n, true);
+            if with_plane {
+                shapes.push(Shape::Plane(Plane { point: Vec3A::new(0.0, -3.0, 0.0), normal: Vec3A::Y }));
+            }
+            let accel = Accel::build(&shapes);
+            let mut rng = Rng::new(seed, 11);
+            for _ in 0..200 {
+                let o = Vec3A::new(rng.uniform() * 12.0 - 6.0, rng.uniform() * 12.0 - 6.0, rng.uniform() * 12.0 - 6.0);
+                let d = crate::sampling::square_to_uniform_sphere(rng.uniform2());
+                let ray = Ray::new(o, d);
+                let t_max = if rng.uniform() < 0.3 { rng.uniform() * 8.0 } else { f32::INFINITY };
+                let expected = brute(&shapes, &ray, t_max);
+                let got = accel.intersect(&shapes, &ray, t_max).map(|h| (h.t, h.prim));
+                prop_assert_eq!(got, expected);
+                prop_assert_eq!(accel.occluded(&shapes, &ray, t_max), expected.is_some());
+            }
+        }
+    }
+
+    #[test]
+    fn degenerate_inputs_build() {
+        // No primitives, one primitive, and many with the same centroid.
+        let none: Vec<Shape> = Vec::new();
+        let a = Accel::build(&none);
+        let r = Ray::new(Vec3A::ZERO, Vec3A::Z);
+        assert!(a.intersect(&none, &r, f32::INFINITY).is_none() && !a.occluded(&none, &r, f32::INFINITY));
+        let same: Vec<Shape> = (0..100)
+            .map(|i| {
+                Shape::Sphere(Sphere {
+                    center: Vec3A::new(0.0, 0.0, 5.0),
+                    radius: 0.5 + i as f32 * 0.001,
+                })
+            })
+            .collect();
+        let a = Accel::build(&same);
+        let h = a.intersect(&same, &r, f32::INFINITY).unwrap();
+        assert_eq!(h.prim, 99, "the largest sphere is hit first");
+        // Every leaf holds at most 8 primitives unless they cannot be separated.
+        let shapes = soup(1, 5000, false);
+        let a = Accel::build(&shapes);
+        assert!(a.bvh.nodes.iter().filter(|n| n.is_leaf()).all(|n| n.prim_count() <= 8));
+        assert_eq!(a.bvh.order.len(), 5000);
+        let mut seen = a.bvh.order.clone();
+        seen.sort();
+        assert!(
+            seen.iter().enumerate().all(|(i, &p)| p == i as u32),
+            "every primitive exactly once"
+        );
     }
 }

@@ -10,7 +10,7 @@ pub struct Interaction {
     pub geo: Geometry,
     /// Unit direction back towards the ray origin (world space).
     pub wo: Vec3A,
-    /// Local shading frame around the geometric normal `geo.n`.
+    /// Local shading frame around the shading normal `geo.ns`.
     pub frame: Frame,
     /// Primitive index.
     pub prim: u32,
@@ -26,7 +26,7 @@ impl Interaction {
         Self {
             geo,
             wo,
-            frame: Frame::from_normal(geo.n),
+            frame: Frame::from_normal(geo.ns),
             prim,
             material,
             light,

@@ -92,7 +92,12 @@ impl Scene {
     /// The full description of a hit (second phase of intersection).
     #[inline]
     pub fn interaction(&self, ray: &Ray, hit: &Hit) -> Interaction {
-        let g = self.shapes[hit.prim as usize].geometry(ray, hit.t, hit.uv);
+        let sh = crate::shape::ShapeHit {
+            t: hit.t,
+            uv: hit.uv,
+            sub: hit.sub,
+        };
+        let g = self.shapes[hit.prim as usize].geometry(ray, &sh);
         let info = self.prims[hit.prim as usize];
         Interaction::new(g, -ray.d.normalize(), hit.prim, info.material, info.light)
     }

@@ -30,6 +30,19 @@ pub struct Hit {
     pub prim: u32,
     /// Shape-specific surface coordinates (barycentrics (b1, b2) for triangles).
     pub uv: Vec2,
+    /// Element within the primitive (the triangle of a mesh; 0 otherwise).
+    pub sub: u32,
+}
+
+/// What a shape's own intersection test reports.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShapeHit {
+    /// Ray parameter of the hit point.
+    pub t: f32,
+    /// Shape-specific surface coordinates.
+    pub uv: Vec2,
+    /// Element within the shape (the triangle of a mesh; 0 otherwise).
+    pub sub: u32,
 }
 
 /// The full description of a hit point, built once for the closest hit.
@@ -42,6 +55,9 @@ pub struct Geometry {
     /// Unit geometric normal, pointing to the shape's outside (sphere), its +z side
     /// (rectangle), its given normal (plane) or its counter-clockwise side (triangle).
     pub n: Vec3A,
+    /// Unit shading normal (interpolated vertex normals of smooth meshes; `n` otherwise), on
+    /// the same side as `n`.
+    pub ns: Vec3A,
     /// Surface parameterisation in [0,1]².
     pub uv: Vec2,
 }
@@ -73,22 +89,29 @@ pub enum Shape {
 impl Shape {
     /// The parametric distance `t ∈ (0, t_max)` and surface coordinates of the nearest hit.
     #[inline]
-    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
+        let simple = |h: Option<(f32, Vec2)>| h.map(|(t, uv)| ShapeHit { t, uv, sub: 0 });
         match self {
-            Shape::Sphere(s) => s.intersect(ray, t_max),
-            Shape::Plane(s) => s.intersect(ray, t_max),
-            Shape::Rectangle(s) => s.intersect(ray, t_max),
-            Shape::Triangle(s) => s.intersect(ray, t_max),
+            Shape::Sphere(s) => simple(s.intersect(ray, t_max)),
+            Shape::Plane(s) => simple(s.intersect(ray, t_max)),
+            Shape::Rectangle(s) => simple(s.intersect(ray, t_max)),
+            Shape::Triangle(s) => simple(s.intersect(ray, t_max)),
         }
     }
 
+    /// True when the ray hits the shape with 0 < t < t_max (any hit, for shadow rays).
+    #[inline]
+    pub fn occludes(&self, ray: &Ray, t_max: f32) -> bool {
+        self.intersect(ray, t_max).is_some()
+    }
+
     /// The full geometry of a hit found by `intersect`.
-    pub fn geometry(&self, ray: &Ray, t: f32, uv: Vec2) -> Geometry {
+    pub fn geometry(&self, ray: &Ray, hit: &ShapeHit) -> Geometry {
         match self {
-            Shape::Sphere(s) => s.geometry(ray, t),
-            Shape::Plane(s) => s.geometry(ray, t),
-            Shape::Rectangle(s) => s.geometry(uv),
-            Shape::Triangle(s) => s.geometry(uv),
+            Shape::Sphere(s) => s.geometry(ray, hit.t),
+            Shape::Plane(s) => s.geometry(ray, hit.t),
+            Shape::Rectangle(s) => s.geometry(hit.uv),
+            Shape::Triangle(s) => s.geometry(hit.uv),
         }
     }
 

@@ -38,6 +38,7 @@ impl Plane {
             p,
             p_err,
             n: self.normal,
+            ns: self.normal,
             uv: Vec2::new(rel.dot(f.s), rel.dot(f.t)),
         }
     }

@@ -80,6 +80,7 @@ impl Rectangle {
             p,
             p_err,
             n: self.n,
+            ns: self.n,
             uv: (ab + Vec2::ONE) * 0.5,
         }
     }

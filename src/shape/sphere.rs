@@ -66,6 +66,7 @@ impl Sphere {
             p,
             p_err,
             n,
+            ns: n,
             uv: Vec2::new(phi / (2.0 * PI), theta / PI),
         }
     }

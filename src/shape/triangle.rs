@@ -97,10 +97,12 @@ impl Triangle {
         let (q0, q1, q2) = (b0 * self.p[0], b.x * self.p[1], b.y * self.p[2]);
         let p = q0 + q1 + q2;
         let p_err = gamma(7) * (q0.abs() + q1.abs() + q2.abs());
+        let n = self.normal();
         Geometry {
             p,
             p_err,
-            n: self.normal(),
+            n,
+            ns: n,
             uv: b,
         }
     }
