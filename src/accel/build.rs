@@ -6,7 +6,7 @@
 //! intersecting its N primitives (cost N) and N is small. Subtrees with many primitives are
 //! built in parallel and spliced together; depth is capped so traversal stacks cannot overflow.
 
-use super::bvh::{Bvh, Node};
+use super::bvh::Node;
 use crate::math::{Aabb, Vec3A};
 
 const BINS: usize = 16;
@@ -33,8 +33,9 @@ impl PrimRef {
     }
 }
 
-/// Builds the hierarchy over `bounds`; empty or non-finite boxes are left out.
-pub fn build(bounds: &[Aabb]) -> Bvh {
+/// Builds the binary tree over `bounds` (empty or non-finite boxes are left out); returns
+/// the nodes and the primitive indices in leaf order.
+pub fn build(bounds: &[Aabb]) -> (Vec<Node>, Vec<u32>) {
     let mut refs: Vec<PrimRef> = bounds
         .iter()
         .enumerate()
@@ -46,12 +47,12 @@ pub fn build(bounds: &[Aabb]) -> Bvh {
         })
         .collect();
     if refs.is_empty() {
-        return Bvh::default();
+        return (Vec::new(), Vec::new());
     }
     let mut nodes = Vec::with_capacity(2 * refs.len() / MAX_LEAF.min(4) + 1);
     build_node(&mut refs, 0, 0, &mut nodes);
     let order = refs.iter().map(|r| r.index).collect();
-    Bvh { nodes, order }
+    (nodes, order)
 }
 
 fn surface_area(min: Vec3A, max: Vec3A) -> f32 {

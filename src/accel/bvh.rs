@@ -1,15 +1,17 @@
-//! A binary bounding volume hierarchy over primitives given by their boxes, built by binned
-//! SAH (Wald 2007, "On fast Construction of SAH-based Bounding Volume Hierarchies") and
-//! stored as a flat array of 32-byte nodes in depth-first order (the left child follows its
-//! parent; interior nodes store the index of the right child).
+//! A bounding volume hierarchy over primitives given by their boxes: built as a binary tree by
+//! binned SAH (Wald 2007, "On fast Construction of SAH-based Bounding Volume Hierarchies",
+//! `build.rs`), whose 32-byte nodes are stored depth-first (the left child follows its parent;
+//! interior nodes store the index of the right child), then collapsed into 4-wide nodes
+//! (`wide.rs`) that traversal tests four boxes at a time, near-to-far, with a shrinking t_max.
 //!
 //! The hierarchy knows nothing about what a primitive is: traversal takes a closure that
 //! intersects primitive `i`, so the same code serves the scene's shapes and each mesh's
 //! triangles, monomorphised (no dynamic dispatch).
 
+use super::wide::{self, Node4, WideRay, EMPTY};
 use crate::math::{Aabb, Ray, Vec3A};
 
-/// One node: a box and either two children or a range of primitives.
+/// One node of the binary build tree: a box and either two children or a range of primitives.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct Node {
@@ -51,162 +53,123 @@ impl Node {
     }
 }
 
-/// The hierarchy: nodes, and the primitive indices in leaf order.
+/// The hierarchy: 4-wide nodes, and the primitive indices in leaf order.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Bvh {
-    /// Nodes; the root is node 0 (absent when there is no primitive).
-    pub nodes: Vec<Node>,
+    /// Wide nodes; the root is node 0 (absent when there is no primitive).
+    pub nodes: Vec<Node4>,
     /// Primitive indices in the order leaves reference them.
     pub order: Vec<u32>,
 }
 
-/// A ray prepared for box tests: origin, reciprocal direction, and per-axis direction signs.
-#[derive(Clone, Copy, Debug)]
-pub struct RayBoxTest {
-    o: Vec3A,
-    inv: Vec3A,
-    neg: [bool; 3],
-}
-
-impl RayBoxTest {
-    /// Precomputes what every box test needs.
-    #[inline]
-    pub fn new(ray: &Ray) -> Self {
-        let inv = ray.d.recip();
-        Self {
-            o: ray.o,
-            inv,
-            neg: [ray.d.x < 0.0, ray.d.y < 0.0, ray.d.z < 0.0],
-        }
-    }
-
-    /// Entry distance into `n`'s box when the ray overlaps it within (0, t_max).
-    #[inline]
-    pub fn hit(&self, n: &Node, t_max: f32) -> Option<f32> {
-        let (min, max) = (Vec3A::from_array(n.min), Vec3A::from_array(n.max));
-        let ta = (min - self.o) * self.inv;
-        let tb = (max - self.o) * self.inv;
-        let t0 = ta.min(tb).max_element().max(0.0);
-        // 1 + 2γ(3) keeps boxes conservative under rounding (pbrt-v4 §6.8.2).
-        let t1 = ta.max(tb).min_element() * (1.0 + 2.0 * crate::math::gamma(3));
-        (t0 <= t1.min(t_max)).then_some(t0)
-    }
-}
+/// Entries of the traversal stack: each wide node visited pushes at most three more than it
+/// pops, and the binary build tree is at most 60 deep, so 3·60 + 1 entries suffice.
+const STACK: usize = 192;
 
 impl Bvh {
     /// Builds the hierarchy over primitives with the given boxes (empty boxes are skipped).
     pub fn build(bounds: &[Aabb]) -> Self {
-        super::build::build(bounds)
+        let (binary, order) = super::build::build(bounds);
+        Bvh {
+            nodes: wide::collapse(&binary),
+            order,
+        }
     }
 
     /// Bytes used by nodes and indices.
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.len() * std::mem::size_of::<Node>() + self.order.len() * 4
+        self.nodes.len() * std::mem::size_of::<Node4>() + self.order.len() * 4
     }
 
     /// Bounds of everything (empty when there is nothing).
     pub fn bounds(&self) -> Aabb {
-        self.nodes.first().map_or(Aabb::EMPTY, Node::bounds)
+        wide::bounds(&self.nodes)
     }
 
-    /// Closest hit: visits nodes near-to-far, calling `hit(prim, t_max)` for the primitives of
+    /// Closest hit: visits boxes near-to-far, calling `hit(prim, t_max)` for the primitives of
     /// every leaf the ray reaches; `hit` returns the new closest distance when it finds a
-    /// nearer intersection, which then shrinks the search.
+    /// nearer intersection, which then shrinks the search. Returns the final t_max.
     #[inline]
+    #[allow(clippy::needless_range_loop)] // lanes index several parallel arrays
     pub fn closest<F: FnMut(u32, f32) -> Option<f32>>(&self, ray: &Ray, mut t_max: f32, mut hit: F) -> f32 {
         if self.nodes.is_empty() {
             return t_max;
         }
-        let test = RayBoxTest::new(ray);
-        let mut stack = [0u32; 64];
-        let mut sp = 0usize;
-        let mut node = 0u32;
-        if test.hit(&self.nodes[0], t_max).is_none() {
-            return t_max;
-        }
-        loop {
-            let n = &self.nodes[node as usize];
-            if n.is_leaf() {
-                let first = n.offset as usize;
-                for &prim in &self.order[first..first + n.prim_count() as usize] {
-                    if let Some(t) = hit(prim, t_max) {
-                        t_max = t;
+        let r = WideRay::new(ray);
+        let mut stack = [(0u32, 0.0f32); STACK];
+        let mut sp = 1usize;
+        while sp > 0 {
+            sp -= 1;
+            let (index, entry) = stack[sp];
+            if entry > t_max {
+                continue;
+            }
+            let n = &self.nodes[index as usize];
+            let t = n.intersect(&r, t_max);
+            // Hit lanes sorted by entry distance (insertion sort of at most four).
+            let mut lanes = [0usize; 4];
+            let mut k = 0;
+            for lane in 0..4 {
+                if t[lane] < f32::INFINITY {
+                    let mut j = k;
+                    while j > 0 && t[lanes[j - 1]] > t[lane] {
+                        lanes[j] = lanes[j - 1];
+                        j -= 1;
                     }
+                    lanes[j] = lane;
+                    k += 1;
                 }
-            } else {
-                // Near child first along the split axis; the far one waits on the stack.
-                let (left, right) = (node + 1, n.offset);
-                let (near, far) = if test.neg[n.axis()] {
-                    (right, left)
-                } else {
-                    (left, right)
-                };
-                let tn = test.hit(&self.nodes[near as usize], t_max);
-                let tf = test.hit(&self.nodes[far as usize], t_max);
-                match (tn, tf) {
-                    (Some(a), Some(b)) => {
-                        let (first, second) = if b < a { (far, near) } else { (near, far) };
-                        if sp < stack.len() {
-                            stack[sp] = second;
-                            sp += 1;
+            }
+            // Leaves now, nearest first; interior children pushed farthest first.
+            for &lane in &lanes[..k] {
+                let count = n.count[lane];
+                if count != 0 && count != EMPTY && t[lane] <= t_max {
+                    let first = n.child[lane] as usize;
+                    for &prim in &self.order[first..first + count as usize] {
+                        if let Some(th) = hit(prim, t_max) {
+                            t_max = th;
                         }
-                        node = first;
-                        continue;
                     }
-                    (Some(_), None) => {
-                        node = near;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        node = far;
-                        continue;
-                    }
-                    (None, None) => {}
                 }
             }
-            // Pop the next node still in reach.
-            loop {
-                if sp == 0 {
-                    return t_max;
-                }
-                sp -= 1;
-                node = stack[sp];
-                if test.hit(&self.nodes[node as usize], t_max).is_some() {
-                    break;
+            for &lane in lanes[..k].iter().rev() {
+                if n.count[lane] == 0 && t[lane] <= t_max {
+                    stack[sp] = (n.child[lane], t[lane]);
+                    sp += 1;
                 }
             }
         }
+        t_max
     }
 
     /// Any hit: true as soon as `hit(prim, t_max)` reports an intersection (shadow rays).
     #[inline]
+    #[allow(clippy::needless_range_loop)] // lanes index several parallel arrays
     pub fn any<F: FnMut(u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, mut hit: F) -> bool {
         if self.nodes.is_empty() {
             return false;
         }
-        let test = RayBoxTest::new(ray);
-        let mut stack = [0u32; 64];
+        let r = WideRay::new(ray);
+        let mut stack = [0u32; STACK];
         let mut sp = 1usize;
         while sp > 0 {
             sp -= 1;
-            let index = stack[sp];
-            let n = &self.nodes[index as usize];
-            if test.hit(n, t_max).is_none() {
-                continue;
-            }
-            if n.is_leaf() {
-                let first = n.offset as usize;
-                if self.order[first..first + n.prim_count() as usize]
-                    .iter()
-                    .any(|&p| hit(p, t_max))
-                {
-                    return true;
+            let n = &self.nodes[stack[sp] as usize];
+            let t = n.intersect(&r, t_max);
+            for lane in 0..4 {
+                if t[lane] == f32::INFINITY {
+                    continue;
                 }
-            } else {
-                // Depth is bounded by the builder (at most 60 levels), so the stack cannot overflow.
-                stack[sp] = n.offset;
-                stack[sp + 1] = index + 1;
-                sp += 2;
+                let count = n.count[lane];
+                if count == 0 {
+                    stack[sp] = n.child[lane];
+                    sp += 1;
+                } else if count != EMPTY {
+                    let first = n.child[lane] as usize;
+                    if self.order[first..first + count as usize].iter().any(|&p| hit(p, t_max)) {
+                        return true;
+                    }
+                }
             }
         }
         false

@@ -1,11 +1,14 @@
 //! Ray queries over all primitives of a scene: closest hit and any hit, through a bounding
-//! volume hierarchy (binned SAH, `bvh.rs` and `build.rs`) over the bounded primitives, plus a
-//! list of the unbounded ones (infinite planes).
+//! volume hierarchy (binned SAH build in `build.rs`, collapsed to 4-wide nodes in `wide.rs`,
+//! traversed in `bvh.rs`) over the bounded primitives, plus a list of the unbounded ones
+//! (infinite planes).
 
 mod build;
 mod bvh;
+mod wide;
 
-pub use bvh::{Bvh, Node, RayBoxTest};
+pub use bvh::{Bvh, Node};
+pub use wide::{Node4, WideRay};
 
 use crate::math::{Aabb, Ray};
 use crate::shape::{Hit, Shape};
@@ -171,7 +174,12 @@ mod tests {
         // Every leaf holds at most 8 primitives unless they cannot be separated.
         let shapes = soup(1, 5000, false);
         let a = Accel::build(&shapes);
-        assert!(a.bvh.nodes.iter().filter(|n| n.is_leaf()).all(|n| n.prim_count() <= 8));
+        assert!(a
+            .bvh
+            .nodes
+            .iter()
+            .flat_map(|n| n.count)
+            .all(|c| c == wide::EMPTY || c <= 8));
         assert_eq!(a.bvh.order.len(), 5000);
         let mut seen = a.bvh.order.clone();
         seen.sort();

@@ -1,10 +1,12 @@
 //! Random numbers and the warps that turn uniform samples into distributions over pixels,
 //! disks, cones and triangles, each with its pdf.
 
+mod distribution;
 mod pixel;
 mod rng;
 mod warp;
 
+pub use distribution::Distribution1D;
 pub use pixel::{sample_filter_offset, stratum_jitter};
 pub use rng::{hash_u64, Rng};
 pub use warp::{

@@ -1,0 +1,98 @@
+//! Sampling a discrete distribution proportional to given weights, by inverting its CDF.
+
+/// A piecewise-constant 1-D distribution over `n` items with probabilities ∝ weights.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Distribution1D {
+    /// Normalised cumulative sums, cdf[0] = 0, cdf[n] = 1.
+    cdf: Vec<f32>,
+    /// Sum of the weights.
+    total: f64,
+}
+
+impl Distribution1D {
+    /// `None` when there is no item or every weight is zero; negative or non-finite weights
+    /// count as zero.
+    pub fn new(weights: &[f32]) -> Option<Self> {
+        let mut cdf = Vec::with_capacity(weights.len() + 1);
+        cdf.push(0.0f64);
+        let mut sum = 0.0f64;
+        for &w in weights {
+            sum += if w.is_finite() && w > 0.0 { w as f64 } else { 0.0 };
+            cdf.push(sum);
+        }
+        if sum.is_nan() || sum <= 0.0 || !sum.is_finite() {
+            return None;
+        }
+        Some(Self {
+            cdf: cdf.into_iter().map(|c| (c / sum) as f32).collect(),
+            total: sum,
+        })
+    }
+
+    /// Sum of the weights.
+    pub fn total(&self) -> f64 {
+        self.total
+    }
+
+    /// Number of items.
+    pub fn len(&self) -> usize {
+        self.cdf.len() - 1
+    }
+
+    /// True when there are no items (never, for a constructed distribution).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Probability of item `i`.
+    pub fn pmf(&self, i: usize) -> f32 {
+        self.cdf[i + 1] - self.cdf[i]
+    }
+
+    /// Item for the uniform number `u`, and `u` rescaled to [0, 1) within that item, so it
+    /// can be reused (one random number picks the item and a position inside it).
+    pub fn sample(&self, u: f32) -> (usize, f32) {
+        // The last i with cdf[i] <= u, skipping zero-probability items.
+        let i = self
+            .cdf
+            .partition_point(|&c| c <= u)
+            .saturating_sub(1)
+            .min(self.len() - 1);
+        let (lo, hi) = (self.cdf[i], self.cdf[i + 1]);
+        let du = if hi > lo {
+            ((u - lo) / (hi - lo)).clamp(0.0, 1.0 - f32::EPSILON)
+        } else {
+            0.0
+        };
+        (i, du)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Rng;
+
+    #[test]
+    fn samples_follow_the_weights() {
+        let w = [1.0, 0.0, 3.0, 4.0];
+        let d = Distribution1D::new(&w).unwrap();
+        let mut rng = Rng::new(8, 8);
+        let n = 80_000;
+        let mut counts = [0.0f64; 4];
+        for _ in 0..n {
+            let (i, du) = d.sample(rng.uniform());
+            assert!((0.0..1.0).contains(&du));
+            counts[i] += 1.0;
+        }
+        assert_eq!(counts[1], 0.0, "zero-weight items are never chosen");
+        for (i, &c) in counts.iter().enumerate() {
+            let p = w[i] as f64 / 8.0;
+            let sigma = (n as f64 * p * (1.0 - p)).sqrt();
+            assert!((c - n as f64 * p).abs() <= 5.0 * sigma + 1e-9, "item {i}: {c}");
+            assert!((d.pmf(i) as f64 - p).abs() < 1e-6);
+        }
+        assert!(Distribution1D::new(&[0.0, 0.0]).is_none());
+        assert!(Distribution1D::new(&[]).is_none());
+    }
+}
