@@ -27,6 +27,7 @@ pub mod integrator;
 pub mod light;
 pub mod material;
 pub mod math;
+pub mod mesh;
 pub mod render;
 pub mod sampling;
 pub mod scene;
