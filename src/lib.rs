@@ -21,6 +21,7 @@
 #![warn(missing_docs)]
 
 pub mod accel;
+pub mod bench;
 pub mod camera;
 pub mod film;
 pub mod integrator;

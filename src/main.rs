@@ -32,6 +32,37 @@ enum Command {
         /// The scene file (TOML); the built-in Cornell box when omitted.
         scene: Option<PathBuf>,
     },
+    /// Measure the BVH: load a mesh (or generate one), build its hierarchy, trace 2^20 coherent
+    /// camera rays and 2^20 incoherent random rays (closest hit) and print one JSON line.
+    BenchTrace(BenchArgs),
+}
+
+#[derive(Args, Debug)]
+struct BenchArgs {
+    /// The mesh file (.obj, .ply, .gltf, .glb).
+    #[arg(required_unless_present = "generate_sphere")]
+    mesh: Option<PathBuf>,
+    /// Instead of a file: an icosphere of this subdivision level (8: 1,310,720 triangles),
+    /// radially displaced.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=10), conflicts_with = "mesh")]
+    generate_sphere: Option<u32>,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    threads: Option<u32>,
+    /// Which kernel traces the rays: lancer's BVH, or Intel Embree (needs the `embree` feature).
+    #[arg(long, default_value = "lancer")]
+    backend: Backend,
+    /// Timed repetitions of each ray set (the best is reported).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=100))]
+    repeats: u32,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum Backend {
+    /// lancer's own BVH.
+    Lancer,
+    /// Intel Embree 3 (optional cargo feature `embree`).
+    Embree,
 }
 
 #[derive(Args, Debug)]
@@ -73,6 +104,7 @@ fn main() {
         None => run_render(cli.render),
         Some(Command::Render(args)) => run_render(args),
         Some(Command::Info { scene }) => run_info(scene.as_deref()),
+        Some(Command::BenchTrace(args)) => run_bench(args),
     };
     match result {
         Ok(code) => std::process::exit(code),
@@ -193,4 +225,29 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         return Ok(130);
     }
     Ok(0)
+}
+
+fn run_bench(args: BenchArgs) -> Result<i32> {
+    let mesh = match (&args.mesh, args.generate_sphere) {
+        (_, Some(level)) => lancer::mesh::icosphere(level, 0.1),
+        (Some(path), None) => lancer::mesh::load_mesh(path)?,
+        (None, None) => bail!("give a mesh file or --generate-sphere N"),
+    };
+    if mesh.indices.is_empty() {
+        bail!("the mesh has no triangles");
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0) as usize)
+        .build()
+        .context("cannot start the worker threads")?;
+    let report = match args.backend {
+        Backend::Lancer => pool.install(|| lancer::bench::bench_trace(mesh, args.repeats as usize)),
+        Backend::Embree => bench_embree(&pool, mesh, args.repeats as usize)?,
+    };
+    println!("{}", serde_json::to_string(&report)?);
+    Ok(0)
+}
+
+fn bench_embree(_: &rayon::ThreadPool, _: lancer::mesh::TriangleMesh, _: usize) -> Result<lancer::bench::TraceReport> {
+    bail!("this lancer was built without the Embree backend")
 }

@@ -12,12 +12,13 @@ use crate::math::{Aabb, Vec3A};
 const BINS: usize = 16;
 /// Leaves never hold more than this many primitives unless they cannot be split.
 const MAX_LEAF: usize = 8;
-/// Depth cap (the traversal stacks hold 64 entries).
+/// Depth cap (bounds the traversal stacks: at most three pushes per level).
 const MAX_DEPTH: u32 = 60;
 /// Subtrees with more primitives than this are built in parallel.
 const PARALLEL_BELOW: usize = 16 * 1024;
-/// Cost of visiting a node relative to intersecting a primitive (pbrt-v4 uses ½).
-const TRAVERSAL_COST: f32 = 0.5;
+/// Cost of visiting a node relative to intersecting a primitive: 1 (measured: smaller values
+/// make one-triangle leaves and deeper trees that trace no faster and take more memory).
+const TRAVERSAL_COST: f32 = 1.0;
 
 #[derive(Clone, Copy, Debug)]
 struct PrimRef {

@@ -35,24 +35,32 @@ impl Node4 {
     }
 
     /// Entry distances of the ray into the four child boxes (∞ where it misses or where the
-    /// entry lies beyond `t_max`).
+    /// entry lies beyond `t_max`). Written as four-lane loops with ordered comparisons so that
+    /// they compile to packed SSE/NEON min/max; NaNs from 0·∞ on a box face compare false and
+    /// drop out, as in the scalar slab test.
     #[inline(always)]
     pub fn intersect(&self, r: &WideRay, t_max: f32) -> [f32; 4] {
         let mut t0 = [0.0f32; 4];
         let mut t1 = [t_max; 4];
         for axis in 0..3 {
+            let (o, inv) = (r.o[axis], r.inv[axis]);
+            let (lo, hi) = if r.neg[axis] {
+                (&self.max[axis], &self.min[axis])
+            } else {
+                (&self.min[axis], &self.max[axis])
+            };
             for lane in 0..4 {
-                let a = (self.min[axis][lane] - r.o[axis]) * r.inv[axis];
-                let b = (self.max[axis][lane] - r.o[axis]) * r.inv[axis];
-                t0[lane] = t0[lane].max(a.min(b));
-                t1[lane] = t1[lane].min(a.max(b) * ROUND_UP);
+                // (p − o)·inv, not p·inv − o·inv: the latter cancels and would lose rays
+                // through box edges (and with them watertightness).
+                let near = (lo[lane] - o) * inv;
+                let far = (hi[lane] - o) * inv * ROUND_UP;
+                t0[lane] = if near > t0[lane] { near } else { t0[lane] };
+                t1[lane] = if far < t1[lane] { far } else { t1[lane] };
             }
         }
         let mut out = [f32::INFINITY; 4];
         for lane in 0..4 {
-            if t0[lane] <= t1[lane] {
-                out[lane] = t0[lane];
-            }
+            out[lane] = if t0[lane] <= t1[lane] { t0[lane] } else { f32::INFINITY };
         }
         out
     }
@@ -61,21 +69,24 @@ impl Node4 {
 /// 1 + 2γ(3): keeps the far slab distance conservative under rounding (pbrt-v4 §6.8.2).
 const ROUND_UP: f32 = 1.0 + 2.0 * crate::math::gamma(3);
 
-/// A ray prepared for 4-wide box tests.
+/// A ray prepared for 4-wide box tests: origin, reciprocal direction, and which slab face is
+/// near on each axis.
 #[derive(Clone, Copy, Debug)]
 pub struct WideRay {
     o: [f32; 3],
     inv: [f32; 3],
+    neg: [bool; 3],
 }
 
 impl WideRay {
-    /// Origin and reciprocal direction (±∞ for zero components, which the slab test handles).
+    /// Prepares `ray` (±∞ reciprocals for zero direction components are handled by the test).
     #[inline]
     pub fn new(ray: &Ray) -> Self {
         let inv = ray.d.recip();
         Self {
             o: ray.o.to_array(),
             inv: inv.to_array(),
+            neg: [ray.d.x < 0.0, ray.d.y < 0.0, ray.d.z < 0.0],
         }
     }
 }

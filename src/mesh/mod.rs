@@ -20,10 +20,12 @@
 
 mod error;
 mod gltf;
+mod icosphere;
 mod obj;
 mod ply;
 
 pub use error::MeshError;
+pub use icosphere::icosphere;
 
 use std::path::Path;
 

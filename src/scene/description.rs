@@ -287,6 +287,8 @@ pub enum ShapeKind {
     Cube,
     /// One triangle.
     Triangle,
+    /// A triangle mesh from an OBJ, PLY or glTF file.
+    Mesh,
 }
 
 /// Keys every shape accepts.
@@ -326,6 +328,23 @@ pub enum GeometryDesc {
     Cube(EmptyDesc),
     /// `vertices`.
     Triangle(TriangleDesc),
+    /// `file`, `smooth`, `use_mtl`.
+    Mesh(MeshDesc),
+}
+
+/// Mesh keys.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshDesc {
+    /// `.obj`, `.ply`, `.gltf` or `.glb`, relative to the scene file.
+    pub file: Spanned<String>,
+    /// Shade with interpolated vertex normals (computed, area-weighted, when the file has none).
+    #[serde(default)]
+    pub smooth: bool,
+    /// Use the file's materials (OBJ/MTL `Kd`, glTF base colour) as diffuse reflectances; faces
+    /// without one keep the shape's `material`.
+    #[serde(default)]
+    pub use_mtl: bool,
 }
 
 /// Sphere keys.

@@ -55,6 +55,19 @@ pub fn describe(scene: &Scene) -> String {
         scene.shapes.len(),
         list.join(", ")
     );
+    for m in &scene.meshes {
+        let _ = writeln!(
+            s,
+            "  mesh {}: {} vertices, {} triangles ({} degenerate dropped), used by {} shape(s), {:.1} MiB with its BVH (built in {:.3} s)",
+            m.file.display(),
+            m.vertices,
+            m.triangles,
+            m.degenerate_dropped,
+            m.instances,
+            m.bytes as f64 / (1024.0 * 1024.0),
+            m.build_seconds
+        );
+    }
     let _ = writeln!(s, "lights: {}", scene.lights.len());
     for light in &scene.lights {
         let power = light.power(&scene.shapes).to_array();

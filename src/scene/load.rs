@@ -11,10 +11,13 @@ use crate::integrator::{IntegratorConfig, Whitted};
 use crate::light::{AreaLight, Light, PointLight};
 use crate::material::{Dielectric, Diffuse, Material, Mirror, Phong};
 use crate::math::{Affine3A, Mat4, Transform, Vec3, Vec3A, Vec4};
+use crate::mesh::load_mesh;
+use crate::shape::{MeshData, MeshInstance};
 use crate::shape::{Plane, Rectangle, Shape, Sphere, Triangle};
 use crate::spectrum::Spectrum;
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use toml::Spanned;
 
 /// The most pixels an image may have (64 Mpixel: the film then needs about 1 GiB).
@@ -34,10 +37,12 @@ pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
     load_str(&src, path)
 }
 
-/// Loads a scene from its text; `path` names it in errors.
+/// Loads a scene from its text; `path` names it in errors, and files it refers to (meshes)
+/// are found relative to its folder.
 pub fn load_str(src: &str, path: &Path) -> Result<Scene, SceneError> {
     let desc = parse_scene(src).map_err(|e| e.in_file(path, src))?;
-    build(&desc).map_err(|e| e.in_file(path, src))
+    let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    build(&desc, &dir).map_err(|e| e.in_file(path, src))
 }
 
 fn v3(p: [f32; 3]) -> Vec3A {
@@ -86,7 +91,7 @@ pub fn transform(desc: &Spanned<TransformDesc>) -> Result<Transform, SpanError> 
     Transform::new(total.m).ok_or_else(|| bad("the composed transform is singular (not invertible)"))
 }
 
-fn build(desc: &SceneDesc) -> Result<Scene, SpanError> {
+fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
     let film_desc = &desc.film.value;
     let (width, height) = (film_desc.width.0, film_desc.height.0);
     if width as u64 * height as u64 > MAX_PIXELS {
@@ -122,6 +127,7 @@ fn build(desc: &SceneDesc) -> Result<Scene, SpanError> {
     let mut prims = Vec::new();
     let mut lights = Vec::new();
     let mut default_material = None;
+    let mut meshes = MeshCache::default();
     for (source, s) in desc.shapes.iter().enumerate() {
         let common = &s.value.common;
         let material = match &common.material {
@@ -147,12 +153,22 @@ fn build(desc: &SceneDesc) -> Result<Scene, SpanError> {
             Some(t) => transform(t)?,
             None => Transform::IDENTITY,
         };
-        let new_shapes = build_geometry(s, &to_world)?;
         let emission = common
             .emission
             .as_ref()
             .map(|e| e.get_ref().spectrum())
             .filter(|e| !e.is_black());
+        let (new_shapes, face_materials) = match &s.value.geometry {
+            GeometryDesc::Mesh(m) => {
+                let mut lib = MaterialLibrary {
+                    materials: &mut materials,
+                    names: &mut material_names,
+                };
+                let (instance, faces) = meshes.instance(m, dir, &to_world, emission.is_some(), material, &mut lib)?;
+                (vec![Shape::Mesh(instance)], faces)
+            }
+            _ => (build_geometry(s, &to_world)?, None),
+        };
         if let (Some(e), GeometryDesc::Plane(_)) = (&common.emission, &s.value.geometry) {
             return Err(SpanError::new(
                 e.span(),
@@ -172,6 +188,7 @@ fn build(desc: &SceneDesc) -> Result<Scene, SpanError> {
             shapes.push(shape);
             prims.push(PrimInfo {
                 material,
+                face_materials: face_materials.clone(),
                 light,
                 source: source as u32,
             });
@@ -197,6 +214,7 @@ fn build(desc: &SceneDesc) -> Result<Scene, SpanError> {
         material_names,
         lights,
         source_shapes: desc.shapes.len(),
+        meshes: meshes.summaries,
         accel,
     })
 }
@@ -346,6 +364,7 @@ fn build_geometry(s: &Located<ShapeDesc>, t: &Transform) -> Result<Vec<Shape>, S
             }
             faces
         }
+        GeometryDesc::Mesh(_) => unreachable!("meshes are loaded by MeshCache"),
         GeometryDesc::Triangle(d) => {
             let p = d.vertices.get_ref().map(|v| t.point(v3(v.0)));
             let tri = Triangle { p };
@@ -358,4 +377,110 @@ fn build_geometry(s: &Located<ShapeDesc>, t: &Transform) -> Result<Vec<Shape>, S
             vec![Shape::Triangle(tri)]
         }
     })
+}
+
+/// Per-triangle scene material indices of a mesh instance.
+type FaceMaterials = Arc<[u32]>;
+
+/// The scene's materials, to which meshes that use their file's materials add theirs.
+struct MaterialLibrary<'a> {
+    materials: &'a mut Vec<Material>,
+    names: &'a mut Vec<String>,
+}
+
+/// A mesh file loaded once, with the scene materials made from its own (when asked).
+struct CachedMesh {
+    data: Arc<MeshData>,
+    summary: usize,
+    file_materials: Option<Vec<Option<u32>>>,
+}
+
+/// Mesh files by (canonical path, smooth): each is read and its BVH built once, however many
+/// shapes use it (instancing).
+#[derive(Default)]
+struct MeshCache {
+    entries: HashMap<(PathBuf, bool), CachedMesh>,
+    summaries: Vec<super::MeshSummary>,
+}
+
+impl MeshCache {
+    /// The instance for one `type = "mesh"` shape, and its per-triangle materials when
+    /// `use_mtl` is set.
+    fn instance(
+        &mut self,
+        m: &MeshDesc,
+        dir: &Path,
+        to_world: &Transform,
+        emissive: bool,
+        fallback: u32,
+        lib: &mut MaterialLibrary,
+    ) -> Result<(MeshInstance, Option<FaceMaterials>), SpanError> {
+        let path = dir.join(m.file.get_ref());
+        let key = (std::fs::canonicalize(&path).unwrap_or_else(|_| path.clone()), m.smooth);
+        if !self.entries.contains_key(&key) {
+            let mut mesh =
+                load_mesh(&path).map_err(|e| SpanError::new(m.file.span(), format!("cannot load the mesh: {e}")))?;
+            if mesh.indices.is_empty() {
+                return Err(SpanError::new(
+                    m.file.span(),
+                    format!("{} has no triangles", path.display()),
+                ));
+            }
+            if m.smooth && mesh.normals.is_empty() {
+                mesh.compute_smooth_normals();
+            }
+            let data = Arc::new(MeshData::new(mesh));
+            self.summaries.push(super::MeshSummary {
+                file: path.clone(),
+                vertices: data.mesh.positions.len(),
+                triangles: data.mesh.indices.len(),
+                degenerate_dropped: data.mesh.degenerate_dropped,
+                instances: 0,
+                bytes: data.memory_bytes(),
+                build_seconds: data.build_seconds,
+            });
+            let summary = self.summaries.len() - 1;
+            self.entries.insert(
+                key.clone(),
+                CachedMesh {
+                    data,
+                    summary,
+                    file_materials: None,
+                },
+            );
+        }
+        let entry = self.entries.get_mut(&key).expect("inserted above");
+        self.summaries[entry.summary].instances += 1;
+        let faces = if m.use_mtl && !entry.data.mesh.face_materials.is_empty() {
+            let data = &entry.data;
+            let file_materials = entry.file_materials.get_or_insert_with(|| {
+                data.mesh
+                    .materials
+                    .iter()
+                    .map(|fm| {
+                        fm.diffuse.map(|kd| {
+                            let kd =
+                                Spectrum::from_array(kd.map(|c| if c.is_finite() { c.clamp(0.0, 1.0) } else { 0.5 }));
+                            lib.materials.push(Material::Diffuse(Diffuse { reflectance: kd }));
+                            lib.names.push(format!("{}:{}", m.file.get_ref(), fm.name));
+                            lib.materials.len() as u32 - 1
+                        })
+                    })
+                    .collect()
+            });
+            let map: Arc<[u32]> = data
+                .mesh
+                .face_materials
+                .iter()
+                .map(|&f| file_materials.get(f as usize).copied().flatten().unwrap_or(fallback))
+                .collect();
+            Some(map)
+        } else {
+            None
+        };
+        Ok((
+            MeshInstance::new(entry.data.clone(), *to_world, m.smooth, emissive),
+            faces,
+        ))
+    }
 }

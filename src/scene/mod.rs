@@ -39,14 +39,35 @@ pub struct FilmSettings {
 }
 
 /// What the renderer needs to know about each primitive besides its geometry.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PrimInfo {
     /// Index into [`Scene::materials`].
     pub material: u32,
+    /// Per-triangle material indices of a mesh that uses its file's materials.
+    pub face_materials: Option<std::sync::Arc<[u32]>>,
     /// Index into [`Scene::lights`] when the primitive is emissive.
     pub light: Option<u32>,
     /// Index of the `[[shapes]]` entry it came from.
     pub source: u32,
+}
+
+/// What `lancer info` reports about a mesh file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshSummary {
+    /// The file.
+    pub file: std::path::PathBuf,
+    /// Vertices kept.
+    pub vertices: usize,
+    /// Triangles kept.
+    pub triangles: usize,
+    /// Zero-area triangles dropped while loading.
+    pub degenerate_dropped: usize,
+    /// Shapes that use it.
+    pub instances: usize,
+    /// Bytes of vertices, indices and BVH.
+    pub bytes: usize,
+    /// Seconds to build its BVH.
+    pub build_seconds: f64,
 }
 
 /// A render-ready scene: names resolved to indices, transforms applied, lights and the
@@ -73,6 +94,8 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// Number of `[[shapes]]` entries in the file.
     pub source_shapes: usize,
+    /// The mesh files loaded (each once, however many shapes use it).
+    pub meshes: Vec<MeshSummary>,
     accel: Accel,
 }
 
@@ -98,8 +121,12 @@ impl Scene {
             sub: hit.sub,
         };
         let g = self.shapes[hit.prim as usize].geometry(ray, &sh);
-        let info = self.prims[hit.prim as usize];
-        Interaction::new(g, -ray.d.normalize(), hit.prim, info.material, info.light)
+        let info = &self.prims[hit.prim as usize];
+        let material = match &info.face_materials {
+            Some(m) => m[hit.sub as usize],
+            None => info.material,
+        };
+        Interaction::new(g, -ray.d.normalize(), hit.prim, material, info.light)
     }
 
     /// Bounds of everything bounded (planes excluded).

@@ -161,6 +161,7 @@ fn parse_shape(v: Val<'_>) -> Result<ShapeDesc, SpanError> {
         ShapeKind::Rectangle => GeometryDesc::Rectangle(de(rest)?),
         ShapeKind::Cube => GeometryDesc::Cube(de(rest)?),
         ShapeKind::Triangle => GeometryDesc::Triangle(de(rest)?),
+        ShapeKind::Mesh => GeometryDesc::Mesh(de(rest)?),
     };
     Ok(ShapeDesc { common, geometry })
 }

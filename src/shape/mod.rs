@@ -9,15 +9,17 @@
 //! (a parallelogram once transformed), `cube` becomes six rectangles, `sphere` a [`Sphere`],
 //! `plane` a [`Plane`], `triangle` a [`Triangle`].
 
+mod mesh;
 mod plane;
 mod rectangle;
 mod sphere;
 mod triangle;
 
+pub use mesh::{MeshData, MeshInstance};
 pub use plane::Plane;
 pub use rectangle::Rectangle;
 pub use sphere::Sphere;
-pub use triangle::Triangle;
+pub use triangle::{Triangle, TriangleRay};
 
 use crate::math::{Aabb, Ray, Vec2, Vec3A};
 
@@ -74,7 +76,7 @@ pub struct AreaSample {
 }
 
 /// The closed set of primitives lancer intersects.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub enum Shape {
     /// A sphere, hit from outside or inside.
     Sphere(Sphere),
@@ -84,6 +86,8 @@ pub enum Shape {
     Rectangle(Rectangle),
     /// A triangle.
     Triangle(Triangle),
+    /// An instance of a triangle mesh (its own BVH, shared between instances).
+    Mesh(MeshInstance),
 }
 
 impl Shape {
@@ -96,13 +100,17 @@ impl Shape {
             Shape::Plane(s) => simple(s.intersect(ray, t_max)),
             Shape::Rectangle(s) => simple(s.intersect(ray, t_max)),
             Shape::Triangle(s) => simple(s.intersect(ray, t_max)),
+            Shape::Mesh(m) => m.intersect(ray, t_max),
         }
     }
 
     /// True when the ray hits the shape with 0 < t < t_max (any hit, for shadow rays).
     #[inline]
     pub fn occludes(&self, ray: &Ray, t_max: f32) -> bool {
-        self.intersect(ray, t_max).is_some()
+        match self {
+            Shape::Mesh(m) => m.occludes(ray, t_max),
+            _ => self.intersect(ray, t_max).is_some(),
+        }
     }
 
     /// The full geometry of a hit found by `intersect`.
@@ -112,6 +120,7 @@ impl Shape {
             Shape::Plane(s) => s.geometry(ray, hit.t),
             Shape::Rectangle(s) => s.geometry(hit.uv),
             Shape::Triangle(s) => s.geometry(hit.uv),
+            Shape::Mesh(m) => m.geometry(hit),
         }
     }
 
@@ -122,6 +131,7 @@ impl Shape {
             Shape::Plane(_) => None,
             Shape::Rectangle(s) => Some(s.bounds()),
             Shape::Triangle(s) => Some(s.bounds()),
+            Shape::Mesh(m) => Some(m.bounds),
         }
     }
 
@@ -132,6 +142,7 @@ impl Shape {
             Shape::Plane(_) => f32::INFINITY,
             Shape::Rectangle(s) => s.area(),
             Shape::Triangle(s) => s.area(),
+            Shape::Mesh(m) => m.area(),
         }
     }
 
@@ -142,6 +153,7 @@ impl Shape {
             Shape::Plane(_) => None,
             Shape::Rectangle(s) => Some(s.sample_area(u)),
             Shape::Triangle(s) => Some(s.sample_area(u)),
+            Shape::Mesh(m) => m.sample_area(u),
         }
     }
 
@@ -152,6 +164,7 @@ impl Shape {
             Shape::Plane(_) => "plane",
             Shape::Rectangle(_) => "rectangle",
             Shape::Triangle(_) => "triangle",
+            Shape::Mesh(_) => "mesh",
         }
     }
 }

@@ -5,6 +5,71 @@ use super::{AreaSample, Geometry};
 use crate::math::{gamma, Aabb, Ray, Vec2, Vec3A};
 use crate::sampling::square_to_triangle;
 
+/// A ray prepared for watertight triangle tests: the axis kz along which it runs furthest,
+/// the two others (swapped when d[kz] < 0 to keep the winding), and the shear
+/// (−d[kx]/d[kz], −d[ky]/d[kz], 1/d[kz]) that maps it onto +z.
+#[derive(Clone, Copy, Debug)]
+pub struct TriangleRay {
+    o: Vec3A,
+    /// Which of the six axis permutations (kx, ky, kz) applies.
+    perm: u8,
+    /// (d[kx]/d[kz], d[ky]/d[kz], 1/d[kz]).
+    s: Vec3A,
+}
+
+impl TriangleRay {
+    /// Prepares `ray`.
+    #[inline]
+    pub fn new(ray: &Ray) -> Self {
+        let d = ray.d;
+        let ad = d.abs();
+        let kz = if ad.x > ad.y {
+            if ad.x > ad.z {
+                0
+            } else {
+                2
+            }
+        } else if ad.y > ad.z {
+            1
+        } else {
+            2
+        };
+        let swap = d[kz] < 0.0;
+        let perm = kz as u8 * 2 + swap as u8;
+        let r = Self {
+            o: ray.o,
+            perm,
+            s: Vec3A::ZERO,
+        };
+        let dp = r.permute(d);
+        Self {
+            s: Vec3A::new(dp.x / dp.z, dp.y / dp.z, 1.0 / dp.z),
+            ..r
+        }
+    }
+
+    /// (v[kx], v[ky], v[kz]); the branch is the same for every triangle tested against this
+    /// ray, so it is predicted.
+    #[inline(always)]
+    fn permute(&self, v: Vec3A) -> Vec3A {
+        match self.perm {
+            0 => Vec3A::new(v.y, v.z, v.x),
+            1 => Vec3A::new(v.z, v.y, v.x),
+            2 => Vec3A::new(v.z, v.x, v.y),
+            3 => Vec3A::new(v.x, v.z, v.y),
+            4 => Vec3A::new(v.x, v.y, v.z),
+            _ => Vec3A::new(v.y, v.x, v.z),
+        }
+    }
+
+    /// The vertex in the sheared ray space: (x − sx·z, y − sy·z, sz·z).
+    #[inline(always)]
+    fn shear(&self, p: Vec3A) -> Vec3A {
+        let q = self.permute(p - self.o);
+        Vec3A::new(q.x - self.s.x * q.z, q.y - self.s.y * q.z, self.s.z * q.z)
+    }
+}
+
 /// A triangle with vertices p0, p1, p2; its normal is (p1 − p0) × (p2 − p0).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Triangle {
@@ -24,33 +89,15 @@ impl Triangle {
     /// one of them.
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
-        let d = ray.d;
-        let ad = d.abs();
-        let kz = if ad.x > ad.y {
-            if ad.x > ad.z {
-                0
-            } else {
-                2
-            }
-        } else if ad.y > ad.z {
-            1
-        } else {
-            2
-        };
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
-        if d[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
-        let sx = d[kx] / d[kz];
-        let sy = d[ky] / d[kz];
-        let sz = 1.0 / d[kz];
-        let a = self.p[0] - ray.o;
-        let b = self.p[1] - ray.o;
-        let c = self.p[2] - ray.o;
-        let (ax, ay) = (a[kx] - sx * a[kz], a[ky] - sy * a[kz]);
-        let (bx, by) = (b[kx] - sx * b[kz], b[ky] - sy * b[kz]);
-        let (cx, cy) = (c[kx] - sx * c[kz], c[ky] - sy * c[kz]);
+        self.intersect_prepared(&TriangleRay::new(ray), t_max)
+    }
+
+    /// [`Triangle::intersect`] with the per-ray work (axis permutation and shear) done once
+    /// in `r`, for testing many triangles against the same ray.
+    #[inline]
+    pub fn intersect_prepared(&self, r: &TriangleRay, t_max: f32) -> Option<(f32, Vec2)> {
+        let (pa, pb, pc) = (r.shear(self.p[0]), r.shear(self.p[1]), r.shear(self.p[2]));
+        let (ax, ay, bx, by, cx, cy) = (pa.x, pa.y, pb.x, pb.y, pc.x, pc.y);
         let mut u = cx * by - cy * bx;
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;
@@ -79,7 +126,7 @@ impl Triangle {
         if !(inside(u, cx - bx, cy - by, s) && inside(v, ax - cx, ay - cy, s) && inside(w, bx - ax, by - ay, s)) {
             return None;
         }
-        let (az, bz, cz) = (sz * a[kz], sz * b[kz], sz * c[kz]);
+        let (az, bz, cz) = (pa.z, pb.z, pc.z);
         let tt = u * az + v * bz + w * cz;
         // t = tt / det must lie in (0, t_max): compare without dividing.
         if (det > 0.0 && (tt <= 0.0 || tt >= t_max * det)) || (det < 0.0 && (tt >= 0.0 || tt <= t_max * det)) {

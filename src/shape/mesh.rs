@@ -1,0 +1,282 @@
+//! Triangle meshes: one copy of the vertex and index arrays and its own BVH, shared by every
+//! instance that uses the same file (two-level BVH: the scene's hierarchy holds instances,
+//! each instance traverses its mesh's hierarchy in object space).
+
+use super::{AreaSample, Geometry, ShapeHit, Triangle, TriangleRay};
+use crate::accel::Bvh;
+use crate::math::{gamma, Aabb, Ray, Transform, Vec2, Vec3A};
+use crate::mesh::TriangleMesh;
+use crate::sampling::{square_to_triangle, Distribution1D};
+use std::sync::Arc;
+
+/// A loaded mesh with its hierarchy; triangles are stored in the hierarchy's leaf order.
+#[derive(Debug)]
+pub struct MeshData {
+    /// Vertices, normals, uvs and triangles (reordered into leaf order).
+    pub mesh: TriangleMesh,
+    /// Hierarchy over the triangles.
+    pub bvh: Bvh,
+    /// Seconds spent building `bvh`.
+    pub build_seconds: f64,
+}
+
+impl MeshData {
+    /// Builds the hierarchy over `mesh` and reorders its triangles to match.
+    pub fn new(mut mesh: TriangleMesh) -> Self {
+        let start = std::time::Instant::now();
+        let bounds: Vec<Aabb> = (0..mesh.indices.len())
+            .map(|i| tri_of(&mesh, i as u32).bounds())
+            .collect();
+        let mut bvh = Bvh::build(&bounds);
+        let order = std::mem::take(&mut bvh.order);
+        mesh.indices = order.iter().map(|&i| mesh.indices[i as usize]).collect();
+        if !mesh.face_materials.is_empty() {
+            mesh.face_materials = order.iter().map(|&i| mesh.face_materials[i as usize]).collect();
+        }
+        bvh.order = (0..order.len() as u32).collect();
+        renumber_vertices(&mut mesh);
+        Self {
+            mesh,
+            bvh,
+            build_seconds: start.elapsed().as_secs_f64(),
+        }
+    }
+
+    /// The object-space triangle `i`.
+    #[inline]
+    pub fn triangle(&self, i: u32) -> Triangle {
+        tri_of(&self.mesh, i)
+    }
+
+    /// Closest hit in object space.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
+        let mut best = None;
+        let r = TriangleRay::new(ray);
+        self.bvh.closest(ray, t_max, |tri, t_max| {
+            let (t, uv) = self.triangle(tri).intersect_prepared(&r, t_max)?;
+            best = Some(ShapeHit { t, uv, sub: tri });
+            Some(t)
+        });
+        best
+    }
+
+    /// Any hit in object space.
+    #[inline]
+    pub fn occludes(&self, ray: &Ray, t_max: f32) -> bool {
+        let r = TriangleRay::new(ray);
+        self.bvh.any(ray, t_max, |tri, t_max| {
+            self.triangle(tri).intersect_prepared(&r, t_max).is_some()
+        })
+    }
+
+    /// Bytes of vertex, index and hierarchy data.
+    pub fn memory_bytes(&self) -> usize {
+        let m = &self.mesh;
+        m.positions.len() * 12
+            + m.normals.len() * 12
+            + m.uvs.len() * 8
+            + m.indices.len() * 12
+            + m.face_materials.len() * 4
+            + self.bvh.memory_bytes()
+    }
+}
+
+#[inline]
+fn tri_of(m: &TriangleMesh, i: u32) -> Triangle {
+    let [a, b, c] = m.indices[i as usize];
+    let p = |k: u32| Vec3A::from_array(m.positions[k as usize]);
+    Triangle { p: [p(a), p(b), p(c)] }
+}
+
+/// One placement of a mesh in the scene.
+#[derive(Clone, Debug)]
+pub struct MeshInstance {
+    /// The shared mesh.
+    pub data: Arc<MeshData>,
+    /// Object → world.
+    pub to_world: Transform,
+    /// True when `to_world` is the identity (rays need no transforming).
+    pub identity: bool,
+    /// Interpolate vertex normals for shading.
+    pub smooth: bool,
+    /// World-space bounds.
+    pub bounds: Aabb,
+    /// World-space triangle areas as a distribution, for emissive meshes.
+    pub area_distribution: Option<Arc<Distribution1D>>,
+}
+
+impl MeshInstance {
+    /// Places `data` with `to_world`; `emissive` prepares area sampling.
+    pub fn new(data: Arc<MeshData>, to_world: Transform, smooth: bool, emissive: bool) -> Self {
+        let identity = to_world == Transform::IDENTITY;
+        let mut bounds = Aabb::EMPTY;
+        for p in &data.mesh.positions {
+            bounds = bounds.grow(to_world.point(Vec3A::from_array(*p)));
+        }
+        let area_distribution = emissive
+            .then(|| {
+                let areas: Vec<f32> = (0..data.mesh.indices.len() as u32)
+                    .map(|i| world_triangle(&data, &to_world, i).area())
+                    .collect();
+                Distribution1D::new(&areas).map(Arc::new)
+            })
+            .flatten();
+        Self {
+            data,
+            to_world,
+            identity,
+            smooth,
+            bounds,
+            area_distribution,
+        }
+    }
+
+    #[inline]
+    fn object_ray(&self, ray: &Ray) -> Ray {
+        if self.identity {
+            *ray
+        } else {
+            // The direction is not renormalised, so t is the same in both spaces.
+            Ray::new(
+                self.to_world.inv.transform_point3a(ray.o),
+                self.to_world.inv.transform_vector3a(ray.d),
+            )
+        }
+    }
+
+    /// Closest hit.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
+        self.data.intersect(&self.object_ray(ray), t_max)
+    }
+
+    /// Any hit.
+    #[inline]
+    pub fn occludes(&self, ray: &Ray, t_max: f32) -> bool {
+        self.data.occludes(&self.object_ray(ray), t_max)
+    }
+
+    /// Hit point, error bound, normals and uv of triangle `hit.sub`. The geometric normal is
+    /// turned to the side of the interpolated vertex normal when the mesh has normals (files
+    /// define their outside by their normals more reliably than by their winding).
+    pub fn geometry(&self, hit: &ShapeHit) -> Geometry {
+        let m = &self.data.mesh;
+        let tri = self.data.triangle(hit.sub);
+        let local = tri.geometry(hit.uv);
+        let (p, p_err) = if self.identity {
+            (local.p, local.p_err)
+        } else {
+            let l = self.to_world.m.matrix3;
+            let abs = crate::math::Mat3A::from_cols(l.x_axis.abs(), l.y_axis.abs(), l.z_axis.abs());
+            let p = self.to_world.point(local.p);
+            let err = abs * local.p_err + gamma(3) * (abs * local.p.abs() + self.to_world.m.translation.abs());
+            (p, err)
+        };
+        let mut n = if self.identity {
+            local.n
+        } else {
+            self.to_world.normal(local.n).normalize_or_zero()
+        };
+        let [a, b, c] = m.indices[hit.sub as usize];
+        let (b1, b2) = (hit.uv.x, hit.uv.y);
+        let b0 = 1.0 - b1 - b2;
+        let mut ns = n;
+        if !m.normals.is_empty() {
+            let v = |k: u32| Vec3A::from_array(m.normals[k as usize]);
+            let interp = b0 * v(a) + b1 * v(b) + b2 * v(c);
+            let interp = if self.identity {
+                interp
+            } else {
+                self.to_world.normal(interp)
+            };
+            if let Some(interp) = interp.try_normalize() {
+                if n.dot(interp) < 0.0 {
+                    n = -n;
+                }
+                if self.smooth {
+                    ns = interp;
+                }
+            }
+        }
+        let uv = if m.uvs.is_empty() {
+            hit.uv
+        } else {
+            let t = |k: u32| Vec2::from_array(m.uvs[k as usize]);
+            b0 * t(a) + b1 * t(b) + b2 * t(c)
+        };
+        Geometry { p, p_err, n, ns, uv }
+    }
+
+    /// Total world-space area.
+    pub fn area(&self) -> f32 {
+        match &self.area_distribution {
+            Some(d) => d.total() as f32,
+            None => (0..self.data.mesh.indices.len() as u32)
+                .map(|i| world_triangle(&self.data, &self.to_world, i).area())
+                .sum(),
+        }
+    }
+
+    /// A point uniform by area: a triangle chosen in proportion to its area, then a uniform
+    /// point in it; `None` unless the instance was prepared as emissive.
+    pub fn sample_area(&self, u: Vec2) -> Option<AreaSample> {
+        let d = self.area_distribution.as_ref()?;
+        let (i, ux) = d.sample(u.x);
+        let tri = world_triangle(&self.data, &self.to_world, i as u32);
+        let b = square_to_triangle(Vec2::new(ux, u.y));
+        let p = b.x * tri.p[0] + b.y * tri.p[1] + (1.0 - b.x - b.y) * tri.p[2];
+        let sh = ShapeHit {
+            t: 0.0,
+            uv: Vec2::ZERO,
+            sub: i as u32,
+        };
+        let n = self.geometry(&sh).n;
+        Some(AreaSample {
+            p,
+            n,
+            pdf_area: 1.0 / d.total() as f32,
+        })
+    }
+}
+
+fn world_triangle(data: &MeshData, t: &Transform, i: u32) -> Triangle {
+    let tri = data.triangle(i);
+    Triangle {
+        p: tri.p.map(|p| t.point(p)),
+    }
+}
+
+/// Renumbers vertices in the order the (leaf-ordered) triangles first use them, so that the
+/// vertices of neighbouring leaves are neighbours in memory (fewer cache misses per ray).
+fn renumber_vertices(mesh: &mut TriangleMesh) {
+    let n = mesh.positions.len();
+    let mut new_index = vec![u32::MAX; n];
+    let mut order = Vec::with_capacity(n);
+    for tri in mesh.indices.iter_mut() {
+        for v in tri.iter_mut() {
+            let slot = &mut new_index[*v as usize];
+            if *slot == u32::MAX {
+                *slot = order.len() as u32;
+                order.push(*v);
+            }
+            *v = *slot;
+        }
+    }
+    // Vertices no triangle uses go last, so every array keeps its length.
+    for (v, slot) in new_index.iter_mut().enumerate() {
+        if *slot == u32::MAX {
+            *slot = order.len() as u32;
+            order.push(v as u32);
+        }
+    }
+    let permute2 = |a: &Vec<[f32; 2]>| order.iter().map(|&v| a[v as usize]).collect::<Vec<_>>();
+    let permute3 = |a: &Vec<[f32; 3]>| order.iter().map(|&v| a[v as usize]).collect::<Vec<_>>();
+    mesh.positions = permute3(&mesh.positions);
+    if !mesh.normals.is_empty() {
+        mesh.normals = permute3(&mesh.normals);
+    }
+    if !mesh.uvs.is_empty() {
+        mesh.uvs = permute2(&mesh.uvs);
+    }
+}
