@@ -96,34 +96,24 @@ impl Bvh {
             return t_max;
         }
         let r = WideRay::new(ray);
-        let mut stack = [(0u32, 0.0f32); STACK];
-        let mut sp = 1usize;
-        while sp > 0 {
-            sp -= 1;
-            let (index, entry) = stack[sp];
-            if entry > t_max {
-                continue;
-            }
-            let n = &self.nodes[index as usize];
+        let mut stack = [(0.0f32, 0u32); STACK];
+        let mut sp = 0usize;
+        let mut node = 0u32;
+        loop {
+            let n = &self.nodes[node as usize];
             let t = n.intersect(&r, t_max);
-            // Hit lanes sorted by entry distance (insertion sort of at most four).
-            let mut lanes = [0usize; 4];
+            // Leaves are tested at once; interior children that the ray enters are collected.
+            let mut near = [(0.0f32, 0u32); 4];
             let mut k = 0;
             for lane in 0..4 {
-                if t[lane] < f32::INFINITY {
-                    let mut j = k;
-                    while j > 0 && t[lanes[j - 1]] > t[lane] {
-                        lanes[j] = lanes[j - 1];
-                        j -= 1;
-                    }
-                    lanes[j] = lane;
-                    k += 1;
+                if t[lane] == f32::INFINITY {
+                    continue;
                 }
-            }
-            // Leaves now, nearest first; interior children pushed farthest first.
-            for &lane in &lanes[..k] {
                 let count = n.count[lane];
-                if count != 0 && count != EMPTY && t[lane] <= t_max {
+                if count == 0 {
+                    near[k] = (t[lane], n.child[lane]);
+                    k += 1;
+                } else if count != EMPTY && t[lane] <= t_max {
                     let first = n.child[lane] as usize;
                     for &prim in &self.order[first..first + count as usize] {
                         if let Some(th) = hit(prim, t_max) {
@@ -132,14 +122,37 @@ impl Bvh {
                     }
                 }
             }
-            for &lane in lanes[..k].iter().rev() {
-                if n.count[lane] == 0 && t[lane] <= t_max {
-                    stack[sp] = (n.child[lane], t[lane]);
+            // Continue with the nearest child; the others wait on the stack, farthest deepest.
+            if k > 1 {
+                let v = &mut near[..k];
+                for i in 1..v.len() {
+                    let mut j = i;
+                    while j > 0 && v[j - 1].0 < v[j].0 {
+                        v.swap(j - 1, j);
+                        j -= 1;
+                    }
+                }
+                for &e in &v[..k - 1] {
+                    stack[sp] = e;
                     sp += 1;
                 }
             }
+            if k > 0 && near[k - 1].0 <= t_max {
+                node = near[k - 1].1;
+                continue;
+            }
+            // Pop the nearest pending node still in reach.
+            loop {
+                if sp == 0 {
+                    return t_max;
+                }
+                sp -= 1;
+                if stack[sp].0 <= t_max {
+                    break;
+                }
+            }
+            node = stack[sp].1;
         }
-        t_max
     }
 
     /// Any hit: true as soon as `hit(prim, t_max)` reports an intersection (shadow rays).
