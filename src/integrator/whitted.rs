@@ -5,7 +5,7 @@
 
 use super::{Integrator, RayStats};
 use crate::light::Light;
-use crate::material::{Material, TransportMode};
+use crate::material::{Bsdf, TransportMode};
 use crate::math::Ray;
 use crate::sampling::Rng;
 use crate::scene::{Interaction, Scene};
@@ -47,15 +47,15 @@ impl Whitted {
                 l += a.le(it.geo.n, it.wo);
             }
         }
-        let material = &scene.materials[it.material as usize];
+        let bsdf = scene.materials[it.material as usize].bsdf(it.geo.uv);
         let wo = it.frame.to_local(it.wo);
-        if material.has_smooth_part() {
-            l += self.direct(scene, &it, material, rng, stats);
+        if bsdf.has_smooth_part() {
+            l += self.direct(scene, &it, &bsdf, rng, stats);
         }
         if depth >= self.max_depth {
             return l;
         }
-        let lobes = material.specular(wo, TransportMode::Radiance);
+        let lobes = bsdf.specular(wo, TransportMode::Radiance);
         for lobe in [lobes.reflection, lobes.transmission].into_iter().flatten() {
             let w = lobe.weight.max_component();
             if w <= 0.0 {
@@ -82,14 +82,7 @@ impl Whitted {
     }
 
     /// Direct light Σ f·Li·|cos θ| / pdf from every light, with one shadow ray per sample.
-    fn direct(
-        &self,
-        scene: &Scene,
-        it: &Interaction,
-        material: &Material,
-        rng: &mut Rng,
-        stats: &mut RayStats,
-    ) -> Spectrum {
+    fn direct(&self, scene: &Scene, it: &Interaction, bsdf: &Bsdf, rng: &mut Rng, stats: &mut RayStats) -> Spectrum {
         let wo = it.frame.to_local(it.wo);
         let mut l = Spectrum::ZERO;
         for light in &scene.lights {
@@ -105,7 +98,7 @@ impl Whitted {
                     continue;
                 };
                 let wi = it.frame.to_local(ls.wi);
-                let f = material.eval(wo, wi);
+                let f = bsdf.eval(wo, wi, TransportMode::Radiance);
                 if f.is_black() {
                     continue;
                 }

@@ -1,6 +1,6 @@
 //! Smooth dielectric interface: Fresnel-weighted mirror reflection and Snell refraction.
 
-use super::{fresnel_dielectric, refract, SpecularLobe, SpecularLobes, TransportMode};
+use super::{fresnel_dielectric, refract, BsdfSample, SpecularLobe, SpecularLobes, TransportMode};
 use crate::math::Vec3A;
 use crate::spectrum::Spectrum;
 
@@ -46,6 +46,37 @@ impl Dielectric {
             reflection,
             transmission,
         }
+    }
+
+    /// Reflection with probability F, else refraction (pbrt-v4 §9.5): weights 1 and, for
+    /// radiance, 1/η_rel²; the pdf is the discrete probability of the chosen event.
+    pub fn sample(&self, wo: Vec3A, uc: f32, mode: TransportMode) -> Option<BsdfSample> {
+        let f = fresnel_dielectric(wo.z, self.eta);
+        if uc < f {
+            return Some(BsdfSample {
+                wi: Vec3A::new(-wo.x, -wo.y, wo.z),
+                weight: Spectrum::ONE,
+                pdf: f,
+                delta: true,
+            });
+        }
+        let (eta_rel, n) = if wo.z > 0.0 {
+            (self.eta, Vec3A::Z)
+        } else {
+            (1.0 / self.eta, -Vec3A::Z)
+        };
+        let wi = refract(wo, n, eta_rel)?;
+        let scale = if mode == TransportMode::Radiance {
+            1.0 / (eta_rel * eta_rel)
+        } else {
+            1.0
+        };
+        Some(BsdfSample {
+            wi,
+            weight: Spectrum::splat(scale),
+            pdf: 1.0 - f,
+            delta: true,
+        })
     }
 }
 

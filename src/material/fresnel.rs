@@ -1,6 +1,7 @@
 //! Fresnel equations, Snell's law and the mirror reflection, in the local frame.
 
 use crate::math::Vec3A;
+use crate::spectrum::Spectrum;
 
 /// Mirror direction of `w` about the normal `n`: 2(w·n)n − w.
 #[inline]
@@ -42,6 +43,93 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
     0.5 * (r_parl * r_parl + r_perp * r_perp)
 }
 
+/// Fresnel reflectance of a conductor with complex index η + i·k (per channel), unpolarised,
+/// at incidence cos θ (pbrt-v4 §9.3.6, `FrComplex`).
+pub fn fresnel_conductor(cos_i: f32, eta: Spectrum, k: Spectrum) -> Spectrum {
+    let c = cos_i.abs().min(1.0);
+    let one = |e: f32, k: f32| -> f32 {
+        let eta = Complex { re: e, im: k };
+        let sin2 = 1.0 - c * c;
+        let sin2_t = Complex { re: sin2, im: 0.0 }.div(eta.mul(eta));
+        let cos_t = Complex {
+            re: 1.0 - sin2_t.re,
+            im: -sin2_t.im,
+        }
+        .sqrt();
+        let ci = Complex { re: c, im: 0.0 };
+        let r_parl = eta.mul(ci).sub(cos_t).div(eta.mul(ci).add(cos_t));
+        let r_perp = ci.sub(eta.mul(cos_t)).div(ci.add(eta.mul(cos_t)));
+        0.5 * (r_parl.norm2() + r_perp.norm2())
+    };
+    Spectrum::rgb(one(eta.0.x, k.0.x), one(eta.0.y, k.0.y), one(eta.0.z, k.0.z))
+}
+
+/// Hemispherical average of the dielectric Fresnel reflectance seen from the side with
+/// relative index `eta` (F_dr = ∫ F(cos θ) 2 cos θ sin θ dθ), by the midpoint rule; used by
+/// the plastic BSDF for light reflected back into the coating.
+pub fn fresnel_diffuse_reflectance(eta: f32) -> f32 {
+    let n = 512;
+    (0..n)
+        .map(|i| {
+            let c = (i as f32 + 0.5) / n as f32; // cos θ, with d(cos²θ) = 2 cos θ d(cos θ)
+            fresnel_dielectric(c, eta) * 2.0 * c / n as f32
+        })
+        .sum()
+}
+
+#[derive(Clone, Copy)]
+struct Complex {
+    re: f32,
+    im: f32,
+}
+
+impl Complex {
+    fn add(self, o: Complex) -> Complex {
+        Complex {
+            re: self.re + o.re,
+            im: self.im + o.im,
+        }
+    }
+    fn sub(self, o: Complex) -> Complex {
+        Complex {
+            re: self.re - o.re,
+            im: self.im - o.im,
+        }
+    }
+    fn mul(self, o: Complex) -> Complex {
+        Complex {
+            re: self.re * o.re - self.im * o.im,
+            im: self.re * o.im + self.im * o.re,
+        }
+    }
+    fn div(self, o: Complex) -> Complex {
+        let d = o.re * o.re + o.im * o.im;
+        Complex {
+            re: (self.re * o.re + self.im * o.im) / d,
+            im: (self.im * o.re - self.re * o.im) / d,
+        }
+    }
+    fn norm2(self) -> f32 {
+        self.re * self.re + self.im * self.im
+    }
+    fn sqrt(self) -> Complex {
+        let n = self.norm2().sqrt();
+        if n == 0.0 {
+            return Complex { re: 0.0, im: 0.0 };
+        }
+        let t1 = (0.5 * (n + self.re.abs())).sqrt();
+        let t2 = 0.5 * self.im / t1;
+        if self.re >= 0.0 {
+            Complex { re: t1, im: t2 }
+        } else {
+            Complex {
+                re: t2.abs(),
+                im: t1.copysign(self.im),
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -59,6 +147,22 @@ mod tests {
         // Brewster's angle atan(1.5): the p polarisation vanishes, R = R_s / 2 ≈ 0.0740.
         let cb = 1.5f32.atan().cos();
         assert!((fresnel_dielectric(cb, 1.5) - 0.0740).abs() < 1e-3);
+    }
+
+    #[test]
+    fn conductor_fresnel_limits() {
+        // k = 0 reduces to the dielectric formula; gold at normal incidence is
+        // ((η−1)² + k²)/((η+1)² + k²) per channel.
+        let f = fresnel_conductor(0.6, Spectrum::splat(1.5), Spectrum::ZERO);
+        assert!((f.0.x - fresnel_dielectric(0.6, 1.5)).abs() < 1e-5);
+        let (e, k) = (0.143f32, 3.983f32);
+        let exact = ((e - 1.0).powi(2) + k * k) / ((e + 1.0).powi(2) + k * k);
+        let f = fresnel_conductor(1.0, Spectrum::splat(e), Spectrum::splat(k));
+        assert!((f.0.x - exact).abs() < 1e-4, "{f:?} vs {exact}");
+        assert!((fresnel_conductor(0.0, Spectrum::splat(e), Spectrum::splat(k)).0.x - 1.0).abs() < 1e-4);
+        // Internal diffuse Fresnel reflectance of glass seen from inside is about 0.6.
+        let fdr = fresnel_diffuse_reflectance(1.0 / 1.5);
+        assert!((fdr - 0.596).abs() < 0.01, "{fdr}");
     }
 
     #[test]

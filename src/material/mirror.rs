@@ -1,6 +1,6 @@
 //! Perfect specular reflection: wi = reflect(wo), weight R.
 
-use super::{SpecularLobe, SpecularLobes};
+use super::{BsdfSample, SpecularLobe, SpecularLobes};
 use crate::math::Vec3A;
 use crate::spectrum::Spectrum;
 
@@ -21,5 +21,15 @@ impl Mirror {
             }),
             transmission: None,
         }
+    }
+
+    /// The mirror direction, weight R (a delta lobe: pdf is the discrete probability 1).
+    pub fn sample(&self, wo: Vec3A) -> Option<BsdfSample> {
+        Some(BsdfSample {
+            wi: Vec3A::new(-wo.x, -wo.y, wo.z),
+            weight: self.reflectance,
+            pdf: 1.0,
+            delta: true,
+        })
     }
 }

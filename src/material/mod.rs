@@ -1,31 +1,50 @@
 //! Materials and their BSDFs, written in the local shading frame.
 //!
-//! Conventions (kept by every BSDF here and by the integrators):
-//! - Directions are in the local frame where +z is the surface's geometric normal as the
-//!   shape defines it (outwards for spheres), and both `wo` and `wi` point *away* from the
-//!   surface. A direction with z < 0 is on the back side.
-//! - [`Material::eval`] returns the BSDF value f(wo, wi) **without** the cosine factor; the
-//!   integrator multiplies by |cos θi|.
-//! - Delta (perfectly specular) lobes have no `eval`; [`Material::specular`] lists their
-//!   outgoing directions with the weight f·|cos θi|/pdf each carries.
-//! - Diffuse and Phong surfaces reflect on both sides; dielectrics know inside from outside
-//!   by the sign of `wo.z`.
+//! A [`Material`] holds parameters that may be textures; at a hit it becomes a [`Bsdf`] with
+//! plain values (`Material::bsdf(uv)`), made of one lobe or a blend of two. Conventions, kept
+//! by every BSDF here and by the integrators:
+//! - Directions are in the local frame where +z is the shading normal, and both `wo` and
+//!   `wi` point *away* from the surface. A direction with z < 0 is on the back side.
+//! - `eval` returns the BSDF value f(wo, wi) **without** the cosine factor; the integrator
+//!   multiplies by |cos θi|. `pdf` is per unit solid angle of wi.
+//! - `sample(wo, uc, u, mode)` takes its random numbers as arguments and returns the weight
+//!   f·|cos θi|/pdf. Delta (perfectly specular) lobes have no `eval` or `pdf`: their samples
+//!   say `delta` and their pdf is the discrete probability of choosing them. Whitted ray
+//!   tracing uses [`Bsdf::specular`] instead, which lists every delta direction.
+//! - Two-sided handling: every reflection-only BSDF (diffuse, Phong, mirror, conductor,
+//!   plastic) reflects on both sides, evaluated in the hemisphere of wo; dielectrics know
+//!   inside from outside by the sign of `wo.z` (the normal points outside).
 //! - [`TransportMode`] says whether radiance (from the camera) or importance (from lights,
 //!   for photon mapping) is carried: refraction scales radiance by 1/η² but not importance.
 
+mod bsdf;
+mod conductor;
 mod dielectric;
 mod diffuse;
 mod fresnel;
+mod microfacet;
 mod mirror;
 mod phong;
+mod plastic;
+mod rough_dielectric;
+mod texture;
 
+#[cfg(test)]
+mod chi2;
+
+pub use bsdf::{Bsdf, Lobe};
+pub use conductor::{conductor_preset, Conductor};
 pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
-pub use fresnel::{fresnel_dielectric, reflect, refract};
+pub use fresnel::{fresnel_conductor, fresnel_dielectric, fresnel_diffuse_reflectance, reflect, refract};
+pub use microfacet::{Ggx, SMOOTH_ALPHA};
 pub use mirror::Mirror;
 pub use phong::Phong;
+pub use plastic::Plastic;
+pub use rough_dielectric::RoughDielectric;
+pub use texture::Texture;
 
-use crate::math::Vec3A;
+use crate::math::{Vec2, Vec3A};
 use crate::spectrum::Spectrum;
 
 /// What a path carries: radiance (camera paths) or importance (light paths, photons).
@@ -37,6 +56,19 @@ pub enum TransportMode {
     Importance,
 }
 
+/// A sampled direction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BsdfSample {
+    /// Direction in the local frame, away from the surface.
+    pub wi: Vec3A,
+    /// f·|cos θi| / pdf.
+    pub weight: Spectrum,
+    /// Solid-angle density of `wi`, or the probability of the chosen delta lobe.
+    pub pdf: f32,
+    /// True when `wi` came from a delta lobe.
+    pub delta: bool,
+}
+
 /// One perfectly specular outgoing direction and its weight f·|cos θi|/pdf.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpecularLobe {
@@ -46,7 +78,7 @@ pub struct SpecularLobe {
     pub weight: Spectrum,
 }
 
-/// The specular lobes of a material at one `wo`: at most a reflection and a transmission.
+/// The specular lobes of a BSDF at one `wo`: at most a reflection and a transmission.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SpecularLobes {
     /// Mirror reflection, if any.
@@ -55,53 +87,156 @@ pub struct SpecularLobes {
     pub transmission: Option<SpecularLobe>,
 }
 
-/// The closed set of materials.
+/// The parameters of one lobe, possibly textured.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Material {
-    /// Lambertian diffuse.
-    Diffuse(Diffuse),
-    /// Energy-normalised Phong (diffuse + glossy lobe).
-    Phong(Phong),
+pub enum LobeMaterial {
+    /// Lambertian.
+    Diffuse {
+        /// Reflectance ρ.
+        reflectance: Texture,
+    },
+    /// Modified Phong.
+    Phong {
+        /// k_d.
+        diffuse: Texture,
+        /// k_s.
+        specular: Texture,
+        /// Exponent n.
+        exponent: f32,
+    },
     /// Perfect mirror.
-    Mirror(Mirror),
-    /// Smooth dielectric (glass, water) with exact Fresnel.
-    Dielectric(Dielectric),
+    Mirror {
+        /// Reflectance R.
+        reflectance: Texture,
+    },
+    /// Smooth or rough dielectric.
+    Dielectric {
+        /// Relative index η (interior over exterior).
+        eta: f32,
+        /// GGX roughness (0 = smooth).
+        alpha: f32,
+    },
+    /// Smooth or rough conductor.
+    Conductor {
+        /// Real index per channel.
+        eta: Spectrum,
+        /// Absorption per channel.
+        k: Spectrum,
+        /// GGX roughness.
+        alpha: f32,
+    },
+    /// Diffuse under a dielectric coating.
+    Plastic {
+        /// Base reflectance.
+        diffuse: Texture,
+        /// Coating index.
+        eta: f32,
+        /// Coating roughness.
+        alpha: f32,
+        /// Precomputed internal diffuse Fresnel reflectance.
+        fdr_internal: f32,
+    },
 }
 
-impl Material {
-    /// f(wo, wi) of the non-delta part (zero for purely specular materials).
+impl LobeMaterial {
+    /// The lobe with its textures looked up at `uv`.
     #[inline]
-    pub fn eval(&self, wo: Vec3A, wi: Vec3A) -> Spectrum {
+    pub fn lobe(&self, uv: Vec2) -> Lobe {
         match self {
-            Material::Diffuse(m) => m.eval(wo, wi),
-            Material::Phong(m) => m.eval(wo, wi),
-            Material::Mirror(_) | Material::Dielectric(_) => Spectrum::ZERO,
+            LobeMaterial::Diffuse { reflectance } => Lobe::Diffuse(Diffuse {
+                reflectance: reflectance.eval(uv),
+            }),
+            LobeMaterial::Phong {
+                diffuse,
+                specular,
+                exponent,
+            } => Lobe::Phong(Phong {
+                diffuse: diffuse.eval(uv),
+                specular: specular.eval(uv),
+                exponent: *exponent,
+            }),
+            LobeMaterial::Mirror { reflectance } => Lobe::Mirror(Mirror {
+                reflectance: reflectance.eval(uv),
+            }),
+            LobeMaterial::Dielectric { eta, alpha } => {
+                if *alpha < SMOOTH_ALPHA {
+                    Lobe::Dielectric(Dielectric { eta: *eta })
+                } else {
+                    Lobe::RoughDielectric(RoughDielectric {
+                        eta: *eta,
+                        alpha: *alpha,
+                    })
+                }
+            }
+            LobeMaterial::Conductor { eta, k, alpha } => Lobe::Conductor(Conductor {
+                eta: *eta,
+                k: *k,
+                alpha: *alpha,
+            }),
+            LobeMaterial::Plastic {
+                diffuse,
+                eta,
+                alpha,
+                fdr_internal,
+            } => Lobe::Plastic(Plastic {
+                diffuse: diffuse.eval(uv),
+                eta: *eta,
+                alpha: *alpha,
+                fdr_internal: *fdr_internal,
+            }),
         }
     }
 
-    /// True when the material has a non-delta part that light sampling can reach.
-    #[inline]
-    pub fn has_smooth_part(&self) -> bool {
-        matches!(self, Material::Diffuse(_) | Material::Phong(_))
+    /// A short lowercase name.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            LobeMaterial::Diffuse { .. } => "diffuse",
+            LobeMaterial::Phong { .. } => "phong",
+            LobeMaterial::Mirror { .. } => "mirror",
+            LobeMaterial::Dielectric { alpha, .. } if *alpha >= SMOOTH_ALPHA => "rough dielectric",
+            LobeMaterial::Dielectric { .. } => "dielectric",
+            LobeMaterial::Conductor { .. } => "conductor",
+            LobeMaterial::Plastic { .. } => "plastic",
+        }
+    }
+}
+
+/// A material: one lobe, or a blend (1 − w)·a + w·b of two.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// The (first) lobe.
+    pub a: LobeMaterial,
+    /// The second lobe and its weight w, for blends.
+    pub b: Option<(LobeMaterial, f32)>,
+}
+
+impl Material {
+    /// A single-lobe material.
+    pub fn single(a: LobeMaterial) -> Self {
+        Self { a, b: None }
     }
 
-    /// The delta lobes at `wo` (empty for diffuse and Phong).
+    /// A Lambertian material of constant reflectance.
+    pub fn diffuse(reflectance: Spectrum) -> Self {
+        Self::single(LobeMaterial::Diffuse {
+            reflectance: Texture::Constant(reflectance),
+        })
+    }
+
+    /// The BSDF at surface coordinates `uv`.
     #[inline]
-    pub fn specular(&self, wo: Vec3A, mode: TransportMode) -> SpecularLobes {
-        match self {
-            Material::Mirror(m) => m.specular(wo),
-            Material::Dielectric(m) => m.specular(wo, mode),
-            Material::Diffuse(_) | Material::Phong(_) => SpecularLobes::default(),
+    pub fn bsdf(&self, uv: Vec2) -> Bsdf {
+        Bsdf {
+            a: self.a.lobe(uv),
+            b: self.b.as_ref().map(|(m, w)| (m.lobe(uv), *w)),
         }
     }
 
     /// A short lowercase name for `lancer info`.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Material::Diffuse(_) => "diffuse",
-            Material::Phong(_) => "phong",
-            Material::Mirror(_) => "mirror",
-            Material::Dielectric(_) => "dielectric",
+    pub fn kind(&self) -> String {
+        match &self.b {
+            None => self.a.kind().to_string(),
+            Some((b, w)) => format!("blend of {} and {} (weight {w})", self.a.kind(), b.kind()),
         }
     }
 }

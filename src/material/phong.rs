@@ -2,8 +2,9 @@
 //! (Lafortune & Willems 1994, "Using the modified Phong reflectance model for physically
 //! based rendering"), where α is the angle between wi and the mirror direction of wo.
 
-use super::same_hemisphere;
-use crate::math::{Vec3A, INV_PI};
+use super::{same_hemisphere, BsdfSample};
+use crate::math::{Frame, Vec2, Vec3A, INV_PI, PI};
+use crate::sampling::square_to_cosine_hemisphere;
 use crate::spectrum::Spectrum;
 
 /// Modified Phong BRDF. With k_d + k_s ≤ 1 per channel (checked when a scene is loaded) it
@@ -29,6 +30,58 @@ impl Phong {
         let cos_a = r.dot(wi).max(0.0);
         let lobe = (self.exponent + 2.0) * 0.5 * INV_PI * cos_a.powf(self.exponent);
         self.diffuse * INV_PI + self.specular * lobe
+    }
+
+    /// Probability of sampling the glossy lobe rather than the diffuse one, ∝ their albedos.
+    #[inline]
+    fn specular_probability(&self) -> f32 {
+        let (d, s) = (self.diffuse.average(), self.specular.average());
+        if d + s > 0.0 {
+            s / (d + s)
+        } else {
+            0.5
+        }
+    }
+
+    /// Mixture pdf: (1 − p_s)·|cos θi|/π + p_s·(n+1)/(2π)·cos^n α.
+    #[inline]
+    pub fn pdf(&self, wo: Vec3A, wi: Vec3A) -> f32 {
+        if !same_hemisphere(wo, wi) {
+            return 0.0;
+        }
+        let ps = self.specular_probability();
+        let r = Vec3A::new(-wo.x, -wo.y, wo.z);
+        let cos_a = r.dot(wi).max(0.0);
+        (1.0 - ps) * wi.z.abs() * INV_PI + ps * (self.exponent + 1.0) * 0.5 * INV_PI * cos_a.powf(self.exponent)
+    }
+
+    /// Picks the diffuse lobe (cosine sampling) or the glossy lobe (cos^n α around the mirror
+    /// direction, cos α = u^(1/(n+1))) with `uc`, and weights by the mixture pdf.
+    pub fn sample(&self, wo: Vec3A, uc: f32, u: Vec2) -> Option<BsdfSample> {
+        let ps = self.specular_probability();
+        let wi = if uc < ps {
+            let r = Vec3A::new(-wo.x, -wo.y, wo.z).normalize();
+            let cos_a = u.x.powf(1.0 / (self.exponent + 1.0));
+            let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
+            let phi = 2.0 * PI * u.y;
+            Frame::from_normal(r).to_world(Vec3A::new(sin_a * phi.cos(), sin_a * phi.sin(), cos_a))
+        } else {
+            let mut w = square_to_cosine_hemisphere(u);
+            if wo.z < 0.0 {
+                w.z = -w.z;
+            }
+            w
+        };
+        let pdf = self.pdf(wo, wi);
+        if pdf <= 0.0 {
+            return None;
+        }
+        Some(BsdfSample {
+            wi,
+            weight: self.eval(wo, wi) * (wi.z.abs() / pdf),
+            pdf,
+            delta: false,
+        })
     }
 }
 

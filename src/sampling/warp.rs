@@ -17,6 +17,14 @@ pub fn square_to_disk_concentric(u: Vec2) -> Vec2 {
     r * Vec2::new(theta.cos(), theta.sin())
 }
 
+/// Cosine-weighted direction on the +z hemisphere (Malley's method: a uniform disk point
+/// lifted to the hemisphere); pdf cos θ / π.
+pub fn square_to_cosine_hemisphere(u: Vec2) -> Vec3A {
+    let d = square_to_disk_concentric(u);
+    let z = (1.0 - d.length_squared()).max(0.0).sqrt();
+    Vec3A::new(d.x, d.y, z)
+}
+
 /// Tent distribution on [−1, 1] with density 1 − |x|, by inverting its CDF.
 pub fn square_to_tent(u: f32) -> f32 {
     if u < 0.5 {
@@ -86,6 +94,21 @@ mod tests {
             counts[ring * 8 + sector] += 1.0;
         }
         check_cells(&counts, &[n as f64 / 64.0; 64]);
+    }
+
+    #[test]
+    fn cosine_hemisphere_matches_its_density() {
+        // P(θ < t) = sin² t for the cosine density: bins of equal sin²θ have equal mass.
+        let mut rng = Rng::new(6, 1);
+        let n = 50_000;
+        let mut counts = vec![0.0; 10];
+        for _ in 0..n {
+            let d = square_to_cosine_hemisphere(rng.uniform2());
+            assert!(d.z >= 0.0 && (d.length() - 1.0).abs() < 1e-5);
+            let s2 = 1.0 - d.z * d.z;
+            counts[((s2 * 10.0) as usize).min(9)] += 1.0;
+        }
+        check_cells(&counts, &[n as f64 / 10.0; 10]);
     }
 
     #[test]

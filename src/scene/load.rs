@@ -9,7 +9,7 @@ use crate::accel::Accel;
 use crate::camera::{tan_half_extents, Camera, Perspective, ThinLens};
 use crate::integrator::{IntegratorConfig, Whitted};
 use crate::light::{AreaLight, Light, PointLight};
-use crate::material::{Dielectric, Diffuse, Material, Mirror, Phong};
+use crate::material::{conductor_preset, fresnel_diffuse_reflectance, LobeMaterial, Material, Texture};
 use crate::math::{Affine3A, Mat4, Transform, Vec3, Vec3A, Vec4};
 use crate::mesh::load_mesh;
 use crate::shape::{MeshData, MeshInstance};
@@ -114,14 +114,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
         }),
     };
 
-    let mut materials = Vec::new();
-    let mut material_names = Vec::new();
-    let mut by_name = HashMap::new();
-    for (name, m) in &desc.materials {
-        by_name.insert(name.get_ref().clone(), materials.len() as u32);
-        materials.push(build_material(m)?);
-        material_names.push(name.get_ref().clone());
-    }
+    let (mut materials, mut material_names, by_name) = build_materials(&desc.materials)?;
 
     let mut shapes = Vec::new();
     let mut prims = Vec::new();
@@ -142,9 +135,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                 SpanError::new(name.span(), format!("unknown material `{}` ({known})", name.get_ref()))
             })?,
             None => *default_material.get_or_insert_with(|| {
-                materials.push(Material::Diffuse(Diffuse {
-                    reflectance: Spectrum::splat(0.5),
-                }));
+                materials.push(Material::diffuse(Spectrum::splat(0.5)));
                 material_names.push("<default diffuse>".to_string());
                 materials.len() as u32 - 1
             }),
@@ -288,35 +279,138 @@ fn build_camera(
     Ok((camera, fov))
 }
 
-fn build_material(m: &Located<MaterialDesc>) -> Result<Material, SpanError> {
-    Ok(match &m.value {
-        MaterialDesc::Diffuse(d) => Material::Diffuse(Diffuse {
-            reflectance: d.reflectance.spectrum(),
-        }),
-        MaterialDesc::Mirror(d) => Material::Mirror(Mirror {
-            reflectance: d.reflectance.spectrum(),
-        }),
-        MaterialDesc::Dielectric(d) => Material::Dielectric(Dielectric {
+fn texture(t: &TextureDesc) -> Texture {
+    match t {
+        TextureDesc::Constant(c) => Texture::Constant(c.spectrum()),
+        TextureDesc::Procedural(ProceduralTexture::Checkerboard { color0, color1, scale }) => Texture::Checkerboard {
+            color0: color0.spectrum(),
+            color1: color1.spectrum(),
+            scale: scale.0,
+        },
+    }
+}
+
+/// The lobe of a non-blend material (`None` for blends, which `build_materials` resolves).
+fn build_lobe(m: &Located<MaterialDesc>) -> Result<Option<LobeMaterial>, SpanError> {
+    Ok(Some(match &m.value {
+        MaterialDesc::Diffuse(d) => LobeMaterial::Diffuse {
+            reflectance: texture(&d.reflectance),
+        },
+        MaterialDesc::Mirror(d) => LobeMaterial::Mirror {
+            reflectance: texture(&d.reflectance),
+        },
+        MaterialDesc::Dielectric(d) => LobeMaterial::Dielectric {
             eta: d.ior.0 / d.ext_ior.0,
-        }),
+            alpha: 0.0,
+        },
+        MaterialDesc::RoughDielectric(d) => LobeMaterial::Dielectric {
+            eta: d.ior.0 / d.ext_ior.0,
+            alpha: d.alpha.0,
+        },
         MaterialDesc::Phong(p) => {
-            let (kd, ks) = (p.diffuse.spectrum(), p.specular.spectrum());
-            if (kd + ks).max_component() > 1.0 + 1e-6 {
+            let (kd, ks) = (texture(&p.diffuse), texture(&p.specular));
+            let sum = match (&kd, &ks) {
+                (Texture::Constant(a), Texture::Constant(b)) => (*a + *b).max_component(),
+                _ => kd.max_value() + ks.max_value(),
+            };
+            if sum > 1.0 + 1e-6 {
                 return Err(SpanError::new(
                     m.span.clone(),
                     format!(
-                        "phong: diffuse + specular must not exceed 1 in any channel (energy conservation), found {:?}",
-                        (kd + ks).to_array()
+                        "phong: diffuse + specular must not exceed 1 in any channel (energy conservation), found {sum}"
                     ),
                 ));
             }
-            Material::Phong(Phong {
+            LobeMaterial::Phong {
                 diffuse: kd,
                 specular: ks,
                 exponent: p.exponent.0,
-            })
+            }
         }
-    })
+        MaterialDesc::Conductor(c) => {
+            let (eta, k) = match (&c.preset, &c.eta, &c.k) {
+                (Some(p), None, None) => conductor_preset(p.get_ref()).ok_or_else(|| {
+                    SpanError::new(
+                        p.span(),
+                        format!(
+                            "unknown conductor preset `{}`, expected one of `Au`, `Ag`, `Cu`, `Al`",
+                            p.get_ref()
+                        ),
+                    )
+                })?,
+                (None, Some(eta), Some(k)) => (eta.get_ref().spectrum(), k.get_ref().spectrum()),
+                _ => {
+                    return Err(SpanError::new(
+                        m.span.clone(),
+                        "a conductor needs either `preset` or both `eta` and `k`",
+                    ))
+                }
+            };
+            LobeMaterial::Conductor {
+                eta,
+                k,
+                alpha: c.alpha.0,
+            }
+        }
+        MaterialDesc::Plastic(p) => {
+            let eta = p.ior.0;
+            LobeMaterial::Plastic {
+                diffuse: texture(&p.diffuse),
+                eta,
+                alpha: p.alpha.0,
+                fdr_internal: fresnel_diffuse_reflectance(1.0 / eta),
+            }
+        }
+        MaterialDesc::Blend(_) => return Ok(None),
+    }))
+}
+
+/// Materials, their names, and the index of each name.
+type MaterialTable = (Vec<Material>, Vec<String>, HashMap<String, u32>);
+
+/// All named materials, blends resolved to the lobes they name.
+fn build_materials(descs: &[NamedMaterial]) -> Result<MaterialTable, SpanError> {
+    let mut lobes: HashMap<&str, LobeMaterial> = HashMap::new();
+    for (name, m) in descs {
+        if let Some(l) = build_lobe(m)? {
+            lobes.insert(name.get_ref().as_str(), l);
+        }
+    }
+    let mut materials = Vec::new();
+    let mut names = Vec::new();
+    let mut by_name = HashMap::new();
+    for (name, m) in descs {
+        let material = match &m.value {
+            MaterialDesc::Blend(b) => {
+                let find = |n: &Spanned<String>| {
+                    lobes.get(n.get_ref().as_str()).cloned().ok_or_else(|| {
+                        let what = if descs.iter().any(|(d, _)| d.get_ref() == n.get_ref()) {
+                            "is itself a blend (blends of blends are not supported)"
+                        } else {
+                            "is not defined"
+                        };
+                        SpanError::new(n.span(), format!("blend: material `{}` {what}", n.get_ref()))
+                    })
+                };
+                let w = b.weight.get_ref().0;
+                if w > 1.0 {
+                    return Err(SpanError::new(
+                        b.weight.span(),
+                        format!("blend: expected a weight in [0, 1], found {w}"),
+                    ));
+                }
+                Material {
+                    a: find(&b.materials[0])?,
+                    b: Some((find(&b.materials[1])?, w)),
+                }
+            }
+            _ => Material::single(lobes[name.get_ref().as_str()].clone()),
+        };
+        by_name.insert(name.get_ref().clone(), materials.len() as u32);
+        materials.push(material);
+        names.push(name.get_ref().clone());
+    }
+    Ok((materials, names, by_name))
 }
 
 fn build_geometry(s: &Located<ShapeDesc>, t: &Transform) -> Result<Vec<Shape>, SpanError> {
@@ -461,7 +555,7 @@ impl MeshCache {
                         fm.diffuse.map(|kd| {
                             let kd =
                                 Spectrum::from_array(kd.map(|c| if c.is_finite() { c.clamp(0.0, 1.0) } else { 0.5 }));
-                            lib.materials.push(Material::Diffuse(Diffuse { reflectance: kd }));
+                            lib.materials.push(Material::diffuse(kd));
                             lib.names.push(format!("{}:{}", m.file.get_ref(), fm.name));
                             lib.materials.len() as u32 - 1
                         })

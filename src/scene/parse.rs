@@ -135,6 +135,10 @@ fn parse_materials(v: Val<'_>) -> Result<Vec<NamedMaterial>, SpanError> {
             MaterialKind::Mirror => MaterialDesc::Mirror(de(rest)?),
             MaterialKind::Dielectric => MaterialDesc::Dielectric(de(rest)?),
             MaterialKind::Phong => MaterialDesc::Phong(de(rest)?),
+            MaterialKind::Conductor => MaterialDesc::Conductor(de(rest)?),
+            MaterialKind::RoughDielectric => MaterialDesc::RoughDielectric(de(rest)?),
+            MaterialKind::Plastic => MaterialDesc::Plastic(de(rest)?),
+            MaterialKind::Blend => MaterialDesc::Blend(de(rest)?),
         };
         out.push((name, Located { span, value: m }));
     }
