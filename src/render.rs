@@ -83,7 +83,11 @@ pub fn render(
     let threads = pool.current_num_threads();
     let start = Instant::now();
     let out = pool.install(|| match &scene.integrator {
-        IntegratorConfig::Whitted(w) => render_with(scene, w, opts, cancel, on_progress),
+        IntegratorConfig::Whitted(i) => render_with(scene, i, opts, cancel, on_progress),
+        IntegratorConfig::Path(i) => render_with(scene, i, opts, cancel, on_progress),
+        IntegratorConfig::Direct(i) => render_with(scene, i, opts, cancel, on_progress),
+        IntegratorConfig::Ao(i) => render_with(scene, i, opts, cancel, on_progress),
+        IntegratorConfig::Aov(i) => render_with(scene, i, opts, cancel, on_progress),
     });
     let (film, stats, interrupted) = out;
     Ok(RenderOutput {

@@ -77,7 +77,7 @@ pov_report() { # LABEL TIME
     fi
 }
 
-echo "scene: scenes/cornell.toml vs bench/povray/cornell.pov, ${WIDTH}x${HEIGHT}, $SPP spp, $THREADS threads, best of $RUNS"
+echo "scene: bench/povray/cornell.toml vs bench/povray/cornell.pov, ${WIDTH}x${HEIGHT}, $SPP spp, $THREADS threads, best of $RUNS"
 echo "$pov_version:"
 log="$out/pov_area2.log"; pov2="$(pov_render 2)"; pov_report "2x2 jittered area light (soft)" "$pov2"
 log="$out/pov_area1.log"; pov1="$(pov_render 1)"; pov_report "1x1 area light (1 shadow ray)" "$pov1"
@@ -92,7 +92,7 @@ cargo build --release --quiet
 bin="target/release/lancer"
 [[ -x "$bin" ]] || { echo "no $bin after the build" >&2; exit 1; }
 log="$out/lancer.log"
-lancer="$(best_of "$bin" render scenes/cornell.toml -o "$out/lancer.png" \
+lancer="$(best_of "$bin" render bench/povray/cornell.toml -o "$out/lancer.png" \
     --spp "$SPP" --width "$WIDTH" --height "$HEIGHT" --threads "$THREADS" --quiet)"
 printf 'lancer:\n  %-34s %8.3f s\n' "Whitted, 1 light sample" "$lancer"
 

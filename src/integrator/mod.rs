@@ -3,9 +3,15 @@
 //! An integrator runs once per camera sample; the renderer is generic over the trait (no
 //! dynamic dispatch on the hot path) and [`IntegratorConfig`] picks one by `match`.
 
+mod aov;
+mod direct;
+mod path;
 mod stats;
 mod whitted;
 
+pub use aov::{AmbientOcclusion, Aov};
+pub use direct::Direct;
+pub use path::{power_heuristic, PathTracer};
 pub use stats::RayStats;
 pub use whitted::Whitted;
 
@@ -26,6 +32,14 @@ pub trait Integrator: Sync {
 pub enum IntegratorConfig {
     /// Whitted ray tracing.
     Whitted(Whitted),
+    /// Path tracing.
+    Path(PathTracer),
+    /// Direct illumination.
+    Direct(Direct),
+    /// Ambient occlusion.
+    Ao(AmbientOcclusion),
+    /// Normals or albedo view.
+    Aov(Aov),
 }
 
 impl IntegratorConfig {
@@ -33,6 +47,11 @@ impl IntegratorConfig {
     pub fn name(&self) -> &'static str {
         match self {
             IntegratorConfig::Whitted(_) => "whitted",
+            IntegratorConfig::Path(_) => "path",
+            IntegratorConfig::Direct(_) => "direct",
+            IntegratorConfig::Ao(_) => "ao",
+            IntegratorConfig::Aov(Aov::Normals) => "normals",
+            IntegratorConfig::Aov(Aov::Albedo) => "albedo",
         }
     }
 }

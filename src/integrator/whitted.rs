@@ -37,7 +37,7 @@ impl Whitted {
     /// `beta` (used only to decide Russian roulette).
     fn trace(&self, scene: &Scene, ray: &Ray, depth: u32, beta: f32, rng: &mut Rng, stats: &mut RayStats) -> Spectrum {
         let Some(hit) = scene.intersect(ray, f32::INFINITY) else {
-            return Spectrum::ZERO;
+            return scene.escaped(ray);
         };
         let it = scene.interaction(ray, &hit);
         let mut l = Spectrum::ZERO;
@@ -86,11 +86,7 @@ impl Whitted {
         let wo = it.frame.to_local(it.wo);
         let mut l = Spectrum::ZERO;
         for light in &scene.lights {
-            let n = if matches!(light, Light::Point(_)) {
-                1
-            } else {
-                self.light_samples
-            };
+            let n = if light.is_delta() { 1 } else { self.light_samples };
             let mut sum = Spectrum::ZERO;
             for _ in 0..n {
                 let u = rng.uniform2();
@@ -103,7 +99,7 @@ impl Whitted {
                     continue;
                 }
                 stats.shadow += 1;
-                let (ray, t_max) = it.spawn_ray_to(it.geo.p + ls.wi * ls.dist);
+                let (ray, t_max) = it.shadow_ray(&ls);
                 if scene.occluded(&ray, t_max) {
                     continue;
                 }

@@ -87,6 +87,33 @@ impl AreaLight {
     }
 }
 
+impl AreaLight {
+    /// The density `sample_li` gives to the direction from `p` to the point `pl` (normal `nl`)
+    /// of the emitter: the cone density for spheres seen from outside, else the area density
+    /// converted to solid angle, pdf_A · r² / |cos θ_light|.
+    pub fn pdf_li(&self, shape: &Shape, p: Vec3A, pl: Vec3A, nl: Vec3A) -> f32 {
+        if let Shape::Sphere(s) = shape {
+            let dc2 = (s.center - p).length_squared();
+            let r2 = s.radius * s.radius;
+            if dc2 > r2 * 1.0001 {
+                let cos_max = (1.0 - r2 / dc2).max(0.0).sqrt();
+                return square_to_cone_pdf(cos_max);
+            }
+        }
+        let d = pl - p;
+        let dist2 = d.length_squared();
+        let cos_l = nl.dot(d).abs() / dist2.sqrt();
+        if cos_l == 0.0 || dist2 == 0.0 {
+            return 0.0;
+        }
+        let area = shape.area();
+        if area.is_nan() || area <= 0.0 || !area.is_finite() {
+            return 0.0;
+        }
+        dist2 / (cos_l * area)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,10 +2,16 @@
 //! integrator that hits an emitter can find its light (DESIGN.md).
 
 mod area;
+mod directional;
+mod environment;
 mod point;
+mod spot;
 
 pub use area::AreaLight;
+pub use directional::DirectionalLight;
+pub use environment::ConstantEnvironment;
 pub use point::PointLight;
+pub use spot::SpotLight;
 
 use crate::math::{Vec2, Vec3A};
 use crate::shape::Shape;
@@ -16,7 +22,7 @@ use crate::spectrum::Spectrum;
 pub struct LightSample {
     /// Unit direction from the reference point towards the light.
     pub wi: Vec3A,
-    /// Distance to the sampled point on the light.
+    /// Distance to the sampled point on the light (infinite for lights at infinity).
     pub dist: f32,
     /// Incident radiance (or, for delta lights, I/r²) arriving along `wi`, unoccluded.
     pub li: Spectrum,
@@ -33,6 +39,12 @@ pub enum Light {
     Point(PointLight),
     /// An emissive primitive.
     Area(AreaLight),
+    /// A spot light.
+    Spot(SpotLight),
+    /// Parallel light from a direction.
+    Directional(DirectionalLight),
+    /// Constant radiance from every direction.
+    Environment(ConstantEnvironment),
 }
 
 impl Light {
@@ -43,12 +55,37 @@ impl Light {
         match self {
             Light::Point(l) => l.sample_li(p),
             Light::Area(l) => l.sample_li(&shapes[l.prim as usize], p, u),
+            Light::Spot(l) => l.sample_li(p),
+            Light::Directional(l) => l.sample_li(),
+            Light::Environment(l) => l.sample_li(u),
         }
     }
 
-    /// Total emitted power (W), for statistics and light selection.
-    pub fn power(&self, shapes: &[Shape]) -> Spectrum {
+    /// Solid-angle density with which `sample_li` from `p` would choose the direction to the
+    /// point `pl` (normal `nl`) of this light (area and environment lights; 0 for delta ones).
+    #[inline]
+    pub fn pdf_li(&self, shapes: &[Shape], p: Vec3A, pl: Vec3A, nl: Vec3A) -> f32 {
         match self {
+            Light::Area(l) => l.pdf_li(&shapes[l.prim as usize], p, pl, nl),
+            Light::Environment(l) => l.pdf_li(),
+            Light::Point(_) | Light::Spot(_) | Light::Directional(_) => 0.0,
+        }
+    }
+
+    /// True for lights no ray can hit (point, spot, directional).
+    #[inline]
+    pub fn is_delta(&self) -> bool {
+        matches!(self, Light::Point(_) | Light::Spot(_) | Light::Directional(_))
+    }
+
+    /// Total emitted power (W), for statistics and light selection; lights at infinity count
+    /// what they send into a scene of radius `scene_radius`.
+    pub fn power(&self, shapes: &[Shape], scene_radius: f32) -> Spectrum {
+        let disk = crate::math::PI * scene_radius * scene_radius;
+        match self {
+            Light::Spot(l) => l.power(),
+            Light::Directional(l) => l.irradiance * disk,
+            Light::Environment(l) => l.radiance * (4.0 * crate::math::PI * disk),
             Light::Point(l) => l.intensity * (4.0 * crate::math::PI),
             Light::Area(l) => {
                 let sides = if l.two_sided { 2.0 } else { 1.0 };

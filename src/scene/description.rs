@@ -138,6 +138,16 @@ fn default_spp() -> Bounded<1, MAX_SPP> {
 pub enum IntegratorKind {
     /// Whitted-style recursive ray tracing.
     Whitted,
+    /// Path tracing.
+    Path,
+    /// Direct illumination.
+    Direct,
+    /// Ambient occlusion.
+    Ao,
+    /// Shading normals view.
+    Normals,
+    /// Albedo view.
+    Albedo,
 }
 
 /// `[integrator]` (default: Whitted).
@@ -145,6 +155,67 @@ pub enum IntegratorKind {
 pub enum IntegratorDesc {
     /// Whitted ray tracing.
     Whitted(WhittedDesc),
+    /// Path tracing.
+    Path(PathDesc),
+    /// Direct illumination.
+    Direct(DirectDesc),
+    /// Ambient occlusion.
+    Ao(AoDesc),
+    /// Normals view.
+    Normals(EmptyDesc),
+    /// Albedo view.
+    Albedo(EmptyDesc),
+}
+
+/// Path tracing: `max_depth` (−1 = unlimited, default −1; 1 = direct light only), `rr_depth`
+/// (bounces before Russian roulette, default 5).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathDesc {
+    /// Most scattering events, −1 for no limit.
+    #[serde(default = "unlimited")]
+    pub max_depth: Spanned<i64>,
+    /// Bounces before Russian roulette.
+    #[serde(default = "five")]
+    pub rr_depth: Bounded<0, 100000>,
+}
+
+fn unlimited() -> Spanned<i64> {
+    Spanned::new(0..0, -1)
+}
+fn five() -> Bounded<0, 100000> {
+    Bounded(5)
+}
+
+/// Direct illumination: `emitter_samples` (1) and `bsdf_samples` (1) per camera sample.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DirectDesc {
+    /// Light samples.
+    #[serde(default = "one_sample")]
+    pub emitter_samples: Bounded<0, 4096>,
+    /// BSDF samples.
+    #[serde(default = "one_sample")]
+    pub bsdf_samples: Bounded<0, 4096>,
+}
+
+fn one_sample() -> Bounded<0, 4096> {
+    Bounded(1)
+}
+
+/// Ambient occlusion: `samples` (1), `max_distance` (∞).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AoDesc {
+    /// Occlusion rays per camera sample.
+    #[serde(default = "one_ao")]
+    pub samples: Bounded<1, 4096>,
+    /// Largest distance that occludes.
+    pub max_distance: Option<Positive>,
+}
+
+fn one_ao() -> Bounded<1, 4096> {
+    Bounded(1)
 }
 
 /// Parameters of `type = "whitted"`.
@@ -548,6 +619,12 @@ fn plus_z() -> Direction {
 pub enum LightKind {
     /// Isotropic point light.
     Point,
+    /// Cone of light.
+    Spot,
+    /// Parallel light (sun).
+    Directional,
+    /// Constant environment.
+    Constant,
 }
 
 /// `[[lights]]`.
@@ -555,6 +632,57 @@ pub enum LightKind {
 pub enum LightDesc {
     /// `type = "point"`.
     Point(PointLightDesc),
+    /// `type = "spot"`.
+    Spot(SpotLightDesc),
+    /// `type = "directional"`.
+    Directional(DirectionalLightDesc),
+    /// `type = "constant"`.
+    Constant(ConstantLightDesc),
+}
+
+/// Spot light: `position`, `target` (or `direction`), `intensity` on the axis, `cutoff_angle`
+/// (half-angle, degrees, default 20) and `falloff_start` (degrees, default ¾ of the cutoff).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpotLightDesc {
+    /// Position.
+    pub position: Point3,
+    /// A point on the axis.
+    pub target: Option<Point3>,
+    /// The axis direction (instead of `target`).
+    pub direction: Option<Direction>,
+    /// Intensity on the axis (W/sr, default 1).
+    #[serde(default = "white")]
+    pub intensity: Rgb,
+    /// Half-angle of the cone in degrees.
+    #[serde(default = "twenty")]
+    pub cutoff_angle: Positive,
+    /// Angle where the falloff starts, in degrees.
+    pub falloff_start: Option<NonNegative>,
+}
+
+fn twenty() -> Positive {
+    Positive(20.0)
+}
+
+/// Directional light: `direction` the light travels in, `irradiance` (W/m², default 1).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DirectionalLightDesc {
+    /// Direction of travel.
+    pub direction: Direction,
+    /// Irradiance on a surface facing the light.
+    #[serde(default = "white")]
+    pub irradiance: Rgb,
+}
+
+/// Constant environment: `radiance` from every direction (default 1).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConstantLightDesc {
+    /// Radiance.
+    #[serde(default = "white")]
+    pub radiance: Rgb,
 }
 
 /// Point light keys.

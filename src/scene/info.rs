@@ -31,14 +31,20 @@ pub fn describe(scene: &Scene) -> String {
         f.spp,
         f.filter.name()
     );
-    let IntegratorConfig::Whitted(w) = &scene.integrator;
-    let _ = writeln!(
-        s,
-        "integrator: {} (max_depth {}, light_samples {})",
-        scene.integrator.name(),
-        w.max_depth,
-        w.light_samples
-    );
+    let params = match &scene.integrator {
+        IntegratorConfig::Whitted(w) => format!("max_depth {}, light_samples {}", w.max_depth, w.light_samples),
+        IntegratorConfig::Path(p) => format!(
+            "max_depth {}, rr_depth {}",
+            p.max_depth.map_or("unlimited".to_string(), |d| d.to_string()),
+            p.rr_depth
+        ),
+        IntegratorConfig::Direct(d) => {
+            format!("emitter_samples {}, bsdf_samples {}", d.emitter_samples, d.bsdf_samples)
+        }
+        IntegratorConfig::Ao(a) => format!("samples {}, max_distance {}", a.samples, a.max_distance),
+        IntegratorConfig::Aov(_) => "a debugging view".to_string(),
+    };
+    let _ = writeln!(s, "integrator: {} ({params})", scene.integrator.name());
     let _ = writeln!(s, "materials: {}", scene.materials.len());
     for (name, m) in scene.material_names.iter().zip(&scene.materials) {
         let _ = writeln!(s, "  {name}: {}", m.kind());
@@ -70,7 +76,7 @@ pub fn describe(scene: &Scene) -> String {
     }
     let _ = writeln!(s, "lights: {}", scene.lights.len());
     for light in &scene.lights {
-        let power = light.power(&scene.shapes).to_array();
+        let power = light.power(&scene.shapes, scene.radius()).to_array();
         match light {
             Light::Point(p) => {
                 let _ = writeln!(
@@ -90,6 +96,32 @@ pub fn describe(scene: &Scene) -> String {
                     a.emission.to_array(),
                     if a.two_sided { ", two-sided" } else { "" },
                     power
+                );
+            }
+            Light::Spot(l) => {
+                let _ = writeln!(
+                    s,
+                    "  spot at {:?} towards {:?}, intensity {:?} W/sr, cutoff {:.1}°, power {:?} W",
+                    l.position.to_array(),
+                    l.frame.n.to_array(),
+                    l.intensity.to_array(),
+                    l.cos_cutoff.acos().to_degrees(),
+                    power
+                );
+            }
+            Light::Directional(l) => {
+                let _ = writeln!(
+                    s,
+                    "  directional along {:?}, irradiance {:?} W/m²",
+                    l.direction.to_array(),
+                    l.irradiance.to_array()
+                );
+            }
+            Light::Environment(l) => {
+                let _ = writeln!(
+                    s,
+                    "  constant environment, radiance {:?} W/(m²·sr)",
+                    l.radiance.to_array()
                 );
             }
         }

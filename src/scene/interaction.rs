@@ -44,6 +44,17 @@ impl Interaction {
         Ray::new(offset_ray_origin(self.geo.p, self.geo.p_err, self.geo.n, w), w)
     }
 
+    /// The shadow ray for a light sample: towards the sampled point, or unbounded towards a
+    /// light at infinity.
+    #[inline]
+    pub fn shadow_ray(&self, ls: &crate::light::LightSample) -> (Ray, f32) {
+        if ls.dist.is_finite() {
+            self.spawn_ray_to(self.geo.p + ls.wi * ls.dist)
+        } else {
+            (self.spawn_ray(ls.wi), f32::INFINITY)
+        }
+    }
+
     /// A ray towards point `target` and the t at which it reaches it shortened by a relative
     /// 10⁻⁴ (pbrt's ShadowEpsilon), so the target's own surface does not occlude it.
     #[inline]

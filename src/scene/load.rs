@@ -7,11 +7,13 @@ use super::parse::parse_scene;
 use super::{FilmSettings, PrimInfo, Scene};
 use crate::accel::Accel;
 use crate::camera::{tan_half_extents, Camera, Perspective, ThinLens};
-use crate::integrator::{IntegratorConfig, Whitted};
-use crate::light::{AreaLight, Light, PointLight};
+use crate::integrator::{AmbientOcclusion, Aov, Direct, IntegratorConfig, PathTracer, Whitted};
+use crate::light::{AreaLight, ConstantEnvironment, DirectionalLight, Light, PointLight, SpotLight};
 use crate::material::{conductor_preset, fresnel_diffuse_reflectance, LobeMaterial, Material, Texture};
+use crate::math::Frame;
 use crate::math::{Affine3A, Mat4, Transform, Vec3, Vec3A, Vec4};
 use crate::mesh::load_mesh;
+use crate::sampling::Distribution1D;
 use crate::shape::{MeshData, MeshInstance};
 use crate::shape::{Plane, Rectangle, Shape, Sphere, Triangle};
 use crate::spectrum::Spectrum;
@@ -112,6 +114,33 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
             max_depth: w.max_depth.0,
             light_samples: w.light_samples.0,
         }),
+        IntegratorDesc::Path(p) => {
+            let d = *p.max_depth.get_ref();
+            let max_depth = match d {
+                -1 => None,
+                0..=100_000 => Some(d as u32),
+                _ => {
+                    return Err(SpanError::new(
+                        p.max_depth.span(),
+                        format!("expected max_depth = -1 (unlimited) or from 0 to 100000, found {d}"),
+                    ))
+                }
+            };
+            IntegratorConfig::Path(PathTracer {
+                max_depth,
+                rr_depth: p.rr_depth.0,
+            })
+        }
+        IntegratorDesc::Direct(d) => IntegratorConfig::Direct(Direct {
+            emitter_samples: d.emitter_samples.0,
+            bsdf_samples: d.bsdf_samples.0,
+        }),
+        IntegratorDesc::Ao(a) => IntegratorConfig::Ao(AmbientOcclusion {
+            samples: a.samples.0,
+            max_distance: a.max_distance.map_or(f32::INFINITY, |d| d.0),
+        }),
+        IntegratorDesc::Normals(_) => IntegratorConfig::Aov(Aov::Normals),
+        IntegratorDesc::Albedo(_) => IntegratorConfig::Aov(Aov::Albedo),
     };
 
     let (mut materials, mut material_names, by_name) = build_materials(&desc.materials)?;
@@ -185,15 +214,67 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
             });
         }
     }
+    let mut environment = None;
     for l in &desc.lights {
-        match &l.value {
-            LightDesc::Point(p) => lights.push(Light::Point(PointLight {
+        let light = match &l.value {
+            LightDesc::Point(p) => Light::Point(PointLight {
                 position: v3(p.position.0),
                 intensity: p.intensity.spectrum(),
-            })),
-        }
+            }),
+            LightDesc::Spot(s) => {
+                let position = v3(s.position.0);
+                let axis = match (&s.target, &s.direction) {
+                    (Some(t), None) => (v3(t.0) - position).try_normalize(),
+                    (None, Some(d)) => v3(d.0).try_normalize(),
+                    (None, None) => Some(-Vec3A::Y),
+                    (Some(_), Some(_)) => {
+                        return Err(SpanError::new(
+                            l.span.clone(),
+                            "give a spot light `target` or `direction`, not both",
+                        ))
+                    }
+                }
+                .ok_or_else(|| SpanError::new(l.span.clone(), "the spot light's target is its position"))?;
+                let cutoff = s.cutoff_angle.0.min(179.0);
+                let start = s.falloff_start.map_or(0.75 * cutoff, |f| f.0).min(cutoff);
+                Light::Spot(SpotLight {
+                    position,
+                    frame: Frame::from_normal(axis),
+                    intensity: s.intensity.spectrum(),
+                    cos_cutoff: cutoff.to_radians().cos(),
+                    cos_falloff_start: start.to_radians().cos(),
+                })
+            }
+            LightDesc::Directional(d) => Light::Directional(DirectionalLight {
+                direction: v3(d.direction.0).normalize(),
+                irradiance: d.irradiance.spectrum(),
+            }),
+            LightDesc::Constant(c) => {
+                if environment.is_some() {
+                    return Err(SpanError::new(
+                        l.span.clone(),
+                        "a scene has at most one environment light",
+                    ));
+                }
+                environment = Some(lights.len() as u32);
+                Light::Environment(ConstantEnvironment {
+                    radiance: c.radiance.spectrum(),
+                })
+            }
+        };
+        lights.push(light);
     }
     let accel = Accel::build(&shapes);
+    let radius = {
+        let b = accel.bounds();
+        if b.is_empty() {
+            1.0
+        } else {
+            (0.5 * b.extent().length()).max(1.0)
+        }
+    };
+    let powers: Vec<f32> = lights.iter().map(|l| l.power(&shapes, radius).luminance()).collect();
+    let light_distribution = Distribution1D::new(&powers).or_else(|| Distribution1D::new(&vec![1.0; lights.len()]));
     Ok(Scene {
         camera,
         fov,
@@ -204,6 +285,8 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
         materials,
         material_names,
         lights,
+        light_distribution,
+        environment,
         source_shapes: desc.shapes.len(),
         meshes: meshes.summaries,
         accel,

@@ -92,6 +92,10 @@ pub struct Scene {
     pub material_names: Vec<String>,
     /// Lights: point lights and one area light per emissive primitive.
     pub lights: Vec<Light>,
+    /// Probabilities of choosing each light for light sampling (∝ power).
+    pub light_distribution: Option<crate::sampling::Distribution1D>,
+    /// Index of the environment light, if any (what rays that escape see).
+    pub environment: Option<u32>,
     /// Number of `[[shapes]]` entries in the file.
     pub source_shapes: usize,
     /// The mesh files loaded (each once, however many shapes use it).
@@ -127,6 +131,25 @@ impl Scene {
             None => info.material,
         };
         Interaction::new(g, -ray.d.normalize(), hit.prim, material, info.light)
+    }
+
+    /// Radius of a sphere around the bounded geometry (at least 1), for lights at infinity.
+    pub fn radius(&self) -> f32 {
+        let b = self.bounds();
+        if b.is_empty() {
+            1.0
+        } else {
+            (0.5 * b.extent().length()).max(1.0)
+        }
+    }
+
+    /// Radiance arriving along a ray that escapes the scene.
+    #[inline]
+    pub fn escaped(&self, _ray: &Ray) -> crate::spectrum::Spectrum {
+        match self.environment.map(|i| &self.lights[i as usize]) {
+            Some(Light::Environment(e)) => e.radiance,
+            _ => crate::spectrum::Spectrum::ZERO,
+        }
     }
 
     /// Bounds of everything bounded (planes excluded).

@@ -114,6 +114,11 @@ fn parse_integrator(v: Val<'_>) -> Result<IntegratorDesc, SpanError> {
     let (kind, rest) = tagged::<IntegratorKind>(v, "the integrator")?;
     Ok(match kind {
         IntegratorKind::Whitted => IntegratorDesc::Whitted(de(rest)?),
+        IntegratorKind::Path => IntegratorDesc::Path(de(rest)?),
+        IntegratorKind::Direct => IntegratorDesc::Direct(de(rest)?),
+        IntegratorKind::Ao => IntegratorDesc::Ao(de(rest)?),
+        IntegratorKind::Normals => IntegratorDesc::Normals(de(rest)?),
+        IntegratorKind::Albedo => IntegratorDesc::Albedo(de(rest)?),
     })
 }
 
@@ -174,6 +179,9 @@ fn parse_light(v: Val<'_>) -> Result<LightDesc, SpanError> {
     let (kind, rest) = tagged::<LightKind>(v, "a light")?;
     Ok(match kind {
         LightKind::Point => LightDesc::Point(de(rest)?),
+        LightKind::Spot => LightDesc::Spot(de(rest)?),
+        LightKind::Directional => LightDesc::Directional(de(rest)?),
+        LightKind::Constant => LightDesc::Constant(de(rest)?),
     })
 }
 

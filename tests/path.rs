@@ -1,0 +1,257 @@
+//! Path tracing against exact answers: white furnaces, pbrt-v4's point light in a diffuse
+//! sphere, and agreement between `direct`, `path` at max_depth = 1 and `whitted`.
+//! Tolerances come from the spread of independent renders (different seeds).
+
+mod common;
+use common::*;
+use lancer::scene::Scene;
+
+/// Mean and standard error of the image mean over `seeds` renders.
+fn estimate(s: &Scene, spp: u32, seeds: u64) -> (f64, f64) {
+    let means: Vec<f64> = (0..seeds)
+        .map(|seed| render_scene(s, spp, 0, seed).mean().0.x as f64)
+        .collect();
+    mean_and_se(&means)
+}
+
+fn inside_sphere(material: &str, integrator: &str, extra: &str) -> String {
+    format!(
+        r#"
+[camera]
+type = "perspective"
+origin = [0.0, 0.0, 0.0]
+target = [0.0, 0.0, -1.0]
+fov = 60
+[film]
+width = 12
+height = 12
+[integrator]
+{integrator}
+[materials.m]
+{material}
+[[shapes]]
+type = "sphere"
+radius = 1.0
+material = "m"
+{extra}
+"#
+    )
+}
+
+#[test]
+fn white_furnace_emitting_diffuse_enclosure() {
+    // Every point of a closed enclosure emits Le = 1 and reflects ρ = 0.5 diffusely:
+    // L = Le / (1 − ρ) = 2 everywhere, with unlimited depth and Russian roulette.
+    let s = scene(&inside_sphere(
+        "type = \"diffuse\"\nreflectance = 0.5",
+        "type = \"path\"\nmax_depth = -1\nrr_depth = 2",
+        "emission = 1.0\ntwo_sided = true",
+    ));
+    let (m, se) = estimate(&s, 16, 8);
+    assert!((m - 2.0).abs() < 4.0 * se + 2e-3, "{m} ± {se}, expected 2");
+    // Truncated at max_depth = 2: Le (1 + ρ + ρ²) = 1.75 exactly in expectation.
+    let s = scene(&inside_sphere(
+        "type = \"diffuse\"\nreflectance = 0.5",
+        "type = \"path\"\nmax_depth = 2",
+        "emission = 1.0\ntwo_sided = true",
+    ));
+    let (m, se) = estimate(&s, 16, 8);
+    assert!((m - 1.75).abs() < 4.0 * se + 2e-3, "{m} ± {se}, expected 1.75");
+}
+
+#[test]
+fn point_light_inside_a_diffuse_sphere() {
+    // pbrt-v4's analytic scene: ρ = 0.5, point light of intensity π at the centre of the unit
+    // sphere: E = π, direct L = ρ/π·E = 0.5, and all bounces L = 0.5 / (1 − 0.5) = 1.
+    let light = "[[lights]]\ntype = \"point\"\nposition = [0.0, 0.0, 0.0]\nintensity = 3.14159265";
+    let mat = "type = \"diffuse\"\nreflectance = 0.5";
+    let path = scene(&inside_sphere(mat, "type = \"path\"", light));
+    let (m, se) = estimate(&path, 16, 8);
+    assert!((m - 1.0).abs() < 4.0 * se + 2e-3, "path: {m} ± {se}, expected 1");
+    let direct = scene(&inside_sphere(mat, "type = \"direct\"", light));
+    let (m, se) = estimate(&direct, 4, 4);
+    assert!((m - 0.5).abs() < 4.0 * se + 1e-3, "direct: {m} ± {se}, expected 0.5");
+    let whitted = scene(&inside_sphere(mat, "type = \"whitted\"", light));
+    let (m, _) = estimate(&whitted, 4, 1);
+    assert!((m - 0.5).abs() < 1e-3, "whitted: {m}, expected 0.5");
+}
+
+#[test]
+fn energy_conserving_spheres_vanish_under_a_constant_environment() {
+    // A closed object of an energy-conserving, non-absorbing BSDF under uniform radiance 1
+    // looks like the background: L = 1 in every pixel. (Rough dielectrics are left out: the
+    // single-scattering microfacet model loses 2–15 % per interaction, most from inside.)
+    for material in [
+        "type = \"diffuse\"\nreflectance = 1.0",
+        "type = \"dielectric\"\nior = 1.5",
+        "type = \"mirror\"",
+    ] {
+        let src = format!(
+            r#"
+[camera]
+type = "perspective"
+origin = [0.0, 0.0, 4.0]
+target = [0.0, 0.0, 0.0]
+fov = 30
+[film]
+width = 10
+height = 10
+[integrator]
+type = "path"
+rr_depth = 3
+[materials.m]
+{material}
+[[shapes]]
+type = "sphere"
+material = "m"
+[[lights]]
+type = "constant"
+radiance = 1.0
+"#
+        );
+        let s = scene(&src);
+        let (m, se) = estimate(&s, 16, 6);
+        assert!((m - 1.0).abs() < 4.0 * se + 5e-3, "{material}: {m} ± {se}, expected 1");
+    }
+}
+
+#[test]
+fn direct_path_at_depth_one_and_whitted_agree() {
+    // A diffuse Cornell-like scene lit by a point light and an area light: direct light only.
+    let base = |integrator: &str| {
+        format!(
+            r#"
+[camera]
+type = "perspective"
+origin = [0.0, 0.0, 3.9]
+target = [0.0, 0.0, 0.0]
+[film]
+width = 24
+height = 24
+[integrator]
+{integrator}
+[materials.white]
+type = "diffuse"
+reflectance = 0.7
+[materials.red]
+type = "diffuse"
+reflectance = [0.6, 0.1, 0.1]
+[[shapes]]
+type = "rectangle"
+material = "white"
+to_world = [{{ rotate = {{ axis = [1.0, 0.0, 0.0], angle = -90.0 }} }}, {{ translate = [0.0, -1.0, 0.0] }}]
+[[shapes]]
+type = "rectangle"
+material = "white"
+to_world = [{{ translate = [0.0, 0.0, -1.0] }}]
+[[shapes]]
+type = "sphere"
+center = [0.3, -0.6, -0.2]
+radius = 0.4
+material = "red"
+[[shapes]]
+type = "rectangle"
+emission = 6.0
+to_world = [{{ scale = 0.3 }}, {{ rotate = {{ axis = [1.0, 0.0, 0.0], angle = 90.0 }} }}, {{ translate = [0.0, 0.9, 0.0] }}]
+[[lights]]
+type = "point"
+position = [-0.5, 0.5, 0.5]
+intensity = 1.5
+"#
+        )
+    };
+    let w = estimate(&scene(&base("type = \"whitted\"\nlight_samples = 4")), 16, 6);
+    let p = estimate(&scene(&base("type = \"path\"\nmax_depth = 1")), 16, 6);
+    let d = estimate(&scene(&base("type = \"direct\"")), 16, 6);
+    for (name, (m, se)) in [("path", p), ("direct", d)] {
+        let tol = 4.0 * (se * se + w.1 * w.1).sqrt() + 1e-3;
+        assert!((m - w.0).abs() < tol, "{name}: {m} ± {se} vs whitted {} ± {}", w.0, w.1);
+    }
+    // And light bounces add light: the full path tracer is brighter.
+    let full = estimate(&scene(&base("type = \"path\"")), 16, 3);
+    assert!(full.0 > p.0 + 4.0 * (full.1 + p.1), "{full:?} vs {p:?}");
+}
+
+#[test]
+fn the_issue_materials_parse_as_written() {
+    let src = r#"
+[camera]
+type = "perspective"
+origin = [0.0, 0.0, 5.0]
+target = [0.0, 0.0, 0.0]
+[film]
+width = 16
+height = 12
+[integrator]
+type = "path"
+max_depth = 4
+
+[materials.gold]
+type = "conductor"
+eta = [0.143036, 0.375307, 1.44205]   # or preset = "Au" | "Ag" | "Cu" | "Al" instead of eta and k
+k = [3.983, 2.38556, 1.60336]
+alpha = 0.15
+
+[materials.frosted]
+type = "rough_dielectric"
+ior = 1.5
+alpha = 0.1
+
+[materials.varnish]
+type = "plastic"
+diffuse = [0.2, 0.4, 0.8]
+ior = 1.5
+alpha = 0.0
+
+[materials.checker]
+type = "diffuse"
+reflectance = { type = "checkerboard", color0 = [0.1, 0.1, 0.1], color1 = [0.9, 0.9, 0.9], scale = 8.0 }
+
+[materials.silver]
+type = "conductor"
+preset = "Ag"
+
+[materials.mix]
+type = "blend"
+materials = ["varnish", "silver"]
+weight = 0.3
+
+[[shapes]]
+type = "sphere"
+center = [-1.2, 0.0, 0.0]
+radius = 0.5
+material = "gold"
+[[shapes]]
+type = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 0.5
+material = "frosted"
+[[shapes]]
+type = "sphere"
+center = [1.2, 0.0, 0.0]
+radius = 0.5
+material = "mix"
+[[shapes]]
+type = "rectangle"
+material = "checker"
+to_world = [{ scale = 5.0 }, { rotate = { axis = [1.0, 0.0, 0.0], angle = -90.0 } }, { translate = [0.0, -0.5, 0.0] }]
+[[lights]]
+type = "spot"
+position = [0.0, 3.0, 2.0]
+target = [0.0, 0.0, 0.0]
+intensity = 20.0
+cutoff_angle = 35.0
+[[lights]]
+type = "directional"
+direction = [0.3, -1.0, -0.2]
+irradiance = 0.5
+[[lights]]
+type = "constant"
+radiance = 0.1
+"#;
+    let s = scene(src);
+    assert_eq!(s.materials.len(), 6);
+    let film = render_scene(&s, 4, 0, 0);
+    assert!(film.mean().is_finite() && film.mean().max_component() > 0.01);
+    assert_eq!(film.rejected, 0);
+}
