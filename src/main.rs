@@ -49,7 +49,8 @@ struct BenchArgs {
     /// Worker threads (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
     threads: Option<u32>,
-    /// Which kernel traces the rays: lancer's BVH, or Intel Embree (needs the `embree` feature).
+    /// Which kernel traces the rays: lancer's BVH, or Intel Embree side by side with lancer (two
+    /// JSON lines, hits cross-checked; needs a build with `--features embree`).
     #[arg(long, default_value = "lancer")]
     backend: Backend,
     /// Timed repetitions of each ray set (the best is reported).
@@ -61,7 +62,7 @@ struct BenchArgs {
 enum Backend {
     /// lancer's own BVH.
     Lancer,
-    /// Intel Embree 3 (optional cargo feature `embree`).
+    /// Intel Embree 3 and lancer on the same rays (optional cargo feature `embree`).
     Embree,
 }
 
@@ -228,6 +229,9 @@ fn run_render(args: RenderArgs) -> Result<i32> {
 }
 
 fn run_bench(args: BenchArgs) -> Result<i32> {
+    if args.backend == Backend::Embree && !cfg!(feature = "embree") {
+        bail!("{NO_EMBREE}");
+    }
     let mesh = match (&args.mesh, args.generate_sphere) {
         (_, Some(level)) => lancer::mesh::icosphere(level, 0.1),
         (Some(path), None) => lancer::mesh::load_mesh(path)?,
@@ -240,14 +244,56 @@ fn run_bench(args: BenchArgs) -> Result<i32> {
         .num_threads(args.threads.unwrap_or(0) as usize)
         .build()
         .context("cannot start the worker threads")?;
-    let report = match args.backend {
-        Backend::Lancer => pool.install(|| lancer::bench::bench_trace(mesh, args.repeats as usize)),
+    match args.backend {
+        Backend::Lancer => {
+            let report = pool.install(|| lancer::bench::bench_trace(mesh, args.repeats as usize));
+            println!("{}", serde_json::to_string(&report)?);
+        }
         Backend::Embree => bench_embree(&pool, mesh, args.repeats as usize)?,
-    };
-    println!("{}", serde_json::to_string(&report)?);
+    }
     Ok(0)
 }
 
-fn bench_embree(_: &rayon::ThreadPool, _: lancer::mesh::TriangleMesh, _: usize) -> Result<lancer::bench::TraceReport> {
-    bail!("this lancer was built without the Embree backend")
+/// Why `--backend embree` cannot run in a build without the `embree` feature.
+const NO_EMBREE: &str = "this lancer was built without the Embree backend: install Embree 3 \
+    (Debian/Ubuntu: apt-get install libembree-dev) and rebuild with `cargo build --release --features embree`";
+
+/// One line of `bench-trace --backend embree`: a kernel's report tagged with its name, and for
+/// Embree how many rays it disagrees with lancer on.
+#[cfg(feature = "embree")]
+#[derive(serde::Serialize)]
+struct BackendReport<'a> {
+    backend: &'static str,
+    #[serde(flatten)]
+    report: &'a lancer::bench::TraceReport,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mismatches_coherent: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mismatches_incoherent: Option<u64>,
+}
+
+/// lancer and Embree on the same rays in one run: prints lancer's line, then Embree's.
+#[cfg(feature = "embree")]
+fn bench_embree(pool: &rayon::ThreadPool, mesh: lancer::mesh::TriangleMesh, repeats: usize) -> Result<()> {
+    let c = pool.install(|| lancer::bench::embree::bench_trace(mesh, repeats))?;
+    let lancer_line = BackendReport {
+        backend: "lancer",
+        report: &c.lancer,
+        mismatches_coherent: None,
+        mismatches_incoherent: None,
+    };
+    let embree_line = BackendReport {
+        backend: "embree",
+        report: &c.embree,
+        mismatches_coherent: Some(c.mismatches_coherent),
+        mismatches_incoherent: Some(c.mismatches_incoherent),
+    };
+    println!("{}", serde_json::to_string(&lancer_line)?);
+    println!("{}", serde_json::to_string(&embree_line)?);
+    Ok(())
+}
+
+#[cfg(not(feature = "embree"))]
+fn bench_embree(_: &rayon::ThreadPool, _: lancer::mesh::TriangleMesh, _: usize) -> Result<()> {
+    bail!("{NO_EMBREE}")
 }

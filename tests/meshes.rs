@@ -229,3 +229,41 @@ fn bench_trace_prints_one_json_line() {
     assert!(v["hits_incoherent"].as_u64().unwrap() > 500_000);
     assert!(v["hits_coherent"].as_u64().unwrap() > 100_000);
 }
+
+#[test]
+fn bench_trace_embree_backend() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lancer"))
+        .args([
+            "bench-trace",
+            "--generate-sphere",
+            "2",
+            "--repeats",
+            "1",
+            "--backend",
+            "embree",
+        ])
+        .output()
+        .unwrap();
+    if !cfg!(feature = "embree") {
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("--features embree") && err.contains("libembree-dev"),
+            "{err}"
+        );
+        return;
+    }
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<serde_json::Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    assert_eq!(lines[0]["backend"], "lancer");
+    assert_eq!(lines[1]["backend"], "embree");
+    assert!(lines[0].get("mismatches_coherent").is_none());
+    for v in &lines {
+        assert_eq!(v["triangles"], 320);
+        assert!(v["coherent_mrays_per_s"].as_f64().unwrap() > 0.0);
+    }
+    assert!(lines[1]["mismatches_coherent"].as_u64().unwrap() < 100, "{text}");
+    assert!(lines[1]["mismatches_incoherent"].as_u64().unwrap() < 100, "{text}");
+}
