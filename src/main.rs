@@ -37,6 +37,16 @@ enum Command {
     BenchTrace(BenchArgs),
 }
 
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum ToneMapArg {
+    /// Clip at 1.
+    Clamp,
+    /// x / (1 + x).
+    Reinhard,
+    /// The ACES filmic curve.
+    Aces,
+}
+
 #[derive(Args, Debug)]
 struct BenchArgs {
     /// The mesh file (.obj, .ply, .gltf, .glb).
@@ -91,6 +101,9 @@ struct RenderArgs {
     /// Exposure in stops for PNG output: pixel values are scaled by 2^exposure before clamping.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     exposure: f32,
+    /// Tone curve for PNG output (after --exposure): clamp, reinhard or aces.
+    #[arg(long, default_value = "clamp")]
+    tonemap: ToneMapArg,
     /// Write render statistics (size, spp, threads, seconds, ray counts) as JSON to this file.
     #[arg(long)]
     stats_json: Option<PathBuf>,
@@ -194,7 +207,12 @@ fn run_render(args: RenderArgs) -> Result<i32> {
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
-    write_image(&out.film, &args.output, args.exposure)?;
+    let op = match args.tonemap {
+        ToneMapArg::Clamp => lancer::film::ToneMap::Clamp,
+        ToneMapArg::Reinhard => lancer::film::ToneMap::Reinhard,
+        ToneMapArg::Aces => lancer::film::ToneMap::Aces,
+    };
+    write_image(&out.film, &args.output, args.exposure, op)?;
     let (w, h) = (out.film.width, out.film.height);
     let total = out.stats.total();
     if !args.quiet {

@@ -1,14 +1,14 @@
 //! The render loop: image tiles over rayon threads, deterministic per-sample seeding,
 //! progress reporting and cancellation.
 //!
-//! Every camera sample draws its random numbers from `Rng::for_sample(seed, pixel, index)`,
+//! Every camera sample draws its random numbers from `Sampler::new(kind, seed, pixel, index)`,
 //! and every sample lands in its own pixel only, so the image is bit-identical whatever the
 //! thread count or tile order, and renders of disjoint sample ranges merge exactly.
 
 use crate::film::Film;
 use crate::integrator::{Integrator, IntegratorConfig, RayStats};
 use crate::math::Vec2;
-use crate::sampling::{sample_filter_offset, stratum_jitter, Rng};
+use crate::sampling::{sample_filter_offset, Sampler};
 use crate::scene::Scene;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::time::Instant;
@@ -165,8 +165,8 @@ fn render_tile<I: Integrator>(
             let (px, py) = (x0 + x, y0 + y);
             let pixel = py as u64 * w as u64 + px as u64;
             for s in opts.first_sample..end {
-                let mut rng = Rng::for_sample(opts.seed, pixel, s as u64);
-                let jitter = stratum_jitter(s, opts.spp, rng.uniform2());
+                let mut rng = Sampler::new(scene.sampler, opts.seed, pixel, s, opts.spp);
+                let jitter = rng.uniform2();
                 let (offset, weight) = sample_filter_offset(scene.film.filter, jitter);
                 let film_pos = (Vec2::new(px as f32 + 0.5, py as f32 + 0.5) + offset) * inv;
                 let lens = rng.uniform2();

@@ -7,7 +7,7 @@ mod tonemap;
 
 pub use filter::Filter;
 pub use output::{write_exr, write_image, write_png, ImageError};
-pub use tonemap::{linear_to_srgb, tonemap_8bit};
+pub use tonemap::{linear_to_srgb, tonemap_8bit, tonemap_8bit_with, ToneMap};
 
 use crate::spectrum::Spectrum;
 

@@ -1,6 +1,6 @@
 //! Image files: 8-bit sRGB PNG and linear float OpenEXR.
 
-use super::{tonemap_8bit, Film};
+use super::{tonemap_8bit_with, Film, ToneMap};
 use std::path::{Path, PathBuf};
 
 /// Failure to write an image, naming the file.
@@ -31,10 +31,15 @@ fn write_err(path: &Path, e: impl std::fmt::Display) -> ImageError {
 
 /// Writes the film as an 8-bit sRGB PNG after scaling by 2^exposure and clamping.
 pub fn write_png(film: &Film, path: &Path, exposure: f32) -> Result<(), ImageError> {
+    write_png_with(film, path, exposure, ToneMap::Clamp)
+}
+
+/// Writes the film as an 8-bit sRGB PNG after scaling by 2^exposure and the tone curve `op`.
+pub fn write_png_with(film: &Film, path: &Path, exposure: f32, op: ToneMap) -> Result<(), ImageError> {
     let mut data = Vec::with_capacity(film.width as usize * film.height as usize * 3);
     for y in 0..film.height {
         for x in 0..film.width {
-            data.extend_from_slice(&tonemap_8bit(film.pixel(x, y), exposure));
+            data.extend_from_slice(&tonemap_8bit_with(film.pixel(x, y), exposure, op));
         }
     }
     let file = std::fs::File::create(path).map_err(|e| write_err(path, e))?;
@@ -57,15 +62,16 @@ pub fn write_exr(film: &Film, path: &Path) -> Result<(), ImageError> {
     .map_err(|e| write_err(path, e))
 }
 
-/// Writes `.png` or `.exr` by the file's extension.
-pub fn write_image(film: &Film, path: &Path, exposure: f32) -> Result<(), ImageError> {
+/// Writes `.png` (tone mapped by `op` after `exposure`) or `.exr` (linear) by the file's
+/// extension.
+pub fn write_image(film: &Film, path: &Path, exposure: f32, op: ToneMap) -> Result<(), ImageError> {
     match path
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase())
         .as_deref()
     {
-        Some("png") => write_png(film, path, exposure),
+        Some("png") => write_png_with(film, path, exposure, op),
         Some("exr") => write_exr(film, path),
         _ => Err(ImageError::UnknownFormat {
             path: path.to_path_buf(),

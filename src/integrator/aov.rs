@@ -2,7 +2,7 @@
 
 use super::{Integrator, RayStats};
 use crate::math::Ray;
-use crate::sampling::{square_to_cosine_hemisphere, Rng};
+use crate::sampling::{square_to_cosine_hemisphere, Sampler};
 use crate::scene::Scene;
 use crate::spectrum::Spectrum;
 
@@ -17,7 +17,7 @@ pub struct AmbientOcclusion {
 }
 
 impl Integrator for AmbientOcclusion {
-    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Rng, stats: &mut RayStats) -> Spectrum {
+    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats) -> Spectrum {
         stats.camera += 1;
         let Some(hit) = scene.intersect(ray, f32::INFINITY) else {
             return Spectrum::ZERO;
@@ -48,7 +48,7 @@ pub enum Aov {
 }
 
 impl Integrator for Aov {
-    fn li(&self, scene: &Scene, ray: &Ray, _rng: &mut Rng, stats: &mut RayStats) -> Spectrum {
+    fn li(&self, scene: &Scene, ray: &Ray, _rng: &mut Sampler, stats: &mut RayStats) -> Spectrum {
         stats.camera += 1;
         let Some(hit) = scene.intersect(ray, f32::INFINITY) else {
             return Spectrum::ZERO;

@@ -7,7 +7,7 @@ use super::{Integrator, RayStats};
 use crate::light::Light;
 use crate::material::TransportMode;
 use crate::math::Ray;
-use crate::sampling::Rng;
+use crate::sampling::Sampler;
 use crate::scene::Scene;
 use crate::spectrum::Spectrum;
 
@@ -21,7 +21,7 @@ pub struct Direct {
 }
 
 impl Integrator for Direct {
-    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Rng, stats: &mut RayStats) -> Spectrum {
+    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats) -> Spectrum {
         stats.camera += 1;
         let Some(hit) = scene.intersect(ray, f32::INFINITY) else {
             return scene.escaped(ray);

@@ -16,7 +16,7 @@ pub use stats::RayStats;
 pub use whitted::Whitted;
 
 use crate::math::Ray;
-use crate::sampling::Rng;
+use crate::sampling::Sampler;
 use crate::scene::Scene;
 use crate::spectrum::Spectrum;
 
@@ -24,7 +24,7 @@ use crate::spectrum::Spectrum;
 pub trait Integrator: Sync {
     /// Radiance arriving at the camera along `ray`, using `rng` for every random decision
     /// and counting the rays it traces in `stats` (the camera ray included).
-    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Rng, stats: &mut RayStats) -> Spectrum;
+    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats) -> Spectrum;
 }
 
 /// The integrator chosen in a scene's `[integrator]` table.

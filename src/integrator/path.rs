@@ -8,7 +8,7 @@ use super::{Integrator, RayStats};
 use crate::light::Light;
 use crate::material::TransportMode;
 use crate::math::{Ray, Vec3A};
-use crate::sampling::Rng;
+use crate::sampling::Sampler;
 use crate::scene::{Interaction, Scene};
 use crate::spectrum::Spectrum;
 
@@ -42,7 +42,7 @@ pub fn sample_one_light(
     it: &Interaction,
     bsdf: &crate::material::Bsdf,
     wo: Vec3A,
-    rng: &mut Rng,
+    rng: &mut Sampler,
     stats: &mut RayStats,
 ) -> Spectrum {
     let Some(dist) = &scene.light_distribution else {
@@ -88,7 +88,7 @@ pub fn emission_weight(scene: &Scene, light: u32, prev: Vec3A, p: Vec3A, n: Vec3
 }
 
 impl Integrator for PathTracer {
-    fn li(&self, scene: &Scene, camera_ray: &Ray, rng: &mut Rng, stats: &mut RayStats) -> Spectrum {
+    fn li(&self, scene: &Scene, camera_ray: &Ray, rng: &mut Sampler, stats: &mut RayStats) -> Spectrum {
         stats.camera += 1;
         let mut l = Spectrum::ZERO;
         let mut beta = Spectrum::ONE;

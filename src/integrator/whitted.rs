@@ -7,7 +7,7 @@ use super::{Integrator, RayStats};
 use crate::light::Light;
 use crate::material::{Bsdf, TransportMode};
 use crate::math::Ray;
-use crate::sampling::Rng;
+use crate::sampling::Sampler;
 use crate::scene::{Interaction, Scene};
 use crate::spectrum::Spectrum;
 
@@ -26,7 +26,7 @@ pub struct Whitted {
 const ROULETTE_BELOW: f32 = 0.05;
 
 impl Integrator for Whitted {
-    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Rng, stats: &mut RayStats) -> Spectrum {
+    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats) -> Spectrum {
         stats.camera += 1;
         self.trace(scene, ray, 0, 1.0, rng, stats)
     }
@@ -35,7 +35,15 @@ impl Integrator for Whitted {
 impl Whitted {
     /// Radiance along `ray`, `depth` specular bounces after the camera, with path throughput
     /// `beta` (used only to decide Russian roulette).
-    fn trace(&self, scene: &Scene, ray: &Ray, depth: u32, beta: f32, rng: &mut Rng, stats: &mut RayStats) -> Spectrum {
+    fn trace(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        depth: u32,
+        beta: f32,
+        rng: &mut Sampler,
+        stats: &mut RayStats,
+    ) -> Spectrum {
         let Some(hit) = scene.intersect(ray, f32::INFINITY) else {
             return scene.escaped(ray);
         };
@@ -82,7 +90,14 @@ impl Whitted {
     }
 
     /// Direct light Σ f·Li·|cos θ| / pdf from every light, with one shadow ray per sample.
-    fn direct(&self, scene: &Scene, it: &Interaction, bsdf: &Bsdf, rng: &mut Rng, stats: &mut RayStats) -> Spectrum {
+    fn direct(
+        &self,
+        scene: &Scene,
+        it: &Interaction,
+        bsdf: &Bsdf,
+        rng: &mut Sampler,
+        stats: &mut RayStats,
+    ) -> Spectrum {
         let wo = it.frame.to_local(it.wo);
         let mut l = Spectrum::ZERO;
         for light in &scene.lights {

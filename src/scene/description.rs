@@ -21,6 +21,8 @@ pub struct SceneDesc {
     pub film: Located<FilmDesc>,
     /// `[integrator]`.
     pub integrator: IntegratorDesc,
+    /// `[sampler]` (default: Sobol).
+    pub sampler: crate::sampling::SamplerKind,
     /// `[materials.NAME]`, in file order.
     pub materials: Vec<NamedMaterial>,
     /// `[[shapes]]`, in file order.

@@ -279,6 +279,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
         camera,
         fov,
         film,
+        sampler: desc.sampler,
         integrator,
         shapes,
         prims,

@@ -80,6 +80,8 @@ pub struct Scene {
     pub fov: (f32, FovAxis),
     /// Resolution, spp, filter.
     pub film: FilmSettings,
+    /// Where each sample's random numbers come from.
+    pub sampler: crate::sampling::SamplerKind,
     /// The integrator and its parameters.
     pub integrator: IntegratorConfig,
     /// All primitives.

@@ -17,6 +17,7 @@ pub fn parse_scene(src: &str) -> Result<SceneDesc, SpanError> {
     let mut camera = None;
     let mut film = None;
     let mut integrator = IntegratorDesc::Whitted(WhittedDesc::default());
+    let mut sampler = crate::sampling::SamplerKind::default();
     let mut materials = Vec::new();
     let mut shapes = Vec::new();
     let mut lights = Vec::new();
@@ -30,13 +31,18 @@ pub fn parse_scene(src: &str) -> Result<SceneDesc, SpanError> {
                 film = Some(Located { span: span.clone(), value: de::<FilmDesc>(value)? });
             }
             "integrator" => integrator = parse_integrator(value)?,
+            "sampler" => {
+                let (kind, rest) = tagged::<crate::sampling::SamplerKind>(value, "the sampler")?;
+                de::<EmptyDesc>(rest)?;
+                sampler = kind;
+            }
             "materials" => materials = parse_materials(value)?,
             "shapes" => shapes = array_of(value, "shapes", parse_shape)?,
             "lights" => lights = array_of(value, "lights", parse_light)?,
             other => {
                 return Err(SpanError::new(
                     key.span(),
-                    format!("unknown section `{other}`, expected one of `camera`, `film`, `integrator`, `materials`, `shapes`, `lights`"),
+                    format!("unknown section `{other}`, expected one of `camera`, `film`, `integrator`, `sampler`, `materials`, `shapes`, `lights`"),
                 ))
             }
         }
@@ -50,6 +56,7 @@ pub fn parse_scene(src: &str) -> Result<SceneDesc, SpanError> {
         camera,
         film,
         integrator,
+        sampler,
         materials,
         shapes,
         lights,
