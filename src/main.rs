@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use lancer::film::write_image;
-use lancer::render::{render, Progress, RenderOptions};
+use lancer::render::{render, render_progressive, Progress, RenderOptions};
 use lancer::scene::{self, builtin, Scene, MAX_PIXELS};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -98,6 +98,11 @@ struct RenderArgs {
     /// Image height in pixels (overrides film.height).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
     height: Option<u32>,
+    /// Render progressive passes until this many seconds have passed (with --spp, stop at
+    /// whichever comes first; without it, at most 2^20 spp). Ctrl-C then stops after the
+    /// current pass, so every pixel has the same number of samples.
+    #[arg(long, value_parser = parse_seconds)]
+    time_limit: Option<f64>,
     /// Exposure in stops for PNG output: pixel values are scaled by 2^exposure before clamping.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     exposure: f32,
@@ -196,14 +201,50 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         bar
     });
     let start = std::time::Instant::now();
+    // Rays of the passes already finished (a progressive render reports each pass from zero).
+    let earlier_rays = std::sync::atomic::AtomicU64::new(0);
+    let last_pass_rays = std::sync::atomic::AtomicU64::new(0);
     let progress = |p: Progress| {
         if let Some(bar) = &bar {
-            bar.set_position(p.tiles_done as u64);
             let secs = start.elapsed().as_secs_f64().max(1e-9);
-            bar.set_message(format!("{:.1} Mrays/s", p.rays as f64 / secs / 1e6));
+            let rays = match args.time_limit {
+                Some(limit) => {
+                    if p.tiles_done == p.tiles_total {
+                        earlier_rays.fetch_add(p.rays, Ordering::Relaxed);
+                        last_pass_rays.store(0, Ordering::Relaxed);
+                    } else {
+                        last_pass_rays.store(p.rays, Ordering::Relaxed);
+                    }
+                    bar.set_position(((secs / limit).min(1.0) * bar.length().unwrap_or(1) as f64) as u64);
+                    earlier_rays.load(Ordering::Relaxed) + last_pass_rays.load(Ordering::Relaxed)
+                }
+                None => {
+                    bar.set_position(p.tiles_done as u64);
+                    p.rays
+                }
+            };
+            bar.set_message(format!("{:.1} Mrays/s", rays as f64 / secs / 1e6));
         }
     };
-    let out = render(&scene, &opts, &cancel, &progress).context("cannot start the render threads")?;
+    let out = match args.time_limit {
+        Some(limit) => {
+            let max = if args.spp.is_none() {
+                lancer::scene::description::MAX_SPP
+            } else {
+                opts.spp
+            };
+            render_progressive(
+                &scene,
+                &RenderOptions::new(max, opts.threads, opts.seed),
+                limit,
+                &cancel,
+                &progress,
+            )
+        }
+        None => render(&scene, &opts, &cancel, &progress),
+    }
+    .context("cannot start the render threads")?;
+    let spp = out.spp;
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
@@ -314,4 +355,12 @@ fn bench_embree(pool: &rayon::ThreadPool, mesh: lancer::mesh::TriangleMesh, repe
 #[cfg(not(feature = "embree"))]
 fn bench_embree(_: &rayon::ThreadPool, _: lancer::mesh::TriangleMesh, _: usize) -> Result<()> {
     bail!("{NO_EMBREE}")
+}
+
+/// `--time-limit`: a positive, finite number of seconds.
+fn parse_seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("expected a positive number of seconds, found `{s}`")),
+    }
 }

@@ -58,6 +58,8 @@ pub struct RenderOutput {
     pub threads: usize,
     /// True when `cancel` stopped the render early: tiles not started stay black.
     pub interrupted: bool,
+    /// Samples per pixel rendered (in every finished tile).
+    pub spp: u32,
 }
 
 /// Progress seen by a [`render`] callback.
@@ -90,12 +92,69 @@ pub fn render(
         IntegratorConfig::Aov(i) => render_with(scene, i, opts, cancel, on_progress),
     });
     let (film, stats, interrupted) = out;
+    let spp = opts
+        .first_sample
+        .saturating_add(opts.sample_count)
+        .min(opts.spp)
+        .saturating_sub(opts.first_sample);
     Ok(RenderOutput {
         film,
         stats,
         seconds: start.elapsed().as_secs_f64(),
         threads,
         interrupted,
+        spp,
+    })
+}
+
+/// Renders in passes until `opts.spp` samples per pixel are done, `time_limit` seconds have
+/// passed, or `cancel` is set. `cancel` is only looked at between passes, so the image always
+/// holds whole passes: every pixel has the same number of samples. Pass sizes adapt to the
+/// measured time per sample (doubling at most from one pass to the next) so the last pass
+/// ends near the limit. The samples are those of a single render of `opts.spp` samples, so a
+/// progressive render that reaches `opts.spp` equals the one-shot render exactly.
+pub fn render_progressive(
+    scene: &Scene,
+    opts: &RenderOptions,
+    time_limit: f64,
+    cancel: &AtomicBool,
+    on_progress: &(dyn Fn(Progress) + Sync),
+) -> Result<RenderOutput, rayon::ThreadPoolBuildError> {
+    let start = Instant::now();
+    let never = AtomicBool::new(false);
+    let mut film = Film::new(scene.film.width, scene.film.height);
+    let mut stats = RayStats::default();
+    let (mut done, mut pass, mut threads) = (0u32, 1u32, 0usize);
+    while done < opts.spp {
+        let count = pass.min(opts.spp - done);
+        let o = RenderOptions {
+            first_sample: done,
+            sample_count: count,
+            ..*opts
+        };
+        let out = render(scene, &o, &never, on_progress)?;
+        film.merge(&out.film, 0, 0);
+        stats += out.stats;
+        threads = out.threads;
+        done += count;
+        let elapsed = start.elapsed().as_secs_f64();
+        if cancel.load(Ordering::Relaxed) || elapsed >= time_limit {
+            break;
+        }
+        let per_sample = elapsed / done as f64;
+        let fits = ((time_limit - elapsed) / per_sample).floor() as u64;
+        if fits == 0 {
+            break;
+        }
+        pass = (fits.min(2 * pass as u64).min(1024) as u32).max(1);
+    }
+    Ok(RenderOutput {
+        film,
+        stats,
+        seconds: start.elapsed().as_secs_f64(),
+        threads,
+        interrupted: cancel.load(Ordering::Relaxed),
+        spp: done,
     })
 }
 

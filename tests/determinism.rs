@@ -72,3 +72,43 @@ fn a_cancelled_render_keeps_finished_tiles() {
     }
     assert!(out.stats.camera < full.width as u64 * full.height as u64 * 2);
 }
+
+#[test]
+fn a_progressive_render_that_reaches_its_spp_equals_the_one_shot_render() {
+    let mut s = lancer::scene::builtin::cornell().unwrap();
+    s.set_resolution(20, 16);
+    let whole = render_scene(&s, 12, 2, 9);
+    let prog =
+        lancer::render::render_progressive(&s, &RenderOptions::new(12, 2, 9), 1e9, &AtomicBool::new(false), &|_| {})
+            .unwrap();
+    assert_eq!(prog.spp, 12);
+    for y in 0..16 {
+        for x in 0..20 {
+            let (a, b) = (whole.pixel(x, y).0, prog.film.pixel(x, y).0);
+            assert!(
+                (a - b).abs().max_element() <= 1e-5 * a.max_element().max(1.0),
+                "({x}, {y})"
+            );
+        }
+    }
+    // A time limit stops early with whole passes; a cancel between passes too.
+    let cancel = AtomicBool::new(true);
+    let out =
+        lancer::render::render_progressive(&s, &RenderOptions::new(1 << 20, 2, 0), 1e9, &cancel, &|_| {}).unwrap();
+    assert!(
+        out.interrupted && out.spp == 1,
+        "stopped after the first pass: {} spp",
+        out.spp
+    );
+    let t = std::time::Instant::now();
+    let out = lancer::render::render_progressive(
+        &s,
+        &RenderOptions::new(1 << 20, 2, 0),
+        0.3,
+        &AtomicBool::new(false),
+        &|_| {},
+    )
+    .unwrap();
+    assert!(out.spp > 1 && out.spp < 1 << 20);
+    assert!(t.elapsed().as_secs_f64() < 3.0, "the time limit is respected");
+}
