@@ -24,6 +24,7 @@ pub mod accel;
 pub mod bench;
 pub mod camera;
 pub mod film;
+pub mod image;
 pub mod integrator;
 pub mod light;
 pub mod material;

@@ -255,3 +255,56 @@ radiance = 0.1
     assert!(film.mean().is_finite() && film.mean().max_component() > 0.01);
     assert_eq!(film.rejected, 0);
 }
+
+#[test]
+fn environment_maps_and_image_textures() {
+    let dir = std::env::temp_dir().join(format!("lancer-env-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // A uniform map of radiance 1 (64 × 32 EXR): a white diffuse sphere vanishes in it.
+    let mut film = lancer::film::Film::new(64, 32);
+    for y in 0..32 {
+        for x in 0..64 {
+            film.add_sample(x, y, lancer::spectrum::Spectrum::ONE, 1.0);
+        }
+    }
+    lancer::film::write_exr(&film, &dir.join("white.exr")).unwrap();
+    let furnace = "[camera]\ntype = \"perspective\"\norigin = [0.0, 0.0, 4.0]\ntarget = [0.0, 0.0, 0.0]\nfov = 30\n[film]\nwidth = 10\nheight = 10\n[integrator]\ntype = \"path\"\n[materials.w]\ntype = \"diffuse\"\nreflectance = 1.0\n[[shapes]]\ntype = \"sphere\"\nmaterial = \"w\"\n[[lights]]\ntype = \"envmap\"\nfile = \"white.exr\"\nscale = 2.0\n";
+    std::fs::write(dir.join("furnace.toml"), furnace).unwrap();
+    let s = lancer::scene::load_file(&dir.join("furnace.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let (m, se) = estimate(&s, 16, 6);
+    assert!(
+        (m - 2.0).abs() < 4.0 * se + 1e-2,
+        "{m} ± {se}, expected 2 (the map's radiance × scale)"
+    );
+
+    // A four-colour sRGB PNG as a texture, seen through the albedo view: each quarter of a
+    // rectangle shows its texel (uv (0, 0) is the bottom left of the image).
+    // (Quadrants of 4 × 4 texels, so bilinear filtering at the quadrant centres is exact.)
+    let mut tex = lancer::film::Film::new(8, 8);
+    let colours = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]];
+    for y in 0..8 {
+        for x in 0..8 {
+            let c = colours[(x / 4 + 2 * (y / 4)) as usize];
+            tex.add_sample(x, y, lancer::spectrum::Spectrum::from_array(c), 1.0);
+        }
+    }
+    lancer::film::write_png(&tex, &dir.join("tex.png"), 0.0).unwrap();
+    let textured = "[camera]\ntype = \"perspective\"\norigin = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov = 36.8699\n[film]\nwidth = 4\nheight = 4\n[integrator]\ntype = \"albedo\"\n[materials.t]\ntype = \"diffuse\"\nreflectance = { type = \"bitmap\", file = \"tex.png\" }\n[[shapes]]\ntype = \"rectangle\"\nmaterial = \"t\"\n";
+    std::fs::write(dir.join("tex.toml"), textured).unwrap();
+    let s = lancer::scene::load_file(&dir.join("tex.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let f = render_scene(&s, 4, 1, 0);
+    // The camera looks down −z with +x to the right: image top-left shows texel (0, 0) = red.
+    let px = |x, y| f.pixel(x, y).0;
+    // (Texels wrap around, so the image's edges blend a little with the opposite edge.)
+    assert!(px(0, 0).x > 0.8 && px(0, 0).y < 0.2, "{:?}", px(0, 0));
+    assert!(px(3, 0).y > 0.8 && px(3, 0).x < 0.2, "{:?}", px(3, 0));
+    assert!(px(0, 3).z > 0.8 && px(0, 3).x < 0.2, "{:?}", px(0, 3));
+    assert!(px(3, 3).min_element() > 0.8, "{:?}", px(3, 3));
+    // A missing image is an error at the material's line.
+    std::fs::write(dir.join("bad.toml"), textured.replace("tex.png", "nope.png")).unwrap();
+    let e = lancer::scene::load_file(&dir.join("bad.toml"))
+        .map(|_| ())
+        .expect_err("missing image");
+    assert!(e.to_string().contains("nope.png"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

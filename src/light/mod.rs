@@ -4,12 +4,14 @@
 mod area;
 mod directional;
 mod environment;
+mod envmap;
 mod point;
 mod spot;
 
 pub use area::AreaLight;
 pub use directional::DirectionalLight;
 pub use environment::ConstantEnvironment;
+pub use envmap::EnvMap;
 pub use point::PointLight;
 pub use spot::SpotLight;
 
@@ -45,6 +47,8 @@ pub enum Light {
     Directional(DirectionalLight),
     /// Constant radiance from every direction.
     Environment(ConstantEnvironment),
+    /// Radiance at infinity from a lat-long image.
+    EnvMap(EnvMap),
 }
 
 impl Light {
@@ -58,6 +62,7 @@ impl Light {
             Light::Spot(l) => l.sample_li(p),
             Light::Directional(l) => l.sample_li(),
             Light::Environment(l) => l.sample_li(u),
+            Light::EnvMap(l) => l.sample_li(u),
         }
     }
 
@@ -68,6 +73,7 @@ impl Light {
         match self {
             Light::Area(l) => l.pdf_li(&shapes[l.prim as usize], p, pl, nl),
             Light::Environment(l) => l.pdf_li(),
+            Light::EnvMap(l) => l.pdf_li((pl - p).normalize_or_zero()),
             Light::Point(_) | Light::Spot(_) | Light::Directional(_) => 0.0,
         }
     }
@@ -86,6 +92,7 @@ impl Light {
             Light::Spot(l) => l.power(),
             Light::Directional(l) => l.irradiance * disk,
             Light::Environment(l) => l.radiance * (4.0 * crate::math::PI * disk),
+            Light::EnvMap(l) => l.average() * (4.0 * crate::math::PI * disk),
             Light::Point(l) => l.intensity * (4.0 * crate::math::PI),
             Light::Area(l) => {
                 let sides = if l.two_sided { 2.0 } else { 1.0 };

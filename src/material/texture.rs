@@ -17,6 +17,8 @@ pub enum Texture {
         /// Squares per unit of uv.
         scale: f32,
     },
+    /// An image over uv ∈ [0,1]², (0, 0) at the bottom left, repeated, bilinearly filtered.
+    Image(std::sync::Arc<crate::image::Image>),
 }
 
 impl Texture {
@@ -33,6 +35,11 @@ impl Texture {
                     *color1
                 }
             }
+            Texture::Image(img) => {
+                let (u, v) = (uv.x.rem_euclid(1.0), 1.0 - uv.y.rem_euclid(1.0));
+                let p = img.bilinear(u * img.width as f32, v * img.height as f32, true);
+                Spectrum::from_array(p.map(|c| c.clamp(0.0, 1.0)))
+            }
         }
     }
 
@@ -41,6 +48,11 @@ impl Texture {
         match self {
             Texture::Constant(c) => c.max_component(),
             Texture::Checkerboard { color0, color1, .. } => color0.max_component().max(color1.max_component()),
+            Texture::Image(img) => img
+                .pixels
+                .iter()
+                .flat_map(|p| p.iter())
+                .fold(0.0f32, |a, &c| a.max(c.min(1.0))),
         }
     }
 }

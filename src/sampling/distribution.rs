@@ -1,4 +1,7 @@
-//! Sampling a discrete distribution proportional to given weights, by inverting its CDF.
+//! Sampling discrete distributions proportional to given weights, by inverting their CDFs, in
+//! one and two dimensions.
+
+use crate::math::Vec2;
 
 /// A piecewise-constant 1-D distribution over `n` items with probabilities ∝ weights.
 #[derive(Clone, Debug, PartialEq)]
@@ -68,6 +71,56 @@ impl Distribution1D {
     }
 }
 
+/// A piecewise-constant 2-D distribution over a w × h grid on [0,1]² (pbrt-v4 §A.5.3):
+/// a marginal distribution over rows and a conditional one within each row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Distribution2D {
+    rows: Vec<Distribution1D>,
+    marginal: Distribution1D,
+    w: usize,
+    h: usize,
+}
+
+impl Distribution2D {
+    /// From row-major weights (`w * h` of them); `None` when they are all zero.
+    pub fn new(weights: &[f32], w: usize, h: usize) -> Option<Self> {
+        if w == 0 || h == 0 || weights.len() != w * h {
+            return None;
+        }
+        let uniform = Distribution1D::new(&vec![1.0; w])?;
+        let mut sums = Vec::with_capacity(h);
+        let rows = weights
+            .chunks(w)
+            .map(|row| {
+                let d = Distribution1D::new(row);
+                sums.push(d.as_ref().map_or(0.0, |d| d.total() as f32));
+                d.unwrap_or_else(|| uniform.clone())
+            })
+            .collect();
+        Some(Self {
+            rows,
+            marginal: Distribution1D::new(&sums)?,
+            w,
+            h,
+        })
+    }
+
+    /// A point of [0,1)² and its density with respect to area on the unit square.
+    pub fn sample(&self, u: Vec2) -> (Vec2, f32) {
+        let (y, uy) = self.marginal.sample(u.y);
+        let (x, ux) = self.rows[y].sample(u.x);
+        let p = Vec2::new((x as f32 + ux) / self.w as f32, (y as f32 + uy) / self.h as f32);
+        (p, self.marginal.pmf(y) * self.rows[y].pmf(x) * (self.w * self.h) as f32)
+    }
+
+    /// The density at `p` ∈ [0,1]².
+    pub fn pdf(&self, p: Vec2) -> f32 {
+        let x = ((p.x * self.w as f32) as usize).min(self.w - 1);
+        let y = ((p.y * self.h as f32) as usize).min(self.h - 1);
+        self.marginal.pmf(y) * self.rows[y].pmf(x) * (self.w * self.h) as f32
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -93,6 +146,20 @@ mod tests {
             assert!((d.pmf(i) as f64 - p).abs() < 1e-6);
         }
         assert!(Distribution1D::new(&[0.0, 0.0]).is_none());
+        // 2-D: samples land in cells in proportion to their weights and the density agrees.
+        let w2 = [1.0, 0.0, 2.0, 3.0, 0.0, 0.0];
+        let d2 = Distribution2D::new(&w2, 3, 2).unwrap();
+        let mut c2 = [0.0f64; 6];
+        for _ in 0..n {
+            let (p, pdf) = d2.sample(rng.uniform2());
+            let cell = ((p.y * 2.0) as usize) * 3 + (p.x * 3.0) as usize;
+            c2[cell] += 1.0;
+            assert!((pdf - d2.pdf(p)).abs() < 1e-4 * pdf.max(1.0));
+        }
+        for (i, &c) in c2.iter().enumerate() {
+            let p = w2[i] as f64 / 6.0;
+            assert!((c - n as f64 * p).abs() <= 5.0 * (n as f64 * p * (1.0 - p)).sqrt() + 1e-9);
+        }
         assert!(Distribution1D::new(&[]).is_none());
     }
 }

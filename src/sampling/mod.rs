@@ -7,7 +7,7 @@ mod rng;
 mod sampler;
 mod warp;
 
-pub use distribution::Distribution1D;
+pub use distribution::{Distribution1D, Distribution2D};
 pub use pixel::{sample_filter_offset, stratum_jitter};
 pub use rng::{hash_u64, Rng};
 pub use sampler::{permute, Sampler, SamplerKind};

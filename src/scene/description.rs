@@ -383,6 +383,12 @@ pub enum ProceduralTexture {
         #[serde(default = "unit")]
         scale: Positive,
     },
+    /// An image (`.png` sRGB, `.exr`/`.hdr` linear, values clamped to [0, 1]) over uv ∈ [0,1]²,
+    /// (0, 0) at the bottom left, repeated outside.
+    Bitmap {
+        /// The image, relative to the scene file.
+        file: String,
+    },
 }
 
 impl<'de> Deserialize<'de> for TextureDesc {
@@ -627,6 +633,8 @@ pub enum LightKind {
     Directional,
     /// Constant environment.
     Constant,
+    /// Environment map from an image.
+    Envmap,
 }
 
 /// `[[lights]]`.
@@ -640,6 +648,22 @@ pub enum LightDesc {
     Directional(DirectionalLightDesc),
     /// `type = "constant"`.
     Constant(ConstantLightDesc),
+    /// `type = "envmap"`.
+    Envmap(EnvmapDesc),
+}
+
+/// Environment map: `file` (lat-long `.exr`, `.hdr` or `.png`, +y up, relative to the scene),
+/// `scale` (1), `to_world` (a rotation of the map).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvmapDesc {
+    /// The image.
+    pub file: Spanned<String>,
+    /// Radiance scale.
+    #[serde(default = "unit")]
+    pub scale: Positive,
+    /// Map → world.
+    pub to_world: Option<Spanned<TransformDesc>>,
 }
 
 /// Spot light: `position`, `target` (or `direction`), `intensity` on the axis, `cutoff_angle`

@@ -117,6 +117,16 @@ pub fn describe(scene: &Scene) -> String {
                     l.irradiance.to_array()
                 );
             }
+            Light::EnvMap(l) => {
+                let _ = writeln!(
+                    s,
+                    "  environment map {} × {}, scale {}, mean radiance {:?}",
+                    l.image.width,
+                    l.image.height,
+                    l.scale,
+                    l.average().to_array()
+                );
+            }
             Light::Environment(l) => {
                 let _ = writeln!(
                     s,

@@ -7,8 +7,9 @@ use super::parse::parse_scene;
 use super::{FilmSettings, PrimInfo, Scene};
 use crate::accel::Accel;
 use crate::camera::{tan_half_extents, Camera, Perspective, ThinLens};
+use crate::image::Image;
 use crate::integrator::{AmbientOcclusion, Aov, Direct, IntegratorConfig, PathTracer, Whitted};
-use crate::light::{AreaLight, ConstantEnvironment, DirectionalLight, Light, PointLight, SpotLight};
+use crate::light::{AreaLight, ConstantEnvironment, DirectionalLight, EnvMap, Light, PointLight, SpotLight};
 use crate::material::{conductor_preset, fresnel_diffuse_reflectance, LobeMaterial, Material, Texture};
 use crate::math::Frame;
 use crate::math::{Affine3A, Mat4, Transform, Vec3, Vec3A, Vec4};
@@ -143,7 +144,11 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
         IntegratorDesc::Albedo(_) => IntegratorConfig::Aov(Aov::Albedo),
     };
 
-    let (mut materials, mut material_names, by_name) = build_materials(&desc.materials)?;
+    let mut images = ImageCache {
+        dir,
+        images: HashMap::new(),
+    };
+    let (mut materials, mut material_names, by_name) = build_materials(&desc.materials, &mut images)?;
 
     let mut shapes = Vec::new();
     let mut prims = Vec::new();
@@ -249,6 +254,26 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                 direction: v3(d.direction.0).normalize(),
                 irradiance: d.irradiance.spectrum(),
             }),
+            LightDesc::Envmap(e) => {
+                if environment.is_some() {
+                    return Err(SpanError::new(
+                        l.span.clone(),
+                        "a scene has at most one environment light",
+                    ));
+                }
+                let image = images.get(e.file.get_ref(), e.file.span())?;
+                let to_world = match &e.to_world {
+                    Some(t) => transform(t)?,
+                    None => Transform::IDENTITY,
+                };
+                environment = Some(lights.len() as u32);
+                match EnvMap::new(image, e.scale.0, to_world) {
+                    Some(map) => Light::EnvMap(map),
+                    None => Light::Environment(ConstantEnvironment {
+                        radiance: Spectrum::ZERO,
+                    }),
+                }
+            }
             LightDesc::Constant(c) => {
                 if environment.is_some() {
                     return Err(SpanError::new(
@@ -363,25 +388,47 @@ fn build_camera(
     Ok((camera, fov))
 }
 
-fn texture(t: &TextureDesc) -> Texture {
-    match t {
+/// Images read so far, by path, and the folder relative paths start from.
+struct ImageCache<'a> {
+    dir: &'a Path,
+    images: HashMap<PathBuf, Arc<Image>>,
+}
+
+impl ImageCache<'_> {
+    fn get(&mut self, file: &str, span: std::ops::Range<usize>) -> Result<Arc<Image>, SpanError> {
+        let path = self.dir.join(file);
+        if let Some(img) = self.images.get(&path) {
+            return Ok(img.clone());
+        }
+        let img =
+            Arc::new(Image::load(&path).map_err(|e| SpanError::new(span, format!("cannot load the image: {e}")))?);
+        self.images.insert(path, img.clone());
+        Ok(img)
+    }
+}
+
+fn texture(t: &TextureDesc, images: &mut ImageCache, span: &std::ops::Range<usize>) -> Result<Texture, SpanError> {
+    Ok(match t {
         TextureDesc::Constant(c) => Texture::Constant(c.spectrum()),
         TextureDesc::Procedural(ProceduralTexture::Checkerboard { color0, color1, scale }) => Texture::Checkerboard {
             color0: color0.spectrum(),
             color1: color1.spectrum(),
             scale: scale.0,
         },
-    }
+        TextureDesc::Procedural(ProceduralTexture::Bitmap { file }) => Texture::Image(images.get(file, span.clone())?),
+    })
 }
 
 /// The lobe of a non-blend material (`None` for blends, which `build_materials` resolves).
-fn build_lobe(m: &Located<MaterialDesc>) -> Result<Option<LobeMaterial>, SpanError> {
+fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Option<LobeMaterial>, SpanError> {
+    let span = &m.span;
+    let mut texture = |t: &TextureDesc| texture(t, images, span);
     Ok(Some(match &m.value {
         MaterialDesc::Diffuse(d) => LobeMaterial::Diffuse {
-            reflectance: texture(&d.reflectance),
+            reflectance: texture(&d.reflectance)?,
         },
         MaterialDesc::Mirror(d) => LobeMaterial::Mirror {
-            reflectance: texture(&d.reflectance),
+            reflectance: texture(&d.reflectance)?,
         },
         MaterialDesc::Dielectric(d) => LobeMaterial::Dielectric {
             eta: d.ior.0 / d.ext_ior.0,
@@ -392,7 +439,7 @@ fn build_lobe(m: &Located<MaterialDesc>) -> Result<Option<LobeMaterial>, SpanErr
             alpha: d.alpha.0,
         },
         MaterialDesc::Phong(p) => {
-            let (kd, ks) = (texture(&p.diffuse), texture(&p.specular));
+            let (kd, ks) = (texture(&p.diffuse)?, texture(&p.specular)?);
             let sum = match (&kd, &ks) {
                 (Texture::Constant(a), Texture::Constant(b)) => (*a + *b).max_component(),
                 _ => kd.max_value() + ks.max_value(),
@@ -439,7 +486,7 @@ fn build_lobe(m: &Located<MaterialDesc>) -> Result<Option<LobeMaterial>, SpanErr
         MaterialDesc::Plastic(p) => {
             let eta = p.ior.0;
             LobeMaterial::Plastic {
-                diffuse: texture(&p.diffuse),
+                diffuse: texture(&p.diffuse)?,
                 eta,
                 alpha: p.alpha.0,
                 fdr_internal: fresnel_diffuse_reflectance(1.0 / eta),
@@ -453,10 +500,10 @@ fn build_lobe(m: &Located<MaterialDesc>) -> Result<Option<LobeMaterial>, SpanErr
 type MaterialTable = (Vec<Material>, Vec<String>, HashMap<String, u32>);
 
 /// All named materials, blends resolved to the lobes they name.
-fn build_materials(descs: &[NamedMaterial]) -> Result<MaterialTable, SpanError> {
+fn build_materials(descs: &[NamedMaterial], images: &mut ImageCache) -> Result<MaterialTable, SpanError> {
     let mut lobes: HashMap<&str, LobeMaterial> = HashMap::new();
     for (name, m) in descs {
-        if let Some(l) = build_lobe(m)? {
+        if let Some(l) = build_lobe(m, images)? {
             lobes.insert(name.get_ref().as_str(), l);
         }
     }

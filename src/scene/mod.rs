@@ -150,6 +150,7 @@ impl Scene {
     pub fn escaped(&self, _ray: &Ray) -> crate::spectrum::Spectrum {
         match self.environment.map(|i| &self.lights[i as usize]) {
             Some(Light::Environment(e)) => e.radiance,
+            Some(Light::EnvMap(e)) => e.le(_ray.d),
             _ => crate::spectrum::Spectrum::ZERO,
         }
     }

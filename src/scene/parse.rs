@@ -189,6 +189,7 @@ fn parse_light(v: Val<'_>) -> Result<LightDesc, SpanError> {
         LightKind::Spot => LightDesc::Spot(de(rest)?),
         LightKind::Directional => LightDesc::Directional(de(rest)?),
         LightKind::Constant => LightDesc::Constant(de(rest)?),
+        LightKind::Envmap => LightDesc::Envmap(de(rest)?),
     })
 }
 

@@ -1,0 +1,213 @@
+//! Reading images for textures and environment maps: PNG (8/16-bit, sRGB decoded to linear),
+//! OpenEXR (linear float) and Radiance HDR (RGBE), into one linear-RGB float image.
+
+mod hdr;
+
+use std::path::{Path, PathBuf};
+
+/// A linear-RGB image, row-major from the top row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Pixels, `width * height`, top row first.
+    pub pixels: Vec<[f32; 3]>,
+}
+
+/// Why an image could not be read.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {message}")]
+pub struct ImageReadError {
+    /// The file.
+    pub path: PathBuf,
+    /// What went wrong.
+    pub message: String,
+}
+
+/// The most pixels an image may have (256 Mpixel).
+pub const MAX_IMAGE_PIXELS: u64 = 1 << 28;
+
+fn err(path: &Path, m: impl std::fmt::Display) -> ImageReadError {
+    ImageReadError {
+        path: path.to_path_buf(),
+        message: m.to_string(),
+    }
+}
+
+/// The sRGB electro-optical transfer function: encoded value → linear.
+pub fn srgb_to_linear(v: f32) -> f32 {
+    if v <= 0.04045 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+impl Image {
+    /// Reads `.png`, `.exr` or `.hdr` by extension.
+    pub fn load(path: &Path) -> Result<Image, ImageReadError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase());
+        let img = match ext.as_deref() {
+            Some("png") => load_png(path)?,
+            Some("exr") => load_exr(path)?,
+            Some("hdr") => hdr::load_hdr(path)?,
+            _ => return Err(err(path, "unknown image format (expected .png, .exr or .hdr)")),
+        };
+        if img.pixels.iter().any(|p| p.iter().any(|c| !c.is_finite())) {
+            return Err(err(path, "the image holds NaN or infinite values"));
+        }
+        Ok(img)
+    }
+
+    /// The pixel at (x, y), clamped to the image.
+    #[inline]
+    pub fn texel(&self, x: i64, y: i64) -> [f32; 3] {
+        let x = x.clamp(0, self.width as i64 - 1) as usize;
+        let y = y.clamp(0, self.height as i64 - 1) as usize;
+        self.pixels[y * self.width as usize + x]
+    }
+
+    /// Bilinear lookup at continuous pixel coordinates (pixel centres at half-integers), with
+    /// x wrapping around when `wrap_x` (environment maps) and clamping otherwise.
+    pub fn bilinear(&self, px: f32, py: f32, wrap_x: bool) -> [f32; 3] {
+        let (fx, fy) = (px - 0.5, py - 0.5);
+        let (x0, y0) = (fx.floor(), fy.floor());
+        let (tx, ty) = (fx - x0, fy - y0);
+        let w = self.width as i64;
+        let ix = |x: i64| if wrap_x { x.rem_euclid(w) } else { x };
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let a = self.texel(ix(x0), y0);
+        let b = self.texel(ix(x0 + 1), y0);
+        let c = self.texel(ix(x0), y0 + 1);
+        let d = self.texel(ix(x0 + 1), y0 + 1);
+        let mut out = [0.0; 3];
+        for i in 0..3 {
+            out[i] = (a[i] * (1.0 - tx) + b[i] * tx) * (1.0 - ty) + (c[i] * (1.0 - tx) + d[i] * tx) * ty;
+        }
+        out
+    }
+}
+
+fn check_size(path: &Path, w: u64, h: u64) -> Result<(), ImageReadError> {
+    if w == 0 || h == 0 || w * h > MAX_IMAGE_PIXELS {
+        return Err(err(path, format!("unsupported image size {w} × {h}")));
+    }
+    Ok(())
+}
+
+fn load_png(path: &Path) -> Result<Image, ImageReadError> {
+    let file = std::fs::File::open(path).map_err(|e| err(path, e))?;
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut reader = decoder.read_info().map_err(|e| err(path, e))?;
+    let (w, h) = (reader.info().width, reader.info().height);
+    check_size(path, w as u64, h as u64)?;
+    let mut buf = vec![
+        0;
+        reader
+            .output_buffer_size()
+            .ok_or_else(|| err(path, "image too large"))?
+    ];
+    let frame = reader.next_frame(&mut buf).map_err(|e| err(path, e))?;
+    let bytes = &buf[..frame.buffer_size()];
+    let channels = frame.color_type.samples();
+    let sixteen = frame.bit_depth == png::BitDepth::Sixteen;
+    let value = |i: usize| -> f32 {
+        if sixteen {
+            u16::from_be_bytes([bytes[2 * i], bytes[2 * i + 1]]) as f32 / 65535.0
+        } else {
+            bytes[i] as f32 / 255.0
+        }
+    };
+    let n = (w * h) as usize;
+    if bytes.len() < n * channels * if sixteen { 2 } else { 1 } {
+        return Err(err(path, "truncated image data"));
+    }
+    let pixels = (0..n)
+        .map(|p| {
+            let c = |k: usize| srgb_to_linear(value(p * channels + k));
+            match channels {
+                1 | 2 => [c(0); 3],
+                _ => [c(0), c(1), c(2)],
+            }
+        })
+        .collect();
+    Ok(Image {
+        width: w,
+        height: h,
+        pixels,
+    })
+}
+
+fn load_exr(path: &Path) -> Result<Image, ImageReadError> {
+    use exr::prelude::read_first_rgba_layer_from_file;
+    let image = read_first_rgba_layer_from_file(
+        path,
+        |resolution, _| {
+            let (w, h) = (resolution.width(), resolution.height());
+            (
+                w,
+                h,
+                vec![[0.0f32; 3]; w.saturating_mul(h).min(MAX_IMAGE_PIXELS as usize)],
+            )
+        },
+        |(w, _h, px), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+            let i = pos.y() * *w + pos.x();
+            if let Some(p) = px.get_mut(i) {
+                *p = [r, g, b];
+            }
+        },
+    )
+    .map_err(|e| err(path, e))?;
+    let (w, h, pixels) = image.layer_data.channel_data.pixels;
+    check_size(path, w as u64, h as u64)?;
+    if pixels.len() != w * h {
+        return Err(err(path, "image too large"));
+    }
+    Ok(self::Image {
+        width: w as u32,
+        height: h as u32,
+        pixels,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn png_and_exr_round_trip_through_the_film_writers() {
+        let dir = std::env::temp_dir().join(format!("lancer-img-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut film = crate::film::Film::new(3, 2);
+        for (i, v) in [0.0f32, 0.2, 0.5, 1.0, 0.05, 0.8].iter().enumerate() {
+            film.add_sample(
+                i as u32 % 3,
+                i as u32 / 3,
+                crate::spectrum::Spectrum::rgb(*v, v * 0.5, 1.0 - v),
+                1.0,
+            );
+        }
+        crate::film::write_png(&film, &dir.join("a.png"), 0.0).unwrap();
+        crate::film::write_exr(&film, &dir.join("a.exr")).unwrap();
+        let png = Image::load(&dir.join("a.png")).unwrap();
+        let exr = Image::load(&dir.join("a.exr")).unwrap();
+        assert_eq!((png.width, png.height, exr.width, exr.height), (3, 2, 3, 2));
+        for (i, (p, e)) in png.pixels.iter().zip(&exr.pixels).enumerate() {
+            let f = film.pixel(i as u32 % 3, i as u32 / 3).to_array();
+            for c in 0..3 {
+                assert!((e[c] - f[c]).abs() < 1e-6, "exr is exact");
+                assert!((p[c] - f[c]).abs() < 0.01, "png is 8-bit sRGB: {} vs {}", p[c], f[c]);
+            }
+        }
+        assert!(Image::load(&dir.join("missing.png")).is_err());
+        std::fs::write(dir.join("bad.png"), b"not a png").unwrap();
+        assert!(Image::load(&dir.join("bad.png")).is_err());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
