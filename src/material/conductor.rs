@@ -97,15 +97,6 @@ impl Conductor {
             return None;
         }
         let wi = wi_up * s;
-        let pdf = self.pdf(wo, wi);
-        if pdf <= 0.0 {
-            return None;
-        }
-        Some(BsdfSample {
-            wi,
-            weight: self.eval(wo, wi) * (wi.z.abs() / pdf),
-            pdf,
-            delta: false,
-        })
+        BsdfSample::smooth(wi, self.eval(wo, wi), self.pdf(wo, wi))
     }
 }

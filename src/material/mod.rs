@@ -69,6 +69,20 @@ pub struct BsdfSample {
     pub delta: bool,
 }
 
+impl BsdfSample {
+    /// The sample of a non-delta lobe at `wi` with value `f` and density `pdf`: weight
+    /// f·|cos θi|/pdf; `None` when the density is zero (or not a number).
+    #[inline]
+    pub fn smooth(wi: Vec3A, f: Spectrum, pdf: f32) -> Option<BsdfSample> {
+        (pdf > 0.0).then(|| BsdfSample {
+            wi,
+            weight: f * (wi.z.abs() / pdf),
+            pdf,
+            delta: false,
+        })
+    }
+}
+
 /// One perfectly specular outgoing direction and its weight f·|cos θi|/pdf.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpecularLobe {

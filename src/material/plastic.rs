@@ -122,15 +122,6 @@ impl Plastic {
             return None;
         }
         let wi = wi_up * s;
-        let pdf = self.pdf(wo, wi);
-        if pdf <= 0.0 {
-            return None;
-        }
-        Some(BsdfSample {
-            wi,
-            weight: self.eval(wo, wi) * (wi.z.abs() / pdf),
-            pdf,
-            delta: false,
-        })
+        BsdfSample::smooth(wi, self.eval(wo, wi), self.pdf(wo, wi))
     }
 }
