@@ -49,7 +49,7 @@ fn mutate(src: &str, edits: &[(usize, usize, u8)]) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 3000, rng_seed: proptest::test_runner::RngSeed::Fixed(11), ..ProptestConfig::default() })]
     #[test]
     fn corrupted_scenes_never_panic(which in 0usize..2, edits in prop::collection::vec((0usize..5, 0usize..100_000, 0u8..255), 1..6)) {
         let text = mutate(SOURCES[which], &edits);

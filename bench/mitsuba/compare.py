@@ -29,6 +29,7 @@ import argparse
 import glob
 import json
 import os
+import resource
 import subprocess
 import sys
 import time
@@ -70,17 +71,22 @@ def mse(a, b):
     return float(np.mean((a - b) ** 2))
 
 
+def cpu(who):
+    r = resource.getrusage(who)
+    return r.ru_utime + r.ru_stime
+
+
 def lancer(args, spp, seed, name):
     exr = os.path.join(OUT, f"{name}.exr")
     js = os.path.join(OUT, f"{name}.json")
-    cmd = [args.lancer, "render", "scenes/cornell-box.toml", "-o", exr, "--spp", str(spp), "--seed",
+    cmd = [args.lancer, "render", args.lancer_scene, "-o", exr, "--spp", str(spp), "--seed",
            str(seed), "--quiet", "--stats-json", js]
-    t0 = time.perf_counter()
+    c0, t0 = cpu(resource.RUSAGE_CHILDREN), time.perf_counter()
     subprocess.run(cmd, cwd=ROOT, check=True)
-    wall = time.perf_counter() - t0
+    wall, c = time.perf_counter() - t0, cpu(resource.RUSAGE_CHILDREN) - c0
     with open(js) as f:
         stats = json.load(f)
-    return stats["seconds"], wall, exr
+    return stats["seconds"], wall, c, exr
 
 
 def main():
@@ -88,6 +94,11 @@ def main():
     ap.add_argument("--lancer", default="/tmp/lancer-bin" if os.path.exists("/tmp/lancer-bin")
                     else os.path.join(ROOT, "target", "release", "lancer"))
     ap.add_argument("--spp", default="16,64,256,1024")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="time each test render this many times (interleaved), keep the fastest")
+    ap.add_argument("--lancer-scene", default="scenes/cornell-box.toml",
+                    help="lancer's scene, relative to the repository root")
+    ap.add_argument("--tag", default="", help="suffix of this run's test images and results")
     ap.add_argument("--ref-spp", type=int, default=2048, help="spp of each reference (two halves)")
     ap.add_argument("--reuse-refs", action="store_true", help="keep references already in out/")
     ap.add_argument("--sampler", default="independent", help="Mitsuba sampler plugin")
@@ -111,30 +122,40 @@ def main():
     t_import = time.perf_counter() - t_import
 
     def mitsuba(spp, seed):
-        t0 = time.perf_counter()
+        c0, t0 = cpu(resource.RUSAGE_SELF), time.perf_counter()
         img = np.array(mi.render(scene, spp=spp, seed=seed), dtype=np.float64)[..., :3]
-        return time.perf_counter() - t0, img
+        return time.perf_counter() - t0, img, cpu(resource.RUSAGE_SELF) - c0
 
     lv = subprocess.run([args.lancer, "--version"], capture_output=True, text=True).stdout.strip()
     print(f"lancer: {args.lancer} ({lv}); Mitsuba {mi.__version__} {variant}, drjit {dr.__version__}, "
           f"libLLVM {os.environ.get('DRJIT_LIBLLVM_PATH', '-')}, sampler {args.sampler}, "
-          f"max_depth {args.max_depth}; {os.cpu_count()} cores; import+load {t_import:.2f} s",
+          f"max_depth {args.max_depth}; lancer scene {args.lancer_scene}; {os.cpu_count()} cores; "
+          f"import+load {t_import:.2f} s",
           flush=True)
 
     # Mitsuba's very first call: compiles the path tracer (from an empty cache with --clear-jit-cache).
-    t_first, _ = mitsuba(spps[0], 99)
+    t_first, _, _ = mitsuba(spps[0], 99)
     print(f"mitsuba first call ({spps[0]} spp, JIT compile included): {t_first:.3f} s", flush=True)
 
-    rows = []
-    for n in spps:
-        la = loadavg()
-        tl, wl, exr = lancer(args, n, 0, f"lancer_{n}")
-        tm_cold, _ = mitsuba(n, 1000 + n)
-        tm, img = mitsuba(n, n)
-        mi.Bitmap(img.astype(np.float32)).write(os.path.join(OUT, f"mitsuba_{n}.exr"))
-        rows.append(dict(spp=n, tl=tl, wl=wl, tm=tm, tm_cold=tm_cold, exr=exr, load=la))
-        print(f"  {n:5d} spp: lancer {tl:8.3f} s (wall {wl:.3f}), mitsuba {tm:8.3f} s "
-              f"(first call at this spp {tm_cold:.3f}); load avg {la:.2f}", flush=True)
+    rows = {n: dict(spp=n, tl=[], wl=[], cl=[], tm=[], cm=[], tm_cold=None, load=[]) for n in spps}
+    for rep in range(args.repeat):
+        for n in spps:
+            r = rows[n]
+            la = loadavg()
+            tl, wl, cl, r["exr"] = lancer(args, n, 0, f"lancer{args.tag}_{n}")
+            if r["tm_cold"] is None:
+                r["tm_cold"], _, _ = mitsuba(n, 1000 + n)
+            tm, img, cm = mitsuba(n, n)
+            mi.Bitmap(img.astype(np.float32)).write(os.path.join(OUT, f"mitsuba{args.tag}_{n}.exr"))
+            for k, v in (("tl", tl), ("wl", wl), ("cl", cl), ("tm", tm), ("cm", cm), ("load", la)):
+                r[k].append(v)
+            print(f"  {n:5d} spp: lancer {tl:8.3f} s (wall {wl:.3f}, cpu {cl:.2f}), mitsuba {tm:8.3f} s "
+                  f"(cpu {cm:.2f}; first call at this spp {r['tm_cold']:.3f}); load avg {la:.2f}", flush=True)
+    rows = list(rows.values())
+    for r in rows:
+        r["tl_all"], r["tm_all"] = r["tl"], r["tm"]
+        for k in ("tl", "wl", "cl", "tm", "cm"):
+            r[k] = min(r[k])
 
     # References: two halves each, other seeds.
     half = args.ref_spp // 2
@@ -148,7 +169,7 @@ def main():
                 if who == "lancer":
                     lancer(args, half, seed, f"lancer_ref_{args.ref_spp}_{k}")
                 else:
-                    _, img = mitsuba(half, seed)
+                    _, img, _ = mitsuba(half, seed)
                     mi.Bitmap(img.astype(np.float32)).write(path)
                 print(f"  reference {who} half {k}: {half} spp, {time.perf_counter() - t0:.1f} s", flush=True)
             halves.append(read_exr(mi, path))
@@ -160,7 +181,7 @@ def main():
     (lref, lvar), (mref, mvar) = refs["lancer"], refs["mitsuba"]
     for r in rows:
         el = mse(read_exr(mi, r["exr"]), lref)
-        em = mse(read_exr(mi, os.path.join(OUT, f"mitsuba_{r['spp']}.exr")), mref)
+        em = mse(read_exr(mi, os.path.join(OUT, f"mitsuba{args.tag}_{r['spp']}.exr")), mref)
         r.update(el_raw=el ** 0.5, em_raw=em ** 0.5, el=max(el - lvar, 1e-30) ** 0.5,
                  em=max(em - mvar, 1e-30) ** 0.5)
 
@@ -197,8 +218,11 @@ def main():
           f"(geometric mean {float(np.exp(np.mean(np.log(ratios)))):.2f}; target >= 3)")
     cold = [mitsuba_time_for(r["el"], "tm_cold") / r["tl"] for r in rows]
     walls = [mitsuba_time_for(r["el"], "tm") / r["wl"] for r in rows]
+    cpus = [mitsuba_time_for(r["el"], "cm") / r["cl"] for r in rows]
     print(f"with Mitsuba's first-call times instead: {', '.join(f'{x:.2f}' for x in cold)}; "
-          f"with lancer's process wall time: {', '.join(f'{x:.2f}' for x in walls)}")
+          f"with lancer's process wall time: {', '.join(f'{x:.2f}' for x in walls)}; "
+          f"in CPU seconds (both): {', '.join(f'{x:.2f}' for x in cpus)}")
+    print("CPU seconds lancer / Mitsuba: " + ", ".join(f"{r['spp']}: {r['cl']:.2f} / {r['cm']:.2f}" for r in rows))
 
     cross = mse(lref, mref)
     bias2 = cross - lvar - mvar
@@ -210,11 +234,11 @@ def main():
           f"mitsuba / lancer {np.round(mm / ml, 5)}")
     both = np.concatenate([lref, mref, np.abs(lref - mref) * 4.0], axis=1).astype(np.float32)
     mi.util.write_bitmap(os.path.join(OUT, "refs_lancer_mitsuba_absdiff4x.png"), both, write_async=False)
-    with open(os.path.join(OUT, "results.json"), "w") as f:
+    with open(os.path.join(OUT, f"results{args.tag}.json"), "w") as f:
         json.dump(dict(variant=variant, mitsuba=mi.__version__, sampler=args.sampler,
-                       max_depth=args.max_depth, first_call=t_first, rows=[
+                       max_depth=args.max_depth, lancer_scene=args.lancer_scene, first_call=t_first, rows=[
                            {k: v for k, v in r.items() if k != "exr"} for r in rows],
-                       ratios=ratios, ref_spp=args.ref_spp, ref_noise_rmse=[lvar ** 0.5, mvar ** 0.5],
+                       ratios=ratios, ratios_cpu=cpus, ref_spp=args.ref_spp, ref_noise_rmse=[lvar ** 0.5, mvar ** 0.5],
                        cross_rmse=cross ** 0.5, mean_lancer=ml.tolist(), mean_mitsuba=mm.tolist()),
                   f, indent=1)
 

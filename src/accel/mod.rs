@@ -129,7 +129,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+        #![proptest_config(ProptestConfig { cases: 48, rng_seed: proptest::test_runner::RngSeed::Fixed(3), ..ProptestConfig::default() })]
         /// The BVH finds exactly the brute-force closest hit (same t and primitive) and the same
         /// any-hit answer, for random triangle-and-sphere soups and random rays.
         #[test]

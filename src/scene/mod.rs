@@ -147,10 +147,10 @@ impl Scene {
 
     /// Radiance arriving along a ray that escapes the scene.
     #[inline]
-    pub fn escaped(&self, _ray: &Ray) -> crate::spectrum::Spectrum {
+    pub fn escaped(&self, ray: &Ray) -> crate::spectrum::Spectrum {
         match self.environment.map(|i| &self.lights[i as usize]) {
             Some(Light::Environment(e)) => e.radiance,
-            Some(Light::EnvMap(e)) => e.le(_ray.d),
+            Some(Light::EnvMap(e)) => e.le(ray.d),
             _ => crate::spectrum::Spectrum::ZERO,
         }
     }

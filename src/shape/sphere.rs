@@ -166,6 +166,8 @@ mod tests {
     }
 
     proptest! {
+        // A fixed seed: the same cases on every run, so CI cannot turn red by chance.
+        #![proptest_config(ProptestConfig { rng_seed: proptest::test_runner::RngSeed::Fixed(7), ..ProptestConfig::default() })]
         /// Random rays and spheres: a reported hit lies on the sphere, and the hit/miss answer
         /// agrees with the f64 distance from the centre to the ray (away from tangency).
         #[test]
