@@ -38,6 +38,16 @@ enum Command {
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum AovArg {
+    /// Reflectance at the first hit (albedo.R, .G, .B).
+    Albedo,
+    /// World-space shading normal (normal.X, .Y, .Z).
+    Normal,
+    /// Distance to the first hit (depth.Z).
+    Depth,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 enum ToneMapArg {
     /// Clip at 1.
     Clamp,
@@ -109,6 +119,10 @@ struct RenderArgs {
     /// Tone curve for PNG output (after --exposure): clamp, reinhard or aces.
     #[arg(long, default_value = "clamp")]
     tonemap: ToneMapArg,
+    /// Extra EXR channels (with a .exr output): any of albedo, normal, depth, comma separated,
+    /// rendered from the first hit of up to 16 samples per pixel.
+    #[arg(long, value_delimiter = ',')]
+    aov: Vec<AovArg>,
     /// Write render statistics (size, spp, threads, seconds, ray counts) as JSON to this file.
     #[arg(long)]
     stats_json: Option<PathBuf>,
@@ -161,6 +175,9 @@ fn run_render(args: RenderArgs) -> Result<i32> {
             "cannot write {}: the output must be a .png or .exr file",
             args.output.display()
         );
+    }
+    if !args.aov.is_empty() && ext.as_deref() != Some("exr") {
+        bail!("--aov needs an .exr output (PNG has no room for extra channels)");
     }
     if !args.exposure.is_finite() {
         bail!("--exposure must be a finite number of stops");
@@ -253,7 +270,27 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         ToneMapArg::Reinhard => lancer::film::ToneMap::Reinhard,
         ToneMapArg::Aces => lancer::film::ToneMap::Aces,
     };
-    write_image(&out.film, &args.output, args.exposure, op)?;
+    if args.aov.is_empty() {
+        write_image(&out.film, &args.output, args.exposure, op)?;
+    } else {
+        let mut films = Vec::new();
+        for kind in &args.aov {
+            let (name, channels, aov): (&str, &[&str], _) = match kind {
+                AovArg::Albedo => ("albedo", &["R", "G", "B"], lancer::integrator::Aov::Albedo),
+                AovArg::Normal => ("normal", &["X", "Y", "Z"], lancer::integrator::Aov::Normal),
+                AovArg::Depth => ("depth", &["Z"], lancer::integrator::Aov::Depth),
+            };
+            let mut s = scene.clone();
+            s.integrator = lancer::integrator::IntegratorConfig::Aov(aov);
+            let o = RenderOptions::new(out.spp.clamp(1, 16), opts.threads, opts.seed);
+            let film = render(&s, &o, &AtomicBool::new(false), &|_| {})
+                .context("cannot start the render threads")?
+                .film;
+            films.push((name, channels, film));
+        }
+        let list: Vec<(&str, &[&str], &lancer::film::Film)> = films.iter().map(|(n, c, f)| (*n, *c, f)).collect();
+        lancer::film::write_exr_with_aovs(&out.film, &list, &args.output)?;
+    }
     let (w, h) = (out.film.width, out.film.height);
     let total = out.stats.total();
     if !args.quiet {

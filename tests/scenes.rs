@@ -93,3 +93,62 @@ fn the_cli_renders_the_default_scene_and_writes_stats() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn aov_channels_are_written_into_the_exr() {
+    let dir = std::env::temp_dir().join(format!("lancer-aov-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lancer"))
+        .current_dir(&dir)
+        .args([
+            "-o",
+            "aov.exr",
+            "--aov",
+            "albedo,normal,depth",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "--spp",
+            "2",
+            "-q",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let image = exr::prelude::read_first_flat_layer_from_file(dir.join("aov.exr")).unwrap();
+    let channels = &image.layer_data.channel_data.list;
+    let names: Vec<String> = channels.iter().map(|c| c.name.to_string()).collect();
+    for n in [
+        "R", "G", "B", "albedo.R", "albedo.G", "albedo.B", "normal.X", "normal.Y", "normal.Z", "depth.Z",
+    ] {
+        assert!(names.iter().any(|m| m == n), "{n} missing in {names:?}");
+    }
+    let values = |name: &str| -> Vec<f32> {
+        let c = channels.iter().find(|c| c.name.to_string() == name).unwrap();
+        c.sample_data.values_as_f32().collect()
+    };
+    // The camera at z = 3.9 sees the box's back wall (z = −1) in the middle: depth ≈ 4.9 there,
+    // its normal is +z, and every normal is unit length.
+    let (nx, ny, nz, depth) = (
+        values("normal.X"),
+        values("normal.Y"),
+        values("normal.Z"),
+        values("depth.Z"),
+    );
+    let centre = 8 * 16 + 8;
+    assert!((depth[centre] - 4.9).abs() < 0.1, "depth {}", depth[centre]);
+    assert!(nz[centre] > 0.99);
+    for i in 0..nx.len() {
+        let len = (nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i]).sqrt();
+        assert!(len < 1.01, "pixel {i}: |n| = {len}");
+    }
+    // AOVs need an EXR.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lancer"))
+        .current_dir(&dir)
+        .args(["-o", "x.png", "--aov", "albedo"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -5,22 +5,27 @@ In one run, on the same machine: renders the scene with lancer and with Mitsuba 
 the same scene) at 16, 64, 256 and 1024 spp, times every render, measures each image's RMSE against
 a long reference of its own renderer, and reports the time each needs for equal error.
 
-    python3 bench/mitsuba/compare.py --clear-jit-cache        # from the repository root
+    python3 bench/mitsuba/compare.py --clear-jit-cache --repeat 2     # from the repository root
+    python3 bench/mitsuba/compare.py --reuse-refs --sampler multijitter --tag _multijitter
 
 Method (see README.md):
 - lancer: `lancer render scenes/cornell-box.toml --spp N -o out/lancer_N.exr --stats-json ...`, a
   fresh process per render; its time is the render time of the stats JSON ("seconds"), the wall
-  time of the whole process (start, load, render, EXR write) is shown beside it.
-- Mitsuba: `mi.render(scene, spp=N)` in this process, timed until the image is in a numpy array.
-  Each N is rendered twice: the first call (with whatever JIT compilation that spp needs; the very
-  first call of the process compiles the path tracer, from an empty kernel cache with
-  --clear-jit-cache) and the second, warm call, whose image and time are the ones compared.
-- References: each renderer's own, two halves of --ref-spp / 2 with other seeds; the reference is
-  their mean and its own noise variance is mean((A - B)^2) / 4, which is subtracted from the MSE
-  of the test images ("RMSE" is the corrected value, "raw" the uncorrected one).
+  time of the whole process (start, load, render, EXR write) and its CPU time are shown beside it.
+- Mitsuba: `mi.render(scene, spp=N)` in this process, timed until the image is in a numpy array
+  (wall and process CPU time). Each N is rendered once more first: that "first call" includes
+  whatever JIT compilation the spp needs; the very first call of the process compiles the path
+  tracer (from an empty kernel cache with --clear-jit-cache).
+- Renders alternate (lancer N, Mitsuba N, next N); with --repeat R the whole series runs R times
+  and each time is the fastest of the R (the other engineer's builds share the 2 cores).
+- References: each renderer's own, two halves of --ref-spp / 2 with other seeds (Mitsuba's with
+  the run's sampler); the reference is their mean and its own noise variance is
+  mean((A - B)^2) / 4, which is subtracted from the MSE of the test images ("RMSE" is the
+  corrected value, "raw" the uncorrected one). Each image is also compared with the other
+  renderer's reference, and the two references with each other, to show both render one image.
 - RMSE: over all pixels and the three channels of linear RGB radiance.
 - Equal error: Mitsuba's (time, RMSE) points are interpolated piecewise linearly in log-log
-  (beyond its last point extrapolated with RMSE ~ t^-1/2) to find the time Mitsuba needs to reach
+  (outside them extrapolated with RMSE ~ t^-1/2) to find the time Mitsuba needs to reach
   lancer's RMSE at N spp; "ratio" = that time / lancer's time (> 1: lancer is faster; the target
   is >= 3).
 """
@@ -163,7 +168,9 @@ def main():
     for who in ("lancer", "mitsuba"):
         halves = []
         for k, seed in enumerate((7001, 7002)):
-            path = os.path.join(OUT, f"{who}_ref_{args.ref_spp}_{k}.exr")
+            # Mitsuba's references are rendered with the run's sampler (their noise differs).
+            tag = "" if who == "lancer" else f"_{args.sampler}"
+            path = os.path.join(OUT, f"{who}_ref{tag}_{args.ref_spp}_{k}.exr")
             if not (args.reuse_refs and os.path.exists(path)):
                 t0 = time.perf_counter()
                 if who == "lancer":
@@ -175,15 +182,18 @@ def main():
             halves.append(read_exr(mi, path))
         ref = 0.5 * (halves[0] + halves[1])
         refs[who] = (ref, mse(halves[0], halves[1]) / 4.0)
-        mi.Bitmap(ref.astype(np.float32)).write(os.path.join(OUT, f"{who}_ref.exr"))
-        mi.util.write_bitmap(os.path.join(OUT, f"{who}_ref.png"), ref.astype(np.float32), write_async=False)
+        mi.Bitmap(ref.astype(np.float32)).write(os.path.join(OUT, f"{who}_ref{tag}.exr"))
+        mi.util.write_bitmap(os.path.join(OUT, f"{who}_ref{tag}.png"), ref.astype(np.float32), write_async=False)
 
     (lref, lvar), (mref, mvar) = refs["lancer"], refs["mitsuba"]
     for r in rows:
-        el = mse(read_exr(mi, r["exr"]), lref)
-        em = mse(read_exr(mi, os.path.join(OUT, f"mitsuba{args.tag}_{r['spp']}.exr")), mref)
+        li = read_exr(mi, r["exr"])
+        mimg = read_exr(mi, os.path.join(OUT, f"mitsuba{args.tag}_{r['spp']}.exr"))
+        el, em = mse(li, lref), mse(mimg, mref)
         r.update(el_raw=el ** 0.5, em_raw=em ** 0.5, el=max(el - lvar, 1e-30) ** 0.5,
-                 em=max(em - mvar, 1e-30) ** 0.5)
+                 em=max(em - mvar, 1e-30) ** 0.5,
+                 # against the other renderer's reference (a check: the references agree)
+                 el_x=max(mse(li, mref) - mvar, 1e-30) ** 0.5, em_x=max(mse(mimg, lref) - lvar, 1e-30) ** 0.5)
 
     def mitsuba_time_for(err, key_t):
         pts = sorted((r[key_t], r["em"]) for r in rows)
@@ -224,6 +234,8 @@ def main():
           f"in CPU seconds (both): {', '.join(f'{x:.2f}' for x in cpus)}")
     print("CPU seconds lancer / Mitsuba: " + ", ".join(f"{r['spp']}: {r['cl']:.2f} / {r['cm']:.2f}" for r in rows))
 
+    print("RMSE against the other renderer's reference (its noise subtracted), lancer / Mitsuba: "
+          + ", ".join(f"{r['spp']}: {r['el_x']:.5f} / {r['em_x']:.5f}" for r in rows))
     cross = mse(lref, mref)
     bias2 = cross - lvar - mvar
     print(f"references ({args.ref_spp} spp each): own noise RMSE lancer {lvar ** 0.5:.5f}, "
@@ -233,7 +245,7 @@ def main():
     print(f"mean radiance lancer {np.round(ml, 5)}, mitsuba {np.round(mm, 5)}, "
           f"mitsuba / lancer {np.round(mm / ml, 5)}")
     both = np.concatenate([lref, mref, np.abs(lref - mref) * 4.0], axis=1).astype(np.float32)
-    mi.util.write_bitmap(os.path.join(OUT, "refs_lancer_mitsuba_absdiff4x.png"), both, write_async=False)
+    mi.util.write_bitmap(os.path.join(OUT, f"refs_lancer_mitsuba_{args.sampler}_absdiff4x.png"), both, write_async=False)
     with open(os.path.join(OUT, f"results{args.tag}.json"), "w") as f:
         json.dump(dict(variant=variant, mitsuba=mi.__version__, sampler=args.sampler,
                        max_depth=args.max_depth, lancer_scene=args.lancer_scene, first_call=t_first, rows=[

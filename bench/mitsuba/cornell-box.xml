@@ -5,8 +5,8 @@
      Depth: lancer's max_depth counts scattering events (1 = direct light only, paths of two
      segments); Mitsuba's counts path segments (1 = visible emitters only, 2 = direct light), so
      lancer's max_depth = 8 is Mitsuba's max_depth = 9. The default here is 9; compare.py can
-     override it ($max_depth). rr_depth = 5 in both (Mitsuba's RR starts one vertex earlier in
-     the same count, which changes the noise, not the expected image). -->
+     override it ($max_depth). rr_depth = 5 in both (the roulette differs in detail, e.g. Mitsuba
+     caps the survival probability at 0.95: that changes the noise, not the expected image). -->
 <scene version="3.0.0">
     <default name="spp" value="64"/>
     <default name="max_depth" value="9"/>

@@ -6,7 +6,7 @@ mod output;
 mod tonemap;
 
 pub use filter::Filter;
-pub use output::{write_exr, write_image, write_png, ImageError};
+pub use output::{write_exr, write_exr_with_aovs, write_image, write_png, write_png_with, ImageError};
 pub use tonemap::{linear_to_srgb, tonemap_8bit, tonemap_8bit_with, ToneMap};
 
 use crate::spectrum::Spectrum;
@@ -37,12 +37,13 @@ impl Film {
         }
     }
 
-    /// Adds the sample `l` with filter weight `w` to pixel (x, y). Non-finite or negative
-    /// samples never reach the image: they are counted in `rejected` instead.
+    /// Adds the sample `l` with filter weight `w` to pixel (x, y). Non-finite samples never
+    /// reach the image: they are counted in `rejected` instead. (Values may be negative only
+    /// in AOV films, such as normals.)
     #[inline]
     pub fn add_sample(&mut self, x: u32, y: u32, l: Spectrum, w: f32) {
         let i = (y * self.width + x) as usize;
-        if !(l.is_finite() && w.is_finite()) || l.0.min_element() < 0.0 {
+        if !(l.is_finite() && w.is_finite()) {
             self.rejected += 1;
             return;
         }

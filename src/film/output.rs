@@ -62,6 +62,42 @@ pub fn write_exr(film: &Film, path: &Path) -> Result<(), ImageError> {
     .map_err(|e| write_err(path, e))
 }
 
+/// Writes linear RGB plus named AOV images as extra channels of one OpenEXR layer
+/// (`albedo.R`, `normal.X`, `depth.Z`, … as compositing tools expect), 32-bit float; each AOV
+/// writes as many channels as it has names.
+pub fn write_exr_with_aovs(film: &Film, aovs: &[(&str, &[&str], &Film)], path: &Path) -> Result<(), ImageError> {
+    use exr::prelude::*;
+    let (w, h) = (film.width as usize, film.height as usize);
+    let channel = |name: String, f: &Film, c: usize| {
+        let data: Vec<f32> = (0..h)
+            .flat_map(|y| (0..w).map(move |x| f.pixel(x as u32, y as u32).to_array()[c]))
+            .collect();
+        AnyChannel::new(name.as_str(), FlatSamples::F32(data))
+    };
+    let mut list: SmallVec<[AnyChannel<FlatSamples>; 4]> = SmallVec::new();
+    for (c, name) in ["R", "G", "B"].iter().enumerate() {
+        list.push(channel(name.to_string(), film, c));
+    }
+    for (prefix, names, f) in aovs {
+        if (f.width, f.height) != (film.width, film.height) {
+            return Err(write_err(path, format!("the {prefix} image has another size")));
+        }
+        for (c, name) in names.iter().enumerate() {
+            list.push(channel(format!("{prefix}.{name}"), f, c));
+        }
+    }
+    let layer = Layer::new(
+        (w, h),
+        LayerAttributes::default(),
+        Encoding::FAST_LOSSLESS,
+        AnyChannels::sort(list),
+    );
+    Image::from_layer(layer)
+        .write()
+        .to_file(path)
+        .map_err(|e| write_err(path, e))
+}
+
 /// Writes `.png` (tone mapped by `op` after `exposure`) or `.exr` (linear) by the file's
 /// extension.
 pub fn write_image(film: &Film, path: &Path, exposure: f32, op: ToneMap) -> Result<(), ImageError> {

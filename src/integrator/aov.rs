@@ -45,6 +45,10 @@ pub enum Aov {
     Normals,
     /// The BSDF's albedo (reflectance) at the first hit.
     Albedo,
+    /// The world-space shading normal, components in [−1, 1] (for EXR AOVs).
+    Normal,
+    /// Distance along the camera ray to the first hit (0 where nothing is hit).
+    Depth,
 }
 
 impl Integrator for Aov {
@@ -57,6 +61,8 @@ impl Integrator for Aov {
         match self {
             Aov::Normals => Spectrum((it.geo.ns + crate::math::Vec3A::ONE) * 0.5),
             Aov::Albedo => scene.materials[it.material as usize].bsdf(it.geo.uv).albedo(),
+            Aov::Normal => Spectrum(it.geo.ns),
+            Aov::Depth => Spectrum::splat(hit.t * ray.d.length()),
         }
     }
 }

@@ -52,6 +52,8 @@ impl IntegratorConfig {
             IntegratorConfig::Ao(_) => "ao",
             IntegratorConfig::Aov(Aov::Normals) => "normals",
             IntegratorConfig::Aov(Aov::Albedo) => "albedo",
+            IntegratorConfig::Aov(Aov::Normal) => "normal (raw)",
+            IntegratorConfig::Aov(Aov::Depth) => "depth",
         }
     }
 }
