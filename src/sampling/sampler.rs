@@ -34,10 +34,10 @@ pub struct Sampler {
     spp: u32,
     dim: u32,
     key: u64,
+    /// Sobol values of the dimension set `set` (four dimensions computed at once with SIMD).
+    set: u32,
+    buf: [f32; 4],
 }
-
-/// Dimensions the Sobol tables provide.
-const SOBOL_DIMENSIONS: u32 = sobol_burley::NUM_DIMENSIONS;
 
 impl Sampler {
     /// The sampler of sample `index` (of `spp`) in pixel `pixel` of a render with `seed`.
@@ -50,6 +50,8 @@ impl Sampler {
             spp: spp.max(1),
             dim: 0,
             key,
+            set: u32::MAX,
+            buf: [0.0; 4],
         }
     }
 
@@ -100,10 +102,17 @@ impl Sampler {
     }
 
     fn sobol(&mut self, d: u32) -> f32 {
-        // Beyond 2^16 samples or 256 dimensions, a fresh scramble (seed) continues the sequence.
-        let (index, block) = (self.index & 0xFFFF, self.index >> 16);
-        let seed = hash_u64(self.key ^ ((d / SOBOL_DIMENSIONS) as u64) << 32 ^ block as u64) as u32;
-        sobol_burley::sample(index, d % SOBOL_DIMENSIONS, seed)
+        let set = d / 4;
+        if set != self.set {
+            // Beyond 2^16 samples or 256 dimensions, a fresh scramble (seed) continues the
+            // sequence. sample_4d computes the same values as four calls of sample(), with SIMD.
+            let (index, block) = (self.index & 0xFFFF, self.index >> 16);
+            let sets = sobol_burley::NUM_DIMENSION_SETS_4D;
+            let seed = hash_u64(self.key ^ ((set / sets) as u64) << 32 ^ block as u64) as u32;
+            self.buf = sobol_burley::sample_4d(index, set % sets, seed);
+            self.set = set;
+        }
+        self.buf[(d % 4) as usize]
     }
 }
 
