@@ -7,6 +7,7 @@ mod error;
 mod info;
 mod interaction;
 mod load;
+mod material_desc;
 mod parse;
 pub mod values;
 

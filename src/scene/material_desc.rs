@@ -1,0 +1,259 @@
+//! Material and texture tables of the scene format (`[materials.NAME]`), part of
+//! [`super::description`].
+
+use super::description::unit;
+use super::values::{NonNegative, Positive, Reflectance, Rgb};
+use serde::Deserialize;
+use toml::Spanned;
+
+/// `type` of a material.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MaterialKind {
+    /// Lambertian.
+    Diffuse,
+    /// Perfect mirror.
+    Mirror,
+    /// Smooth glass.
+    Dielectric,
+    /// Modified Phong.
+    Phong,
+    /// Metal (smooth or GGX-rough).
+    Conductor,
+    /// Rough glass (GGX).
+    RoughDielectric,
+    /// Diffuse under a dielectric coating.
+    Plastic,
+    /// Weighted mix of two named materials.
+    Blend,
+}
+
+/// `[materials.NAME]`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MaterialDesc {
+    /// `type = "diffuse"`.
+    Diffuse(DiffuseDesc),
+    /// `type = "mirror"`.
+    Mirror(MirrorDesc),
+    /// `type = "dielectric"`.
+    Dielectric(DielectricDesc),
+    /// `type = "phong"`.
+    Phong(PhongDesc),
+    /// `type = "conductor"`.
+    Conductor(ConductorDesc),
+    /// `type = "rough_dielectric"`.
+    RoughDielectric(RoughDielectricDesc),
+    /// `type = "plastic"`.
+    Plastic(PlasticDesc),
+    /// `type = "blend"`.
+    Blend(BlendDesc),
+}
+
+/// Conductor: `preset` ("Au", "Ag", "Cu", "Al") or `eta` and `k`; `alpha` (0 = smooth).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConductorDesc {
+    /// Named metal.
+    pub preset: Option<Spanned<String>>,
+    /// Real part of the index per channel.
+    pub eta: Option<Spanned<Rgb>>,
+    /// Absorption per channel.
+    pub k: Option<Spanned<Rgb>>,
+    /// GGX roughness (default 0: a smooth metal).
+    #[serde(default = "zero")]
+    pub alpha: NonNegative,
+}
+
+/// Rough dielectric: `ior` (1.5), `ext_ior` (1), `alpha` (0.1).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoughDielectricDesc {
+    /// Interior index.
+    #[serde(default = "glass_ior")]
+    pub ior: Positive,
+    /// Exterior index.
+    #[serde(default = "vacuum_ior")]
+    pub ext_ior: Positive,
+    /// GGX roughness.
+    #[serde(default = "tenth")]
+    pub alpha: NonNegative,
+}
+
+/// Plastic: `diffuse` (0.5), `ior` (1.5), `alpha` (0 = smooth coating).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlasticDesc {
+    /// Base reflectance.
+    #[serde(default = "half_texture")]
+    pub diffuse: TextureDesc,
+    /// Coating index.
+    #[serde(default = "glass_ior")]
+    pub ior: Positive,
+    /// Coating roughness.
+    #[serde(default = "zero")]
+    pub alpha: NonNegative,
+}
+
+/// Blend: `materials = ["a", "b"]` mixed as (1 − weight)·a + weight·b.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlendDesc {
+    /// The two named materials (neither may be a blend).
+    pub materials: [Spanned<String>; 2],
+    /// Weight of the second, in [0, 1] (default 0.5).
+    #[serde(default = "half_weight")]
+    pub weight: Spanned<NonNegative>,
+}
+
+fn zero() -> NonNegative {
+    NonNegative(0.0)
+}
+fn tenth() -> NonNegative {
+    NonNegative(0.1)
+}
+fn half_weight() -> Spanned<NonNegative> {
+    Spanned::new(0..0, NonNegative(0.5))
+}
+fn half_texture() -> TextureDesc {
+    TextureDesc::Constant(half())
+}
+
+/// A reflectance: a colour, or `{ type = "checkerboard", color0, color1, scale }`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TextureDesc {
+    /// One colour.
+    Constant(Reflectance),
+    /// A procedural texture.
+    Procedural(ProceduralTexture),
+}
+
+/// Textures given as tables.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ProceduralTexture {
+    /// Squares of `color0` and `color1`, `scale` per unit of uv (default 1).
+    Checkerboard {
+        /// Even squares.
+        color0: Reflectance,
+        /// Odd squares.
+        color1: Reflectance,
+        /// Squares per unit of uv.
+        #[serde(default = "unit")]
+        scale: Positive,
+    },
+    /// An image (`.png` sRGB, `.exr`/`.hdr` linear, values clamped to [0, 1]) over uv ∈ [0,1]²,
+    /// (0, 0) at the bottom left, repeated outside.
+    Bitmap {
+        /// The image, relative to the scene file.
+        file: String,
+    },
+}
+
+impl<'de> Deserialize<'de> for TextureDesc {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = TextureDesc;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "a colour (a number or [r, g, b]) or a texture table such as { type = \"checkerboard\", … }",
+                )
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<TextureDesc, E> {
+                Reflectance::deserialize(serde::de::value::F64Deserializer::new(v)).map(TextureDesc::Constant)
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<TextureDesc, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<TextureDesc, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, s: A) -> Result<TextureDesc, A::Error> {
+                Reflectance::deserialize(serde::de::value::SeqAccessDeserializer::new(s)).map(TextureDesc::Constant)
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, m: A) -> Result<TextureDesc, A::Error> {
+                ProceduralTexture::deserialize(serde::de::value::MapAccessDeserializer::new(m))
+                    .map(TextureDesc::Procedural)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// Lambertian: `reflectance` (default 0.5).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiffuseDesc {
+    /// Albedo ρ (a colour or a texture).
+    #[serde(default = "half_texture")]
+    pub reflectance: TextureDesc,
+}
+
+/// Mirror: `reflectance` (default 1).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MirrorDesc {
+    /// Reflectance R.
+    #[serde(default = "one_texture")]
+    pub reflectance: TextureDesc,
+}
+
+fn one_texture() -> TextureDesc {
+    TextureDesc::Constant(one())
+}
+
+/// Dielectric: `ior` inside (default 1.5), `ext_ior` outside (default 1).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DielectricDesc {
+    /// Interior index of refraction.
+    #[serde(default = "glass_ior")]
+    pub ior: Positive,
+    /// Exterior index of refraction.
+    #[serde(default = "vacuum_ior")]
+    pub ext_ior: Positive,
+}
+
+/// Phong: `diffuse` (0.5), `specular` (0.2), `exponent` (30); diffuse + specular ≤ 1.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhongDesc {
+    /// k_d.
+    #[serde(default = "half_texture")]
+    pub diffuse: TextureDesc,
+    /// k_s.
+    #[serde(default = "fifth_texture")]
+    pub specular: TextureDesc,
+    /// Exponent n.
+    #[serde(default = "thirty")]
+    pub exponent: Positive,
+}
+
+fn half() -> Reflectance {
+    Reflectance::from_grey(0.5)
+}
+fn one() -> Reflectance {
+    Reflectance::from_grey(1.0)
+}
+fn fifth() -> Reflectance {
+    Reflectance::from_grey(0.2)
+}
+fn fifth_texture() -> TextureDesc {
+    TextureDesc::Constant(fifth())
+}
+fn thirty() -> Positive {
+    Positive(30.0)
+}
+fn glass_ior() -> Positive {
+    Positive(1.5)
+}
+fn vacuum_ior() -> Positive {
+    Positive(1.0)
+}
+
+impl<const M: bool> super::values::Color<M> {
+    /// The same value in every channel.
+    pub const fn from_grey(v: f32) -> Self {
+        super::values::Color([v; 3])
+    }
+}
