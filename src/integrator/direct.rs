@@ -4,7 +4,6 @@
 
 use super::path::{emission_weight, sample_one_light};
 use super::{Integrator, RayStats};
-use crate::light::Light;
 use crate::material::TransportMode;
 use crate::math::Ray;
 use crate::sampling::Sampler;
@@ -27,12 +26,7 @@ impl Integrator for Direct {
             return scene.escaped(ray);
         };
         let it = scene.interaction(ray, &hit);
-        let mut l = Spectrum::ZERO;
-        if let Some(light) = it.light {
-            if let Light::Area(a) = &scene.lights[light as usize] {
-                l += a.le(it.geo.n, it.wo);
-            }
-        }
+        let mut l = scene.emitted(&it);
         let bsdf = scene.materials[it.material as usize].bsdf(it.geo.uv);
         let wo = it.frame.to_local(it.wo);
         if !bsdf.has_smooth_part() {
@@ -56,12 +50,10 @@ impl Integrator for Direct {
             match scene.intersect(&next, f32::INFINITY) {
                 Some(h) => {
                     let e = scene.interaction(&next, &h);
-                    if let Some(light) = e.light {
-                        if let Light::Area(a) = &scene.lights[light as usize] {
-                            let le = a.le(e.geo.n, e.wo);
-                            let w = emission_weight(scene, light, it.geo.p, e.geo.p, e.geo.n, bs.pdf);
-                            l += bs.weight * le * (w / nb);
-                        }
+                    let le = scene.emitted(&e);
+                    if let (false, Some(light)) = (le.is_black(), e.light) {
+                        let w = emission_weight(scene, light, it.geo.p, e.geo.p, e.geo.n, bs.pdf);
+                        l += bs.weight * le * (w / nb);
                     }
                 }
                 None => {

@@ -5,7 +5,6 @@
 //! Russian roulette after `rr_depth` bounces.
 
 use super::{Integrator, RayStats};
-use crate::light::Light;
 use crate::material::TransportMode;
 use crate::math::{Ray, Vec3A};
 use crate::sampling::Sampler;
@@ -114,18 +113,14 @@ impl Integrator for PathTracer {
             };
             let it = scene.interaction(&ray, &hit);
             // Emission at the hit, weighted against the light sampling of the previous vertex.
-            if let Some(light) = it.light {
-                if let Light::Area(a) = &scene.lights[light as usize] {
-                    let le = a.le(it.geo.n, it.wo);
-                    if !le.is_black() {
-                        let w = if specular_bounce {
-                            1.0
-                        } else {
-                            emission_weight(scene, light, prev_p, it.geo.p, it.geo.n, pdf_bsdf)
-                        };
-                        l += beta * le * w;
-                    }
-                }
+            let le = scene.emitted(&it);
+            if let (false, Some(light)) = (le.is_black(), it.light) {
+                let w = if specular_bounce {
+                    1.0
+                } else {
+                    emission_weight(scene, light, prev_p, it.geo.p, it.geo.n, pdf_bsdf)
+                };
+                l += beta * le * w;
             }
             if self.max_depth.is_some_and(|m| depth >= m) {
                 break;

@@ -4,7 +4,6 @@
 //! perfect mirror reflection and Fresnel-weighted refraction. No ambient term.
 
 use super::{Integrator, RayStats};
-use crate::light::Light;
 use crate::material::{Bsdf, TransportMode};
 use crate::math::Ray;
 use crate::sampling::Sampler;
@@ -48,13 +47,8 @@ impl Whitted {
             return scene.escaped(ray);
         };
         let it = scene.interaction(ray, &hit);
-        let mut l = Spectrum::ZERO;
         // Emission seen directly (camera rays and specular chains).
-        if let Some(li) = it.light {
-            if let Light::Area(a) = &scene.lights[li as usize] {
-                l += a.le(it.geo.n, it.wo);
-            }
-        }
+        let mut l = scene.emitted(&it);
         let bsdf = scene.materials[it.material as usize].bsdf(it.geo.uv);
         let wo = it.frame.to_local(it.wo);
         if bsdf.has_smooth_part() {

@@ -146,6 +146,16 @@ impl Scene {
         }
     }
 
+    /// Radiance the surface at `it` emits towards `it.wo` (zero unless it is an area light,
+    /// and on the back of a one-sided emitter).
+    #[inline]
+    pub fn emitted(&self, it: &Interaction) -> crate::spectrum::Spectrum {
+        match it.light.map(|l| &self.lights[l as usize]) {
+            Some(Light::Area(a)) => a.le(it.geo.n, it.wo),
+            _ => crate::spectrum::Spectrum::ZERO,
+        }
+    }
+
     /// Radiance arriving along a ray that escapes the scene.
     #[inline]
     pub fn escaped(&self, ray: &Ray) -> crate::spectrum::Spectrum {
