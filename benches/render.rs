@@ -1,7 +1,7 @@
 //! Render throughput on the built-in Cornell box: `cargo bench`.
 //!
-//! - `cornell_whitted`: whole Whitted renders (160 × 160, 4 spp, all cores); the counter is
-//!   camera rays, so divan reports camera rays per second.
+//! - `cornell_path`: whole renders of the default (path-traced) scene (160 × 160, 4 spp, all
+//!   cores); the counter is camera samples, so divan reports samples per second.
 //! - `camera_rays_closest_hit`: primary rays only (generation + closest hit + hit geometry),
 //!   one thread, 65,536 rays per iteration.
 
@@ -16,7 +16,7 @@ fn main() {
 }
 
 #[divan::bench(sample_count = 10)]
-fn cornell_whitted(bencher: Bencher) {
+fn cornell_path(bencher: Bencher) {
     let mut scene = lancer::scene::builtin::cornell().unwrap();
     scene.set_resolution(160, 160);
     let opts = RenderOptions::new(4, 0, 0);
