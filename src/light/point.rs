@@ -13,18 +13,26 @@ pub struct PointLight {
     pub intensity: Spectrum,
 }
 
+/// Unit direction, distance and squared distance from `p` to the point `position` of a delta
+/// light; `None` when they coincide or the distance is not finite.
+#[inline]
+pub(super) fn toward(position: Vec3A, p: Vec3A) -> Option<(Vec3A, f32, f32)> {
+    let d = position - p;
+    let r2 = d.length_squared();
+    if r2 == 0.0 || !r2.is_finite() {
+        return None;
+    }
+    let dist = r2.sqrt();
+    Some((d / dist, dist, r2))
+}
+
 impl PointLight {
     /// Direction to the light and the incident I/r² (the inverse-square law).
     #[inline]
     pub fn sample_li(&self, p: Vec3A) -> Option<LightSample> {
-        let d = self.position - p;
-        let r2 = d.length_squared();
-        if r2 == 0.0 || !r2.is_finite() {
-            return None;
-        }
-        let dist = r2.sqrt();
+        let (wi, dist, r2) = toward(self.position, p)?;
         Some(LightSample {
-            wi: d / dist,
+            wi,
             dist,
             li: self.intensity / r2,
             pdf: 1.0,

@@ -39,13 +39,7 @@ impl SpotLight {
     /// Direction to the light and I·falloff/r².
     #[inline]
     pub fn sample_li(&self, p: Vec3A) -> Option<LightSample> {
-        let d = self.position - p;
-        let r2 = d.length_squared();
-        if r2 == 0.0 || !r2.is_finite() {
-            return None;
-        }
-        let dist = r2.sqrt();
-        let wi = d / dist;
+        let (wi, dist, r2) = super::point::toward(self.position, p)?;
         let s = self.falloff(-wi);
         if s == 0.0 {
             return None;
