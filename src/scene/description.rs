@@ -265,6 +265,8 @@ pub enum ShapeKind {
     Triangle,
     /// A triangle mesh from an OBJ, PLY or glTF file.
     Mesh,
+    /// An implicit surface F(x, y, z) = 0.
+    Implicit,
 }
 
 /// Keys every shape accepts.
@@ -306,6 +308,8 @@ pub enum GeometryDesc {
     Triangle(TriangleDesc),
     /// `file`, `smooth`, `use_mtl`.
     Mesh(MeshDesc),
+    /// `field`, `function`, `bounds`, `march`, … (see `implicit_desc.rs`).
+    Implicit(Box<super::implicit_desc::ImplicitDesc>),
 }
 
 /// Mesh keys.

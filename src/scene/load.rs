@@ -192,6 +192,16 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                 let (instance, faces) = meshes.instance(m, dir, &to_world, emission.is_some(), material, &mut lib)?;
                 (vec![Shape::Mesh(instance)], faces)
             }
+            GeometryDesc::Implicit(d) => {
+                if let Some(e) = &common.emission {
+                    return Err(SpanError::new(
+                        e.span(),
+                        "an implicit surface cannot emit light (its area is not known in closed form); use a sphere, rectangle or mesh as the light",
+                    ));
+                }
+                let shape = super::load_implicit::build_implicit(d, &s.span, &to_world, dir)?;
+                (vec![Shape::Implicit(shape)], None)
+            }
             _ => (build_geometry(s, &to_world)?, None),
         };
         if let (Some(e), GeometryDesc::Plane(_)) = (&common.emission, &s.value.geometry) {
@@ -590,6 +600,7 @@ fn build_geometry(s: &Located<ShapeDesc>, t: &Transform) -> Result<Vec<Shape>, S
             faces
         }
         GeometryDesc::Mesh(_) => unreachable!("meshes are loaded by MeshCache"),
+        GeometryDesc::Implicit(_) => unreachable!("implicit shapes are built by load_implicit"),
         GeometryDesc::Triangle(d) => {
             let p = d.vertices.get_ref().map(|v| t.point(v3(v.0)));
             let tri = Triangle { p };

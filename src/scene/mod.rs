@@ -4,9 +4,11 @@
 pub mod builtin;
 pub mod description;
 mod error;
+pub mod implicit_desc;
 mod info;
 mod interaction;
 mod load;
+mod load_implicit;
 mod material_desc;
 mod parse;
 pub mod values;

@@ -8,7 +8,8 @@ use serde::Deserialize;
 use toml::de::{DeTable, DeValue, ValueDeserializer};
 use toml::Spanned;
 
-type Val<'i> = Spanned<DeValue<'i>>;
+/// A TOML value with its byte range.
+pub(super) type Val<'i> = Spanned<DeValue<'i>>;
 
 /// Parses a whole scene file.
 pub fn parse_scene(src: &str) -> Result<SceneDesc, SpanError> {
@@ -64,13 +65,13 @@ pub fn parse_scene(src: &str) -> Result<SceneDesc, SpanError> {
 }
 
 /// Deserialises a value with its own position information.
-fn de<'i, T: Deserialize<'i>>(v: Val<'i>) -> Result<T, SpanError> {
+pub(super) fn de<'i, T: Deserialize<'i>>(v: Val<'i>) -> Result<T, SpanError> {
     let span = v.span();
     T::deserialize(ValueDeserializer::from(v)).map_err(|e| SpanError::from_toml(e, span))
 }
 
 /// Splits a tagged table into its `type` and the remaining keys.
-fn tagged<'i, K: Deserialize<'i>>(mut v: Val<'i>, what: &str) -> Result<(K, Val<'i>), SpanError> {
+pub(super) fn tagged<'i, K: Deserialize<'i>>(mut v: Val<'i>, what: &str) -> Result<(K, Val<'i>), SpanError> {
     let span = v.span();
     let found = v.get_ref().type_str();
     let DeValue::Table(t) = v.get_mut() else {
@@ -178,6 +179,15 @@ fn parse_shape(v: Val<'_>) -> Result<ShapeDesc, SpanError> {
         ShapeKind::Cube => GeometryDesc::Cube(de(rest)?),
         ShapeKind::Triangle => GeometryDesc::Triangle(de(rest)?),
         ShapeKind::Mesh => GeometryDesc::Mesh(de(rest)?),
+        ShapeKind::Implicit => {
+            let sdf = match rest.get_mut() {
+                DeValue::Table(t) => t.remove("sdf"),
+                _ => None,
+            };
+            let mut d: super::implicit_desc::ImplicitDesc = de(rest)?;
+            d.sdf = sdf.map(|v| super::implicit_desc::parse_sdf(v, 0)).transpose()?;
+            GeometryDesc::Implicit(Box::new(d))
+        }
     };
     Ok(ShapeDesc { common, geometry })
 }

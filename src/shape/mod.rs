@@ -7,14 +7,17 @@
 //!
 //! Scene-level shapes map to these primitives at load time: `rectangle` is a [`Rectangle`]
 //! (a parallelogram once transformed), `cube` becomes six rectangles, `sphere` a [`Sphere`],
-//! `plane` a [`Plane`], `triangle` a [`Triangle`].
+//! `plane` a [`Plane`], `triangle` a [`Triangle`], `mesh` a [`MeshInstance`] and `implicit`
+//! an [`Implicit`].
 
+pub mod implicit;
 mod mesh;
 mod plane;
 mod rectangle;
 mod sphere;
 mod triangle;
 
+pub use implicit::Implicit;
 pub use mesh::{MeshData, MeshInstance};
 pub use plane::Plane;
 pub use rectangle::Rectangle;
@@ -88,6 +91,8 @@ pub enum Shape {
     Triangle(Triangle),
     /// An instance of a triangle mesh (its own BVH, shared between instances).
     Mesh(MeshInstance),
+    /// An implicit surface F(x, y, z) = 0 clipped to a box.
+    Implicit(Implicit),
 }
 
 impl Shape {
@@ -101,6 +106,7 @@ impl Shape {
             Shape::Rectangle(s) => simple(s.intersect(ray, t_max)),
             Shape::Triangle(s) => simple(s.intersect(ray, t_max)),
             Shape::Mesh(m) => m.intersect(ray, t_max),
+            Shape::Implicit(s) => s.intersect(ray, t_max),
         }
     }
 
@@ -109,6 +115,7 @@ impl Shape {
     pub fn occludes(&self, ray: &Ray, t_max: f32) -> bool {
         match self {
             Shape::Mesh(m) => m.occludes(ray, t_max),
+            Shape::Implicit(s) => s.occludes(ray, t_max),
             _ => self.intersect(ray, t_max).is_some(),
         }
     }
@@ -121,6 +128,7 @@ impl Shape {
             Shape::Rectangle(s) => s.geometry(hit.uv),
             Shape::Triangle(s) => s.geometry(hit.uv),
             Shape::Mesh(m) => m.geometry(hit),
+            Shape::Implicit(s) => s.geometry(ray, hit),
         }
     }
 
@@ -132,6 +140,7 @@ impl Shape {
             Shape::Rectangle(s) => Some(s.bounds()),
             Shape::Triangle(s) => Some(s.bounds()),
             Shape::Mesh(m) => Some(m.bounds),
+            Shape::Implicit(s) => Some(s.bounds()),
         }
     }
 
@@ -143,6 +152,8 @@ impl Shape {
             Shape::Rectangle(s) => s.area(),
             Shape::Triangle(s) => s.area(),
             Shape::Mesh(m) => m.area(),
+            // Not known in closed form; implicit surfaces do not emit (refused when loading).
+            Shape::Implicit(_) => f32::INFINITY,
         }
     }
 
@@ -154,6 +165,7 @@ impl Shape {
             Shape::Rectangle(s) => Some(s.sample_area(u)),
             Shape::Triangle(s) => Some(s.sample_area(u)),
             Shape::Mesh(m) => m.sample_area(u),
+            Shape::Implicit(_) => None,
         }
     }
 
@@ -165,6 +177,7 @@ impl Shape {
             Shape::Rectangle(_) => "rectangle",
             Shape::Triangle(_) => "triangle",
             Shape::Mesh(_) => "mesh",
+            Shape::Implicit(_) => "implicit",
         }
     }
 }

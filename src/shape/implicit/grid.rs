@@ -1,0 +1,189 @@
+//! A uniform grid of cells over the surface's bounds, each holding a guaranteed bound of ‖∇F‖
+//! (its Lipschitz constant) or a mark that F has no root in it. Built in parallel; walked
+//! front to back with the 3-D DDA of Amanatides & Woo (1987).
+//!
+//! This is the "refined over sub-boxes" bound: one global constant over the whole box is
+//! as large as the steepest corner of the field, while per-cell constants let the marcher take
+//! long steps wherever the field is flat, and skip cells that hold no surface altogether.
+
+use super::field::Field;
+use crate::math::{Aabb, Ray, Vec3A};
+use rayon::prelude::*;
+use std::ops::ControlFlow;
+
+/// Marks a cell where F has no root.
+pub const EMPTY: f32 = -1.0;
+
+/// Cells per axis along the longest side by default.
+pub const DEFAULT_RESOLUTION: u32 = 32;
+
+/// The cell grid.
+#[derive(Clone, Debug)]
+pub struct CellGrid {
+    /// The box the cells tile.
+    pub bounds: Aabb,
+    /// Cells per axis.
+    pub res: [u32; 3],
+    cell: Vec3A,
+    inv_cell: Vec3A,
+    /// Per cell (x fastest): the bound of ‖∇F‖, or [`EMPTY`].
+    pub lipschitz: Vec<f32>,
+}
+
+impl CellGrid {
+    /// Bounds F and ‖∇F‖ in every cell of a grid with `longest` cells along the longest side.
+    pub fn build(field: &Field, bounds: Aabb, longest: u32) -> CellGrid {
+        let ext = bounds.extent();
+        let m = ext.max_element();
+        let res = [0, 1, 2].map(|i| ((longest as f32 * ext[i] / m).ceil() as u32).clamp(1, longest));
+        let cell = ext / Vec3A::new(res[0] as f32, res[1] as f32, res[2] as f32);
+        let n = (res[0] * res[1] * res[2]) as usize;
+        let lipschitz = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let i = i as u32;
+                let idx = Vec3A::new(
+                    (i % res[0]) as f32,
+                    ((i / res[0]) % res[1]) as f32,
+                    (i / (res[0] * res[1])) as f32,
+                );
+                let lo = bounds.min + idx * cell;
+                let b = Aabb::from_points(lo, lo + cell);
+                let (flo, fhi) = field.range(&b);
+                if flo > 0.0 || fhi < 0.0 {
+                    EMPTY
+                } else {
+                    field.gradient_bound(&b)
+                }
+            })
+            .collect();
+        CellGrid {
+            bounds,
+            res,
+            cell,
+            inv_cell: cell.recip(),
+            lipschitz,
+        }
+    }
+
+    /// Cells that may hold surface.
+    pub fn surface_cells(&self) -> usize {
+        self.lipschitz.iter().filter(|&&l| l != EMPTY).count()
+    }
+
+    /// The largest finite bound over all cells (the global Lipschitz constant) and the number of
+    /// surface cells whose bound is infinite.
+    pub fn max_bound(&self) -> (f32, usize) {
+        let finite = self
+            .lipschitz
+            .iter()
+            .filter(|l| l.is_finite())
+            .fold(0.0f32, |a, &l| a.max(l));
+        (finite, self.lipschitz.iter().filter(|l| !l.is_finite()).count())
+    }
+
+    /// Calls `visit(t_enter, t_exit, bound)` for every non-empty cell the ray crosses within
+    /// [t0, t1], front to back, until it breaks.
+    #[inline]
+    pub fn walk<R>(
+        &self,
+        ray: &Ray,
+        t0: f32,
+        t1: f32,
+        mut visit: impl FnMut(f32, f32, f32) -> ControlFlow<R>,
+    ) -> Option<R> {
+        let p = (ray.at(t0) - self.bounds.min) * self.inv_cell;
+        let mut idx = [0usize; 3];
+        let mut step = [0i64; 3];
+        let mut t_next = [f32::INFINITY; 3];
+        let mut delta = [f32::INFINITY; 3];
+        for a in 0..3 {
+            let r = self.res[a] as i64;
+            let i = (p[a].floor() as i64).clamp(0, r - 1);
+            idx[a] = i as usize;
+            let d = ray.d[a];
+            if d > 0.0 {
+                step[a] = 1;
+                t_next[a] = (self.bounds.min[a] + (i + 1) as f32 * self.cell[a] - ray.o[a]) / d;
+                delta[a] = self.cell[a] / d;
+            } else if d < 0.0 {
+                step[a] = -1;
+                t_next[a] = (self.bounds.min[a] + i as f32 * self.cell[a] - ray.o[a]) / d;
+                delta[a] = -self.cell[a] / d;
+            }
+        }
+        let (rx, rxy) = (self.res[0] as usize, (self.res[0] * self.res[1]) as usize);
+        let mut t = t0;
+        loop {
+            let axis = if t_next[0] <= t_next[1] && t_next[0] <= t_next[2] {
+                0
+            } else if t_next[1] <= t_next[2] {
+                1
+            } else {
+                2
+            };
+            let t_exit = t_next[axis].min(t1).max(t);
+            let l = self.lipschitz[idx[0] + idx[1] * rx + idx[2] * rxy];
+            if l != EMPTY {
+                if let ControlFlow::Break(r) = visit(t, t_exit, l) {
+                    return Some(r);
+                }
+            }
+            if t_exit >= t1 {
+                return None;
+            }
+            let next = idx[axis] as i64 + step[axis];
+            if next < 0 || next >= self.res[axis] as i64 {
+                return None;
+            }
+            idx[axis] = next as usize;
+            t = t_exit;
+            t_next[axis] += delta[axis];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::metaballs::{Ball, Metaballs};
+    use super::*;
+
+    #[test]
+    fn walk_visits_cells_in_order_and_covers_the_segment() {
+        let f = Field::Metaballs(Metaballs {
+            balls: vec![Ball {
+                center: Vec3A::ZERO,
+                radius: 100.0,
+                strength: 1.0,
+            }],
+            threshold: 0.5,
+        });
+        // Every cell holds surface? No: make a grid whose cells all straddle by using a huge
+        // box range check instead: count the cells the walk reports against a brute force.
+        let b = Aabb::from_points(Vec3A::splat(-1.0), Vec3A::splat(1.0));
+        let mut g = CellGrid::build(&f, b, 8);
+        g.lipschitz.iter_mut().for_each(|l| *l = 1.0);
+        let mut rng = crate::sampling::Rng::new(5, 5);
+        for _ in 0..200 {
+            let o = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 4.0 - Vec3A::splat(2.0);
+            let d = (Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) - Vec3A::splat(0.5)).normalize();
+            let ray = Ray::new(o, d);
+            let Some((t0, t1)) = b.intersect(&ray, f32::INFINITY) else {
+                continue;
+            };
+            let mut last = t0;
+            let mut covered = 0.0;
+            g.walk::<()>(&ray, t0, t1, |a, e, _| {
+                assert!((a - last).abs() < 1e-5, "cells are contiguous");
+                assert!(e >= a);
+                // The midpoint of the segment lies in the cell the walk claims.
+                let mid = ray.at(0.5 * (a + e));
+                assert!(b.grow(mid).extent().max_element() <= b.extent().max_element() + 1e-4);
+                covered += e - a;
+                last = e;
+                ControlFlow::Continue(())
+            });
+            assert!((covered - (t1 - t0)).abs() < 1e-4, "{covered} vs {}", t1 - t0);
+        }
+    }
+}

@@ -1,0 +1,458 @@
+//! Implicit surfaces F(x, y, z) = 0 inside a bounding box: the [`Field`]s (expressions,
+//! signed distance CSG, metaballs, voxel volumes), the guaranteed bounds that drive the march
+//! ([`real`], [`grid`]) and the root finders ([`march`]).
+//!
+//! A ray is clipped to the box, then either marched at a fixed step, or walked through the
+//! cell grid with Lipschitz steps (cells where interval bounds prove F ≠ 0 are skipped; each
+//! other cell uses its own bound of ‖∇F‖ unless the scene gives one). The first sign change is
+//! refined by bisection or safeguarded Newton. The hit reports the refined point and its
+//! error, which becomes the point's error bound, so a secondary ray starts on the correct side
+//! of the surface, beyond the tolerance, and does not re-find the surface it leaves.
+
+pub mod expr;
+pub mod field;
+pub mod grid;
+pub mod march;
+pub mod metaballs;
+pub mod phantom;
+pub mod program;
+pub mod real;
+pub mod sdf;
+pub mod volume;
+
+pub use field::Field;
+
+use super::{Geometry, ShapeHit};
+use crate::math::{gamma, Aabb, Ray, Transform, Vec2, Vec3A, PI};
+use grid::CellGrid;
+use march::{bisect, crosses, newton};
+use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
+use std::sync::Arc;
+
+/// Most field evaluations one ray may spend before it is counted as a miss.
+pub const MAX_EVALS: u32 = 1 << 16;
+
+/// How the march advances along the ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MarchMethod {
+    /// Equal steps of `step` world units.
+    FixedStep {
+        /// Step length.
+        step: f32,
+    },
+    /// Steps of |F|/L.
+    Lipschitz,
+}
+
+/// How a bracketed root is narrowed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Refinement {
+    /// Take the far end of the bracket.
+    None,
+    /// Bisection to the tolerance.
+    Bisection,
+    /// Newton with the bracket as safeguard.
+    Newton,
+}
+
+/// Where gradients (normals, Newton's derivative) come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GradientMethod {
+    /// Differentiated from the field's formula.
+    Analytic,
+    /// Central differences.
+    FiniteDifference,
+}
+
+/// The user's choices for one implicit shape.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImplicitSettings {
+    /// March method.
+    pub march: MarchMethod,
+    /// A user-given global bound L ≥ max ‖∇F‖; `None` = computed per cell.
+    pub lipschitz: Option<f32>,
+    /// Refinement.
+    pub refine: Refinement,
+    /// Gradient source.
+    pub gradient: GradientMethod,
+    /// Accuracy of hit points in world units.
+    pub tolerance: f32,
+}
+
+impl Default for ImplicitSettings {
+    fn default() -> Self {
+        Self {
+            march: MarchMethod::Lipschitz,
+            lipschitz: None,
+            refine: Refinement::Newton,
+            gradient: GradientMethod::Analytic,
+            tolerance: 1e-4,
+        }
+    }
+}
+
+/// An implicit surface ready to trace (shared by every [`Implicit`] handle).
+#[derive(Debug)]
+pub struct ImplicitSurface {
+    /// The field.
+    pub field: Field,
+    /// The box the surface is clipped to.
+    pub bounds: Aabb,
+    /// Per-cell bounds.
+    pub grid: CellGrid,
+    /// The user's settings.
+    pub settings: ImplicitSettings,
+    /// The largest per-cell bound of ‖∇F‖ (the global Lipschitz constant lancer computed).
+    pub auto_lipschitz: f32,
+    /// Seconds spent bounding the field.
+    pub build_seconds: f64,
+    fd_step: f32,
+    max_seen: AtomicU32,
+    capped: AtomicU64,
+}
+
+/// A shape handle to an implicit surface, placed in the world by an optional affine map (rays
+/// are marched in the surface's own space, where t is unchanged).
+#[derive(Clone, Debug)]
+pub struct Implicit {
+    /// The surface.
+    pub surface: Arc<ImplicitSurface>,
+    /// Object → world, when not the identity.
+    pub to_world: Option<Transform>,
+    world_bounds: Aabb,
+    err_scale: f32,
+}
+
+/// What one march did: the hit (t and its error in world units) and its cost.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MarchResult {
+    /// t and error bound of the hit point, if any.
+    pub hit: Option<(f32, f32)>,
+    /// Field evaluations spent (gradient evaluations included).
+    pub evals: u32,
+}
+
+struct Marcher<'a> {
+    s: &'a ImplicitSurface,
+    ray: &'a Ray,
+    evals: u32,
+    seen: f32,
+}
+
+impl Marcher<'_> {
+    #[inline]
+    fn f(&mut self, t: f32) -> f32 {
+        self.evals += 1;
+        self.s.field.value(self.ray.at(t))
+    }
+
+    /// F and dF/dt.
+    #[inline]
+    fn fd(&mut self, t: f32) -> (f32, f32) {
+        match self.s.settings.gradient {
+            GradientMethod::Analytic => {
+                self.evals += 1;
+                let (v, g) = self.s.field.value_grad(self.ray.at(t));
+                (v, g.dot(self.ray.d))
+            }
+            GradientMethod::FiniteDifference => {
+                let h = self.s.fd_step / self.ray.d.length();
+                let v = self.f(t);
+                let d = (self.f(t + h) - self.f(t - h)) / (2.0 * h);
+                (v, d)
+            }
+        }
+    }
+
+    /// A lower bound of max‖∇F‖ from two samples dt apart.
+    #[inline]
+    fn witness(&mut self, fa: f32, fb: f32, dt: f32) {
+        let g = (fb - fa).abs() / (dt * self.ray.d.length());
+        if g.is_finite() && g > self.seen {
+            self.seen = g;
+        }
+    }
+
+    fn bracket_fixed(&mut self, t0: f32, t1: f32, step: f32) -> Option<(f32, f32, f32, f32)> {
+        let dt = step / self.ray.d.length();
+        let (mut t, mut fa) = (t0, self.f(t0));
+        loop {
+            let tn = (t + dt).min(t1);
+            if tn <= t {
+                return None;
+            }
+            let fb = self.f(tn);
+            self.witness(fa, fb, tn - t);
+            if crosses(fa, fb) {
+                return Some((t, fa, tn, fb));
+            }
+            if tn >= t1 || self.evals > MAX_EVALS {
+                return None;
+            }
+            (t, fa) = (tn, fb);
+        }
+    }
+
+    fn bracket_lipschitz(&mut self, t0: f32, t1: f32) -> Option<(f32, f32, f32, f32)> {
+        let s = self.s;
+        let ray = self.ray;
+        let dl = ray.d.length();
+        let tol_t = s.settings.tolerance / dl;
+        let user = s.settings.lipschitz;
+        let mut cache: Option<(f32, f32)> = None;
+        s.grid
+            .walk(ray, t0, t1, |ta, tb, cell_l| {
+                let l = user.unwrap_or(cell_l) * dl;
+                let (mut t, mut fa) = match cache {
+                    Some((tc, fc)) if tc == ta => (tc, fc),
+                    _ => (ta, self.f(ta)),
+                };
+                let fallback = ((tb - ta) / 32.0).max(tol_t);
+                loop {
+                    let step = if l.is_finite() && l > 0.0 && fa.is_finite() {
+                        (fa.abs() / l).max(tol_t)
+                    } else {
+                        fallback
+                    };
+                    let tn = (t + step).min(tb);
+                    if tn <= t {
+                        cache = None;
+                        return ControlFlow::Continue(());
+                    }
+                    let fb = self.f(tn);
+                    self.witness(fa, fb, tn - t);
+                    if crosses(fa, fb) {
+                        return ControlFlow::Break(Some((t, fa, tn, fb)));
+                    }
+                    if self.evals > MAX_EVALS {
+                        return ControlFlow::Break(None);
+                    }
+                    if tn >= tb {
+                        cache = Some((tn, fb));
+                        return ControlFlow::Continue(());
+                    }
+                    (t, fa) = (tn, fb);
+                }
+            })
+            .flatten()
+    }
+}
+
+impl ImplicitSurface {
+    /// Bounds the field over a grid of cells and prepares the marcher.
+    pub fn new(field: Field, bounds: Aabb, settings: ImplicitSettings) -> ImplicitSurface {
+        let start = std::time::Instant::now();
+        let grid = CellGrid::build(&field, bounds, grid::DEFAULT_RESOLUTION);
+        let (auto_lipschitz, _) = grid.max_bound();
+        let diag = bounds.extent().length();
+        ImplicitSurface {
+            field,
+            bounds,
+            grid,
+            settings,
+            auto_lipschitz,
+            build_seconds: start.elapsed().as_secs_f64(),
+            fd_step: (10.0 * settings.tolerance).max(1e-3 * diag),
+            max_seen: AtomicU32::new(0),
+            capped: AtomicU64::new(0),
+        }
+    }
+
+    /// Marches `ray` over (0, t_max); a shadow query (`any`) stops at the bracket.
+    #[inline]
+    pub fn march(&self, ray: &Ray, t_max: f32, any: bool) -> MarchResult {
+        let Some((t0, t1)) = self.bounds.intersect(ray, t_max) else {
+            return MarchResult { hit: None, evals: 0 };
+        };
+        let mut m = Marcher {
+            s: self,
+            ray,
+            evals: 0,
+            seen: 0.0,
+        };
+        let bracket = match self.settings.march {
+            MarchMethod::FixedStep { step } => m.bracket_fixed(t0, t1, step),
+            MarchMethod::Lipschitz => m.bracket_lipschitz(t0, t1),
+        };
+        if m.evals > MAX_EVALS {
+            self.capped.fetch_add(1, Ordering::Relaxed);
+        }
+        self.note_gradient(m.seen);
+        let Some((ta, fa, tb, fb)) = bracket else {
+            return MarchResult {
+                hit: None,
+                evals: m.evals,
+            };
+        };
+        let dl = ray.d.length();
+        if any {
+            return MarchResult {
+                hit: Some((tb, (tb - ta) * dl)),
+                evals: m.evals,
+            };
+        }
+        let tol_t = self.settings.tolerance / dl;
+        let (t, err) = match self.settings.refine {
+            Refinement::None => (tb, tb - ta),
+            Refinement::Bisection => {
+                let (t, e, _) = bisect(|t| m.f(t), ta, fa, tb, tol_t, |_| {});
+                (t, e)
+            }
+            Refinement::Newton => {
+                let (t, e, _) = newton(|t| m.fd(t), ta, fa, tb, fb, tol_t, |_| {});
+                (t, e)
+            }
+        };
+        MarchResult {
+            hit: (t > 0.0 && t < t_max).then_some((t, err * dl)),
+            evals: m.evals,
+        }
+    }
+
+    /// Records a gradient norm met while rendering.
+    #[inline]
+    fn note_gradient(&self, g: f32) {
+        if g > f32::from_bits(self.max_seen.load(Ordering::Relaxed)) {
+            self.max_seen.fetch_max(g.to_bits(), Ordering::Relaxed);
+        }
+    }
+
+    /// The largest ‖∇F‖ met so far (a lower bound of the true maximum).
+    pub fn max_gradient_seen(&self) -> f32 {
+        f32::from_bits(self.max_seen.load(Ordering::Relaxed))
+    }
+
+    /// Rays that ran out of evaluations ([`MAX_EVALS`]) and were counted as misses.
+    pub fn capped_rays(&self) -> u64 {
+        self.capped.load(Ordering::Relaxed)
+    }
+
+    /// ∇F at a point, by the chosen method.
+    pub fn gradient(&self, p: Vec3A) -> Vec3A {
+        match self.settings.gradient {
+            GradientMethod::Analytic => self.field.value_grad(p).1,
+            GradientMethod::FiniteDifference => {
+                let h = self.fd_step;
+                let f = |d: Vec3A| self.field.value(p + d) - self.field.value(p - d);
+                Vec3A::new(f(Vec3A::X * h), f(Vec3A::Y * h), f(Vec3A::Z * h)) / (2.0 * h)
+            }
+        }
+    }
+
+    /// A warning about a user-given Lipschitz bound that rendering proved too low (a gradient
+    /// above it was met: the march may have stepped through the surface) or that is far above
+    /// the guaranteed bound lancer computes (the march takes more steps than needed).
+    pub fn warning(&self) -> Option<String> {
+        let l = self.settings.lipschitz?;
+        let seen = self.max_gradient_seen();
+        if seen > l * 1.001 {
+            Some(format!(
+                "lipschitz = {l} is too low: a gradient of {seen:.4} was met while rendering, so the march may have stepped over the surface (holes); use lipschitz ≥ {seen:.4}, or leave it out and lancer bounds it itself (it finds {:.4})",
+                self.auto_lipschitz
+            ))
+        } else if self.auto_lipschitz > 0.0 && l > 4.0 * self.auto_lipschitz {
+            Some(format!(
+                "lipschitz = {l} is {:.0}× the guaranteed bound {:.4} lancer computes: the march takes more steps than needed; leave it out",
+                l / self.auto_lipschitz,
+                self.auto_lipschitz
+            ))
+        } else {
+            None
+        }
+    }
+}
+
+impl Implicit {
+    /// Places a surface in the world.
+    pub fn new(surface: Arc<ImplicitSurface>, to_world: Option<Transform>) -> Implicit {
+        let b = surface.bounds;
+        let (world_bounds, err_scale) = match &to_world {
+            None => (b, 1.0),
+            Some(t) => {
+                let corners = (0..8).map(|i| {
+                    t.point(Vec3A::new(
+                        if i & 1 == 0 { b.min.x } else { b.max.x },
+                        if i & 2 == 0 { b.min.y } else { b.max.y },
+                        if i & 4 == 0 { b.min.z } else { b.max.z },
+                    ))
+                });
+                let l = t.linear();
+                let frobenius =
+                    (l.x_axis.length_squared() + l.y_axis.length_squared() + l.z_axis.length_squared()).sqrt();
+                (corners.fold(Aabb::EMPTY, |a, p| a.grow(p)), frobenius)
+            }
+        };
+        Implicit {
+            surface,
+            to_world,
+            world_bounds,
+            err_scale,
+        }
+    }
+
+    #[inline]
+    fn local_ray(&self, ray: &Ray) -> Ray {
+        match &self.to_world {
+            None => *ray,
+            Some(t) => Ray::new(t.inv.transform_point3a(ray.o), t.inv.transform_vector3a(ray.d)),
+        }
+    }
+
+    /// The nearest hit in (0, t_max); `uv.x` carries the hit point's error in object units.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
+        self.surface
+            .march(&self.local_ray(ray), t_max, false)
+            .hit
+            .map(|(t, err)| ShapeHit {
+                t,
+                uv: Vec2::new(err, 0.0),
+                sub: 0,
+            })
+    }
+
+    /// True when the surface crosses the ray in (0, t_max).
+    #[inline]
+    pub fn occludes(&self, ray: &Ray, t_max: f32) -> bool {
+        self.surface.march(&self.local_ray(ray), t_max, true).hit.is_some()
+    }
+
+    /// Hit point, its error bound (the root's error plus the tolerance), the normal
+    /// ∇F/‖∇F‖ (outwards, since F > 0 outside) and spherical coordinates around the box centre
+    /// as uv.
+    pub fn geometry(&self, ray: &Ray, hit: &ShapeHit) -> Geometry {
+        let s = &self.surface;
+        let local_ray = self.local_ray(ray);
+        let p = local_ray.at(hit.t);
+        let g = s.gradient(p);
+        let len = g.length();
+        s.note_gradient(len);
+        let n = if len > 0.0 && len.is_finite() {
+            g / len
+        } else {
+            -local_ray.d.normalize()
+        };
+        let err = (hit.uv.x + s.settings.tolerance) * self.err_scale;
+        let c = (p - s.bounds.center()).normalize_or(Vec3A::Z);
+        let phi = c.z.atan2(c.x);
+        let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
+        let uv = Vec2::new(phi / (2.0 * PI), c.y.clamp(-1.0, 1.0).acos() / PI);
+        let (p, n) = match &self.to_world {
+            None => (p, n),
+            Some(t) => (t.point(p), t.normal(n).normalize()),
+        };
+        Geometry {
+            p,
+            p_err: Vec3A::splat(err) + gamma(4) * p.abs(),
+            n,
+            ns: n,
+            uv,
+        }
+    }
+
+    /// World-space bounding box.
+    pub fn bounds(&self) -> Aabb {
+        self.world_bounds
+    }
+}

@@ -1,0 +1,218 @@
+//! A parsed expression compiled to a postfix program for a small stack machine, evaluated in
+//! any [`Real`] number type: `f32` while marching, [`Dual`] for the analytic gradient,
+//! [`Interval`] and [`IntervalDual`] for the bounds over a box. The stack lives in a fixed array
+//! on the caller's stack, so evaluation never allocates.
+
+use super::expr::{Expr, Func1, Func2};
+use super::real::{Dual, Interval, IntervalDual, Real};
+use crate::math::{Aabb, Vec3A};
+
+/// Deepest evaluation stack a program may need (checked at compile time).
+pub const MAX_STACK: usize = 32;
+/// Longest program accepted.
+pub const MAX_OPS: usize = 4096;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Op {
+    Num(f64),
+    Var(u8),
+    Neg,
+    Call1(Func1),
+    Call2(Func2),
+    Powi(i32),
+}
+
+/// A compiled expression F(x, y, z).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Program {
+    ops: Vec<Op>,
+}
+
+impl Program {
+    /// Compiles a tree; `Err` names the limit it exceeds.
+    pub fn compile(e: &Expr) -> Result<Program, String> {
+        let mut ops = Vec::new();
+        let depth = emit(e, &mut ops);
+        if depth > MAX_STACK {
+            return Err(format!(
+                "the expression needs an evaluation stack of {depth} values; at most {MAX_STACK} are supported (split long sums with parentheses)"
+            ));
+        }
+        if ops.len() > MAX_OPS {
+            return Err(format!(
+                "the expression has {} operations; at most {MAX_OPS} are supported",
+                ops.len()
+            ));
+        }
+        Ok(Program { ops })
+    }
+
+    /// Number of operations (the cost of one evaluation).
+    pub fn len(&self) -> usize {
+        self.ops.len()
+    }
+
+    /// True for an empty program (never produced by `compile`).
+    pub fn is_empty(&self) -> bool {
+        self.ops.is_empty()
+    }
+
+    /// F(x, y, z) in the number type `T`.
+    #[inline]
+    pub fn eval<T: Real>(&self, x: T, y: T, z: T) -> T {
+        let mut st = [T::cst(0.0); MAX_STACK];
+        let mut sp = 0usize;
+        for op in &self.ops {
+            match *op {
+                Op::Num(c) => {
+                    st[sp] = T::cst(c);
+                    sp += 1;
+                }
+                Op::Var(i) => {
+                    st[sp] = match i {
+                        0 => x,
+                        1 => y,
+                        _ => z,
+                    };
+                    sp += 1;
+                }
+                Op::Neg => st[sp - 1] = -st[sp - 1],
+                Op::Powi(n) => st[sp - 1] = st[sp - 1].powi(n),
+                Op::Call1(f) => {
+                    let a = st[sp - 1];
+                    st[sp - 1] = match f {
+                        Func1::Sqrt => a.sqrt(),
+                        Func1::Abs => a.abs(),
+                        Func1::Sin => a.sin(),
+                        Func1::Cos => a.cos(),
+                        Func1::Exp => a.exp(),
+                        Func1::Log => a.ln(),
+                    };
+                }
+                Op::Call2(f) => {
+                    sp -= 1;
+                    let (a, b) = (st[sp - 1], st[sp]);
+                    st[sp - 1] = match f {
+                        Func2::Add => a + b,
+                        Func2::Sub => a - b,
+                        Func2::Mul => a * b,
+                        Func2::Div => a / b,
+                        Func2::Pow => a.powf(b),
+                        Func2::Min => a.min(b),
+                        Func2::Max => a.max(b),
+                    };
+                }
+            }
+        }
+        st[0]
+    }
+
+    /// F at a point.
+    #[inline]
+    pub fn value(&self, p: Vec3A) -> f32 {
+        self.eval(p.x, p.y, p.z)
+    }
+
+    /// F and its exact gradient at a point (forward-mode differentiation).
+    #[inline]
+    pub fn value_grad(&self, p: Vec3A) -> (f32, Vec3A) {
+        let d = self.eval(
+            Dual::var(p.x, Vec3A::X),
+            Dual::var(p.y, Vec3A::Y),
+            Dual::var(p.z, Vec3A::Z),
+        );
+        (d.v, d.g)
+    }
+
+    /// A guaranteed range of F over a box.
+    pub fn range(&self, b: &Aabb) -> Interval {
+        let iv = |i: usize| Interval::new(b.min[i] as f64, b.max[i] as f64);
+        self.eval(iv(0), iv(1), iv(2))
+    }
+
+    /// A guaranteed upper bound of ‖∇F‖ over a box (infinite where the interval gradient is
+    /// unbounded, e.g. √ at 0).
+    pub fn gradient_bound(&self, b: &Aabb) -> f64 {
+        let iv = |i: usize| IntervalDual::var(b.min[i] as f64, b.max[i] as f64, i);
+        self.eval(iv(0), iv(1), iv(2)).gradient_bound()
+    }
+}
+
+/// Appends the postfix code of `e`; returns the stack depth it needs.
+fn emit(e: &Expr, ops: &mut Vec<Op>) -> usize {
+    match e {
+        Expr::Num(v) => {
+            ops.push(Op::Num(*v));
+            1
+        }
+        Expr::Var(i) => {
+            ops.push(Op::Var(*i));
+            1
+        }
+        Expr::Neg(a) => {
+            let d = emit(a, ops);
+            ops.push(Op::Neg);
+            d
+        }
+        Expr::Call1(f, a) => {
+            let d = emit(a, ops);
+            ops.push(Op::Call1(*f));
+            d
+        }
+        Expr::Powi(a, n) => {
+            let d = emit(a, ops);
+            ops.push(Op::Powi(*n));
+            d
+        }
+        Expr::Call2(f, a, b) => {
+            let da = emit(a, ops);
+            let db = emit(b, ops);
+            ops.push(Op::Call2(*f));
+            da.max(db + 1)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::expr::parse;
+    use super::*;
+    use std::collections::HashMap;
+
+    fn prog(s: &str) -> Program {
+        Program::compile(&parse(s, &HashMap::new()).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn evaluates_like_the_formula() {
+        let p = prog("x^2 + y^2 + z^2 - 1");
+        assert_eq!(p.value(Vec3A::new(1.0, 2.0, 3.0)), 13.0);
+        let (v, g) = p.value_grad(Vec3A::new(1.0, 2.0, 3.0));
+        assert_eq!((v, g), (13.0, Vec3A::new(2.0, 4.0, 6.0)));
+        let p = prog("sin(x) * exp(y) / max(1, abs(z)) + pow(2, x) - log(sqrt(4))");
+        let (x, y, z) = (0.4f32, -0.3f32, -2.5f32);
+        let want = x.sin() * y.exp() / 2.5 + 2f32.powf(x) - 2f32.ln();
+        assert!((p.value(Vec3A::new(x, y, z)) - want).abs() < 1e-6);
+    }
+
+    #[test]
+    fn sphere_bounds_are_the_textbook_ones() {
+        // ‖∇F‖ = 2‖p‖ ≤ 2·1.2·√3 over [-1.2, 1.2]³, the example bound.
+        let p = prog("x^2 + y^2 + z^2 - 1");
+        let b = Aabb::from_points(Vec3A::splat(-1.2), Vec3A::splat(1.2));
+        let l = p.gradient_bound(&b);
+        assert!((l - 2.0 * 1.2 * 3f64.sqrt()).abs() < 1e-5, "{l}");
+        let r = p.range(&b);
+        assert!(r.lo <= -1.0 && r.lo > -1.0001 && r.hi >= 3.32 && r.hi < 3.3201, "{r:?}");
+        let small = Aabb::from_points(Vec3A::new(2.0, 0.0, 0.0), Vec3A::new(2.5, 0.5, 0.5));
+        assert!(!p.range(&small).contains_zero());
+    }
+
+    #[test]
+    fn stack_limit_is_checked() {
+        // A right-leaning sum needs one stack slot per term.
+        let s = (0..40).map(|i| format!("x*{i} + (")).collect::<String>() + "x" + &")".repeat(40);
+        let e = Program::compile(&parse(&s, &HashMap::new()).unwrap()).unwrap_err();
+        assert!(e.contains("stack"), "{e}");
+    }
+}
