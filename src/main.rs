@@ -35,6 +35,43 @@ enum Command {
     /// Measure the BVH: load a mesh (or generate one), build its hierarchy, trace 2^20 coherent
     /// camera rays and 2^20 incoherent random rays (closest hit) and print one JSON line.
     BenchTrace(BenchArgs),
+    /// Measure the implicit-surface marchers: field evaluations per ray and rays per second of
+    /// fixed-step and Lipschitz marching, with and without refinement, on a sphere, a torus, a
+    /// metaball cluster and the phantom volume (a markdown table, then one JSON line per row).
+    BenchImplicit {
+        /// Rays per side of the square camera image (size² rays).
+        #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(8..=4096))]
+        size: u32,
+        /// Worker threads (default: all cores).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
+        threads: Option<u32>,
+        /// Timed repetitions (the best is reported).
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=100))]
+        repeats: u32,
+    },
+    /// Write the modified 3-D Shepp–Logan head phantom as a NRRD volume (samples over [-1, 1]³,
+    /// density 1 for the skull, about 0.2 for the brain), for `field = "volume"` shapes.
+    Phantom {
+        /// Output file.
+        #[arg(short, long, default_value = "phantom.nrrd")]
+        output: PathBuf,
+        /// Samples per axis.
+        #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(2..=512))]
+        size: u32,
+        /// Sample type: u8 (density × 255), u16 (× 65535) or f32 (density as is).
+        #[arg(long, default_value = "u8")]
+        dtype: DtypeArg,
+    },
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum DtypeArg {
+    /// Unsigned bytes.
+    U8,
+    /// Unsigned 16-bit integers.
+    U16,
+    /// 32-bit floats.
+    F32,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -138,6 +175,8 @@ fn main() {
         Some(Command::Render(args)) => run_render(args),
         Some(Command::Info { scene }) => run_info(scene.as_deref()),
         Some(Command::BenchTrace(args)) => run_bench(args),
+        Some(Command::BenchImplicit { size, threads, repeats }) => run_bench_implicit(size, threads, repeats),
+        Some(Command::Phantom { output, size, dtype }) => run_phantom(&output, size, dtype),
     };
     match result {
         Ok(code) => std::process::exit(code),
@@ -308,6 +347,9 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         );
         println!("wrote {}", args.output.display());
     }
+    for w in scene.warnings() {
+        eprintln!("warning: {w}");
+    }
     if let Some(path) = &args.stats_json {
         let s = &out.stats;
         let json = serde_json::json!({
@@ -321,6 +363,44 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         eprintln!("interrupted: the image holds the tiles finished before Ctrl-C");
         return Ok(130);
     }
+    Ok(0)
+}
+
+fn run_bench_implicit(size: u32, threads: Option<u32>, repeats: u32) -> Result<i32> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0) as usize)
+        .build()
+        .context("cannot start the worker threads")?;
+    let rows = lancer::bench::implicit::run(&pool, size, repeats);
+    print!("{}", lancer::bench::implicit::markdown(&rows));
+    for r in &rows {
+        println!("{}", serde_json::to_string(r)?);
+    }
+    Ok(0)
+}
+
+fn run_phantom(output: &Path, size: u32, dtype: DtypeArg) -> Result<i32> {
+    use lancer::shape::implicit::volume::{write_nrrd, Volume, VoxelType};
+    let n = size as usize;
+    let data = lancer::shape::implicit::phantom::shepp_logan(n);
+    let vol = Volume::new(
+        [n; 3],
+        data,
+        lancer::math::Vec3A::splat(-1.0),
+        lancer::math::Vec3A::splat(1.0),
+    )
+    .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let t = match dtype {
+        DtypeArg::U8 => VoxelType::U8,
+        DtypeArg::U16 => VoxelType::U16,
+        DtypeArg::F32 => VoxelType::F32,
+    };
+    write_nrrd(output, &vol, t).with_context(|| format!("cannot write {}", output.display()))?;
+    println!(
+        "wrote {} ({n}×{n}×{n} {} samples over [-1, 1]³)",
+        output.display(),
+        t.name()
+    );
     Ok(0)
 }
 

@@ -4,6 +4,7 @@
 
 #[cfg(feature = "embree")]
 pub mod embree;
+pub mod implicit;
 mod rays;
 
 pub use rays::{coherent_rays, incoherent_rays, splitmix_uniform, BENCH_SEED};

@@ -74,6 +74,11 @@ pub fn describe(scene: &Scene) -> String {
             m.build_seconds
         );
     }
+    for (i, shape) in scene.shapes.iter().enumerate() {
+        if let crate::shape::Shape::Implicit(imp) = shape {
+            let _ = writeln!(s, "  implicit (primitive {i}): {}", imp.surface.summary());
+        }
+    }
     let _ = writeln!(s, "lights: {}", scene.lights.len());
     for light in &scene.lights {
         let power = light.power(&scene.shapes, scene.radius()).to_array();

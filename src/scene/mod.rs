@@ -168,6 +168,28 @@ impl Scene {
         }
     }
 
+    /// Warnings gathered while rendering: implicit surfaces whose user-given Lipschitz bound was
+    /// proved too low (or is far too high), and rays that ran out of march steps.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (i, shape) in self.shapes.iter().enumerate() {
+            if let Shape::Implicit(imp) = shape {
+                let source = self.prims[i].source + 1;
+                if let Some(w) = imp.surface.warning() {
+                    out.push(format!("implicit shape {source}: {w}"));
+                }
+                let capped = imp.surface.capped_rays();
+                if capped > 0 {
+                    out.push(format!(
+                        "implicit shape {source}: {capped} rays spent {} field evaluations without finding the surface and were counted as misses (a larger tolerance or step helps)",
+                        crate::shape::implicit::MAX_EVALS
+                    ));
+                }
+            }
+        }
+        out
+    }
+
     /// Bounds of everything bounded (planes excluded).
     pub fn bounds(&self) -> Aabb {
         self.accel.bounds()

@@ -66,6 +66,21 @@ impl CellGrid {
         }
     }
 
+    /// The box around the cells that may hold surface (empty when none do): rays are clipped
+    /// to it before walking.
+    pub fn surface_bounds(&self) -> Aabb {
+        let mut b = Aabb::EMPTY;
+        let (rx, ry) = (self.res[0] as usize, self.res[1] as usize);
+        for (i, &l) in self.lipschitz.iter().enumerate() {
+            if l != EMPTY {
+                let idx = Vec3A::new((i % rx) as f32, ((i / rx) % ry) as f32, (i / (rx * ry)) as f32);
+                let lo = self.bounds.min + idx * self.cell;
+                b = b.union(&Aabb::from_points(lo, lo + self.cell));
+            }
+        }
+        b
+    }
+
     /// Cells that may hold surface.
     pub fn surface_cells(&self) -> usize {
         self.lipschitz.iter().filter(|&&l| l != EMPTY).count()
@@ -83,7 +98,8 @@ impl CellGrid {
     }
 
     /// Calls `visit(t_enter, t_exit, bound)` for every non-empty cell the ray crosses within
-    /// [t0, t1], front to back, until it breaks.
+    /// [t0, t1], front to back, until it breaks. The per-axis state lives in scalars (not arrays
+    /// indexed by the axis), which keeps the loop in registers.
     #[inline]
     pub fn walk<R>(
         &self,
@@ -93,14 +109,14 @@ impl CellGrid {
         mut visit: impl FnMut(f32, f32, f32) -> ControlFlow<R>,
     ) -> Option<R> {
         let p = (ray.at(t0) - self.bounds.min) * self.inv_cell;
-        let mut idx = [0usize; 3];
-        let mut step = [0i64; 3];
+        let res = [self.res[0] as i32, self.res[1] as i32, self.res[2] as i32];
+        let mut idx = [0i32; 3];
+        let mut step = [0i32; 3];
         let mut t_next = [f32::INFINITY; 3];
         let mut delta = [f32::INFINITY; 3];
         for a in 0..3 {
-            let r = self.res[a] as i64;
-            let i = (p[a].floor() as i64).clamp(0, r - 1);
-            idx[a] = i as usize;
+            let i = (p[a].floor() as i32).clamp(0, res[a] - 1);
+            idx[a] = i;
             let d = ray.d[a];
             if d > 0.0 {
                 step[a] = 1;
@@ -112,18 +128,28 @@ impl CellGrid {
                 delta[a] = -self.cell[a] / d;
             }
         }
-        let (rx, rxy) = (self.res[0] as usize, (self.res[0] * self.res[1]) as usize);
+        let [mut ix, mut iy, mut iz] = idx;
+        let [mut tx, mut ty, mut tz] = t_next;
+        let (rx, rxy) = (res[0], res[0] * res[1]);
         let mut t = t0;
         loop {
-            let axis = if t_next[0] <= t_next[1] && t_next[0] <= t_next[2] {
+            let l = self.lipschitz[(ix + iy * rx + iz * rxy) as usize];
+            let axis = if tx <= ty && tx <= tz {
                 0
-            } else if t_next[1] <= t_next[2] {
+            } else if ty <= tz {
                 1
             } else {
                 2
             };
-            let t_exit = t_next[axis].min(t1).max(t);
-            let l = self.lipschitz[idx[0] + idx[1] * rx + idx[2] * rxy];
+            let t_axis = match axis {
+                0 => tx,
+                1 => ty,
+                _ => tz,
+            };
+            let mut t_exit = if t_axis < t1 { t_axis } else { t1 };
+            if t_exit < t {
+                t_exit = t;
+            }
             if l != EMPTY {
                 if let ControlFlow::Break(r) = visit(t, t_exit, l) {
                     return Some(r);
@@ -132,13 +158,30 @@ impl CellGrid {
             if t_exit >= t1 {
                 return None;
             }
-            let next = idx[axis] as i64 + step[axis];
-            if next < 0 || next >= self.res[axis] as i64 {
-                return None;
+            match axis {
+                0 => {
+                    ix += step[0];
+                    if ix < 0 || ix >= res[0] {
+                        return None;
+                    }
+                    tx += delta[0];
+                }
+                1 => {
+                    iy += step[1];
+                    if iy < 0 || iy >= res[1] {
+                        return None;
+                    }
+                    ty += delta[1];
+                }
+                _ => {
+                    iz += step[2];
+                    if iz < 0 || iz >= res[2] {
+                        return None;
+                    }
+                    tz += delta[2];
+                }
             }
-            idx[axis] = next as usize;
             t = t_exit;
-            t_next[axis] += delta[axis];
         }
     }
 }

@@ -107,6 +107,8 @@ pub struct ImplicitSurface {
     pub auto_lipschitz: f32,
     /// Seconds spent bounding the field.
     pub build_seconds: f64,
+    /// The box around the cells that may hold surface (rays are clipped to it).
+    march_bounds: Aabb,
     fd_step: f32,
     max_seen: AtomicU32,
     capped: AtomicU64,
@@ -136,6 +138,8 @@ pub struct MarchResult {
 struct Marcher<'a> {
     s: &'a ImplicitSurface,
     ray: &'a Ray,
+    /// 1/‖d‖: converts differences in t into distances.
+    inv_dl: f32,
     evals: u32,
     seen: f32,
 }
@@ -168,7 +172,7 @@ impl Marcher<'_> {
     /// A lower bound of max‖∇F‖ from two samples dt apart.
     #[inline]
     fn witness(&mut self, fa: f32, fb: f32, dt: f32) {
-        let g = (fb - fa).abs() / (dt * self.ray.d.length());
+        let g = (fb - fa).abs() * self.inv_dl / dt;
         if g.is_finite() && g > self.seen {
             self.seen = g;
         }
@@ -246,7 +250,16 @@ impl ImplicitSurface {
         let grid = CellGrid::build(&field, bounds, grid::DEFAULT_RESOLUTION);
         let (auto_lipschitz, _) = grid.max_bound();
         let diag = bounds.extent().length();
+        let tight = grid.surface_bounds();
+        // Slightly enlarged so that rounding in the clip never loses a hit on the box's faces.
+        let pad = Vec3A::splat(1e-4 * diag);
+        let march_bounds = if tight.is_empty() {
+            tight
+        } else {
+            Aabb::from_points((tight.min - pad).max(bounds.min), (tight.max + pad).min(bounds.max))
+        };
         ImplicitSurface {
+            march_bounds,
             field,
             bounds,
             grid,
@@ -262,12 +275,16 @@ impl ImplicitSurface {
     /// Marches `ray` over (0, t_max); a shadow query (`any`) stops at the bracket.
     #[inline]
     pub fn march(&self, ray: &Ray, t_max: f32, any: bool) -> MarchResult {
-        let Some((t0, t1)) = self.bounds.intersect(ray, t_max) else {
+        if self.march_bounds.is_empty() {
+            return MarchResult { hit: None, evals: 0 };
+        }
+        let Some((t0, t1)) = self.march_bounds.intersect(ray, t_max) else {
             return MarchResult { hit: None, evals: 0 };
         };
         let mut m = Marcher {
             s: self,
             ray,
+            inv_dl: 1.0 / ray.d.length(),
             evals: 0,
             seen: 0.0,
         };
@@ -338,6 +355,47 @@ impl ImplicitSurface {
                 Vec3A::new(f(Vec3A::X * h), f(Vec3A::Y * h), f(Vec3A::Z * h)) / (2.0 * h)
             }
         }
+    }
+
+    /// One line for `lancer info`: the field, the box, the grid, the bound and the settings.
+    pub fn summary(&self) -> String {
+        let g = &self.grid;
+        let (_, unbounded) = g.max_bound();
+        let field = match &self.field {
+            Field::Expression(p) => format!("expression ({} operations)", p.len()),
+            Field::Sdf(_) => "sdf".to_string(),
+            Field::Metaballs(m) => format!("metaballs ({} blobs)", m.balls.len()),
+            Field::Volume { volume, iso } => {
+                let d = volume.dims();
+                format!("volume {}×{}×{} at iso {iso}", d[0], d[1], d[2])
+            }
+        };
+        let march = match self.settings.march {
+            MarchMethod::FixedStep { step } => format!("fixed_step {step}"),
+            MarchMethod::Lipschitz => match self.settings.lipschitz {
+                Some(l) => format!("lipschitz with the given L = {l}"),
+                None => "lipschitz with per-cell bounds".to_string(),
+            },
+        };
+        format!(
+            "{field}, bounds {:?} to {:?}; grid {}×{}×{}, {} of {} cells hold surface{}; max ‖∇F‖ ≤ {:.4} (interval bound, built in {:.3} s); march {march}, refine {}, gradient {}, tolerance {:e}",
+            self.bounds.min.to_array(),
+            self.bounds.max.to_array(),
+            g.res[0],
+            g.res[1],
+            g.res[2],
+            g.surface_cells(),
+            g.lipschitz.len(),
+            if unbounded > 0 { format!(" ({unbounded} with an unbounded gradient, marched in 32 fixed steps)") } else { String::new() },
+            self.auto_lipschitz,
+            self.build_seconds,
+            format!("{:?}", self.settings.refine).to_lowercase(),
+            match self.settings.gradient {
+                GradientMethod::Analytic => "analytic",
+                GradientMethod::FiniteDifference => "finite_difference",
+            },
+            self.settings.tolerance
+        )
     }
 
     /// A warning about a user-given Lipschitz bound that rendering proved too low (a gradient

@@ -22,10 +22,28 @@ enum Op {
     Powi(i32),
 }
 
+/// The f32 fast path: each operation names the stack slot `d` it writes (known at compile
+/// time, so the loop keeps no stack pointer and needs no bounds checks), with fused forms for
+/// the commonest patterns (x², a + c, a·c).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum FastOp {
+    Num(u8, f32),
+    Var(u8, u8),
+    VarSq(u8, u8),
+    Neg(u8),
+    Sq(u8),
+    Powi(u8, i32),
+    AddC(u8, f32),
+    MulC(u8, f32),
+    Call1(u8, Func1),
+    Call2(u8, Func2),
+}
+
 /// A compiled expression F(x, y, z).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Program {
     ops: Vec<Op>,
+    fast: Vec<FastOp>,
 }
 
 impl Program {
@@ -44,7 +62,8 @@ impl Program {
                 ops.len()
             ));
         }
-        Ok(Program { ops })
+        let fast = fast_ops(&ops);
+        Ok(Program { ops, fast })
     }
 
     /// Number of operations (the cost of one evaluation).
@@ -107,10 +126,52 @@ impl Program {
         st[0]
     }
 
-    /// F at a point.
+    /// F at a point (the f32 fast path; equal to `eval::<f32>` up to the fused operations'
+    /// rounding).
     #[inline]
     pub fn value(&self, p: Vec3A) -> f32 {
-        self.eval(p.x, p.y, p.z)
+        const M: usize = MAX_STACK - 1;
+        let mut st = [0.0f32; MAX_STACK];
+        let v = [p.x, p.y, p.z];
+        for op in &self.fast {
+            match *op {
+                FastOp::Num(d, c) => st[d as usize & M] = c,
+                FastOp::Var(d, i) => st[d as usize & M] = v[i as usize % 3],
+                FastOp::VarSq(d, i) => {
+                    let x = v[i as usize % 3];
+                    st[d as usize & M] = x * x;
+                }
+                FastOp::Neg(d) => st[d as usize & M] = -st[d as usize & M],
+                FastOp::Sq(d) => st[d as usize & M] *= st[d as usize & M],
+                FastOp::Powi(d, n) => st[d as usize & M] = Real::powi(st[d as usize & M], n),
+                FastOp::AddC(d, c) => st[d as usize & M] += c,
+                FastOp::MulC(d, c) => st[d as usize & M] *= c,
+                FastOp::Call1(d, f) => {
+                    let a = st[d as usize & M];
+                    st[d as usize & M] = match f {
+                        Func1::Sqrt => a.sqrt(),
+                        Func1::Abs => a.abs(),
+                        Func1::Sin => a.sin(),
+                        Func1::Cos => a.cos(),
+                        Func1::Exp => a.exp(),
+                        Func1::Log => a.ln(),
+                    };
+                }
+                FastOp::Call2(d, f) => {
+                    let (a, b) = (st[d as usize & M], st[(d as usize + 1) & M]);
+                    st[d as usize & M] = match f {
+                        Func2::Add => a + b,
+                        Func2::Sub => a - b,
+                        Func2::Mul => a * b,
+                        Func2::Div => a / b,
+                        Func2::Pow => a.powf(b),
+                        Func2::Min => a.min(b),
+                        Func2::Max => a.max(b),
+                    };
+                }
+            }
+        }
+        st[0]
     }
 
     /// F and its exact gradient at a point (forward-mode differentiation).
@@ -136,6 +197,49 @@ impl Program {
         let iv = |i: usize| IntervalDual::var(b.min[i] as f64, b.max[i] as f64, i);
         self.eval(iv(0), iv(1), iv(2)).gradient_bound()
     }
+}
+
+/// The register form of a postfix program: every operation's slot is the stack depth at that
+/// point; a constant operand followed by + − · becomes one fused operation, x followed by ² too.
+fn fast_ops(ops: &[Op]) -> Vec<FastOp> {
+    let mut out: Vec<FastOp> = Vec::with_capacity(ops.len());
+    let mut sp = 0u8;
+    for op in ops {
+        match *op {
+            Op::Num(c) => {
+                out.push(FastOp::Num(sp, c as f32));
+                sp += 1;
+            }
+            Op::Var(i) => {
+                out.push(FastOp::Var(sp, i));
+                sp += 1;
+            }
+            Op::Neg => out.push(FastOp::Neg(sp - 1)),
+            Op::Powi(2) => match out.last() {
+                Some(&FastOp::Var(d, i)) if d == sp - 1 => *out.last_mut().expect("non-empty") = FastOp::VarSq(d, i),
+                _ => out.push(FastOp::Sq(sp - 1)),
+            },
+            Op::Powi(n) => out.push(FastOp::Powi(sp - 1, n)),
+            Op::Call1(f) => out.push(FastOp::Call1(sp - 1, f)),
+            Op::Call2(f) => {
+                sp -= 1;
+                let d = sp - 1;
+                match (f, out.last()) {
+                    (Func2::Add, Some(&FastOp::Num(s, c))) if s == sp => {
+                        *out.last_mut().expect("non-empty") = FastOp::AddC(d, c);
+                    }
+                    (Func2::Sub, Some(&FastOp::Num(s, c))) if s == sp => {
+                        *out.last_mut().expect("non-empty") = FastOp::AddC(d, -c);
+                    }
+                    (Func2::Mul, Some(&FastOp::Num(s, c))) if s == sp => {
+                        *out.last_mut().expect("non-empty") = FastOp::MulC(d, c);
+                    }
+                    _ => out.push(FastOp::Call2(d, f)),
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Appends the postfix code of `e`; returns the stack depth it needs.
@@ -193,6 +297,26 @@ mod tests {
         let (x, y, z) = (0.4f32, -0.3f32, -2.5f32);
         let want = x.sin() * y.exp() / 2.5 + 2f32.powf(x) - 2f32.ln();
         assert!((p.value(Vec3A::new(x, y, z)) - want).abs() < 1e-6);
+    }
+
+    #[test]
+    fn fast_path_matches_the_generic_evaluator() {
+        let mut rng = crate::sampling::Rng::new(9, 9);
+        for src in [
+            "x^2 + y^2 + z^2 - 1",
+            "(sqrt(x^2 + z^2) - 0.7)^2 + y^2 - 0.25^2",
+            "2 - x*3 + min(y, z)^3 / (1 + x^2) - exp(-y) * cos(z) + abs(x - 0.5)^0.5",
+            "-(x - 1)^2 * 4 + sin(x * y * z) - log(2 + y)",
+        ] {
+            let p = prog(src);
+            assert!(p.fast.len() <= p.ops.len());
+            for _ in 0..100 {
+                let q = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - Vec3A::splat(1.0);
+                let (a, b) = (p.value(q), p.eval(q.x, q.y, q.z));
+                assert!((a - b).abs() <= 1e-5 * (1.0 + b.abs()), "{src} at {q}: {a} vs {b}");
+            }
+        }
+        assert_eq!(prog("x^2 + y^2 + z^2 - 1").fast.len(), 6);
     }
 
     #[test]
