@@ -50,7 +50,8 @@ enum Command {
         repeats: u32,
     },
     /// Write the modified 3-D Shepp–Logan head phantom as a NRRD volume (samples over [-1, 1]³,
-    /// density 1 for the skull, about 0.2 for the brain), for `field = "volume"` shapes.
+    /// density 1 for the skull, about 0.2 for the brain, each sample the mean over its voxel as a
+    /// scanner records it), for `field = "volume"` shapes.
     Phantom {
         /// Output file.
         #[arg(short, long, default_value = "phantom.nrrd")]
@@ -382,7 +383,7 @@ fn run_bench_implicit(size: u32, threads: Option<u32>, repeats: u32) -> Result<i
 fn run_phantom(output: &Path, size: u32, dtype: DtypeArg) -> Result<i32> {
     use lancer::shape::implicit::volume::{write_nrrd, Volume, VoxelType};
     let n = size as usize;
-    let data = lancer::shape::implicit::phantom::shepp_logan(n);
+    let data = lancer::shape::implicit::phantom::shepp_logan_averaged(n, 4);
     let vol = Volume::new(
         [n; 3],
         data,

@@ -4,9 +4,11 @@
 
 use proptest::prelude::*;
 
-const SOURCES: [&str; 2] = [
+const SOURCES: [&str; 4] = [
     include_str!("../scenes/example.toml"),
     include_str!("../scenes/cornell.toml"),
+    include_str!("../scenes/implicit-csg.toml"),
+    include_str!("../scenes/metaballs-glass.toml"),
 ];
 
 /// Characters that matter to TOML and to our validators.
@@ -51,7 +53,7 @@ fn mutate(src: &str, edits: &[(usize, usize, u8)]) -> String {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 3000, rng_seed: proptest::test_runner::RngSeed::Fixed(11), ..ProptestConfig::default() })]
     #[test]
-    fn corrupted_scenes_never_panic(which in 0usize..2, edits in prop::collection::vec((0usize..5, 0usize..100_000, 0u8..255), 1..6)) {
+    fn corrupted_scenes_never_panic(which in 0usize..4, edits in prop::collection::vec((0usize..5, 0usize..100_000, 0u8..255), 1..6)) {
         let text = mutate(SOURCES[which], &edits);
         match lancer::scene::load_str(&text, "fuzz.toml".as_ref()) {
             Ok(scene) => {
@@ -65,6 +67,34 @@ proptest! {
             Err(e) => {
                 let msg = e.to_string();
                 prop_assert!(msg.starts_with("fuzz.toml:"), "{msg}");
+            }
+        }
+    }
+}
+
+/// Characters of the expression language, and some that are not.
+const EXPR_ALPHABET: &[u8] = b"xyz0123456789.e+-*/^(),  sqrtabsincoexplgmnp_#";
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 4000, rng_seed: proptest::test_runner::RngSeed::Fixed(12), ..ProptestConfig::default() })]
+    /// Random expressions parse or give an error; those that compile evaluate in every number
+    /// type without panicking, and the interval range contains the f32 value at the box centre.
+    #[test]
+    fn random_expressions_never_panic(bytes in prop::collection::vec(0u8..255, 1..40)) {
+        let src: String = bytes.iter().map(|b| EXPR_ALPHABET[*b as usize % EXPR_ALPHABET.len()] as char).collect();
+        let params = std::collections::HashMap::from([("p".to_string(), 0.5)]);
+        if let Ok(e) = lancer::shape::implicit::expr::parse(&src, &params) {
+            if let Ok(prog) = lancer::shape::implicit::program::Program::compile(&e) {
+                let c = lancer::math::Vec3A::new(0.25, -0.5, 0.75);
+                let b = lancer::math::Aabb::from_points(c - lancer::math::Vec3A::splat(0.1), c + lancer::math::Vec3A::splat(0.1));
+                let v = prog.value(c) as f64;
+                let r = prog.range(&b);
+                let _ = prog.value_grad(c);
+                let _ = prog.gradient_bound(&b);
+                if v.is_finite() && r.lo.is_finite() && r.hi.is_finite() {
+                    let slack = 1e-4 * (1.0 + v.abs());
+                    prop_assert!(r.lo - slack <= v && v <= r.hi + slack, "{src}: {v} outside {r:?}");
+                }
             }
         }
     }

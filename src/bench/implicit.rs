@@ -5,15 +5,19 @@
 //! Rays: a pinhole camera at (0, 0.4, 3) looking at the origin with a 45° field of view,
 //! `size`² rays through pixel centres (most hit the surface, the rest cross its box or miss it).
 
+use crate::math::{offset_ray_origin, Frame, Vec2};
 use crate::math::{Aabb, Ray, Vec3A};
+use crate::sampling::{hash_u64, square_to_cosine_hemisphere};
 use crate::shape::implicit::metaballs::{Ball, Metaballs};
 use crate::shape::implicit::volume::Volume;
+use crate::shape::implicit::Implicit;
 use crate::shape::implicit::{
     expr, phantom, program::Program, Field, ImplicitSettings, ImplicitSurface, MarchMethod, Refinement,
 };
-use crate::shape::Sphere;
+use crate::shape::{Shape, Sphere};
 use rayon::prelude::*;
 use std::collections::HashMap;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// One row of the table.
@@ -25,12 +29,18 @@ pub struct ImplicitReport {
     pub march: String,
     /// Refinement.
     pub refine: String,
-    /// Mean field evaluations per ray (gradient evaluations included).
+    /// Mean field evaluations per camera ray (gradient evaluations included).
     pub evals_per_ray: f64,
-    /// Closest-hit rays per second, in millions.
+    /// Closest-hit camera rays per second, in millions.
     pub mrays_per_s: f64,
-    /// Rays that hit.
+    /// Camera rays that hit.
     pub hits: usize,
+    /// Mean field evaluations per secondary ray: rays leaving the hit points of the camera rays
+    /// (origins offset as the renderer does, cosine-distributed directions), the case where
+    /// Lipschitz steps start tiny.
+    pub evals_per_secondary_ray: f64,
+    /// Secondary rays per second, in millions.
+    pub secondary_mrays_per_s: f64,
     /// Mean distance of the hit points to the true surface, where it is known (sphere), else 0.
     pub mean_abs_error: f64,
 }
@@ -102,6 +112,26 @@ pub fn methods() -> Vec<(MarchMethod, Refinement)> {
     ]
 }
 
+/// Rays leaving the surface from the hits of `rays`, in cosine-distributed directions around
+/// the normal (on the side the camera ray came from), spawned as the renderer spawns them.
+pub fn secondary_rays(shape: &Shape, rays: &[Ray]) -> Vec<Ray> {
+    rays.iter()
+        .enumerate()
+        .filter_map(|(i, r)| {
+            let h = shape.intersect(r, f32::INFINITY)?;
+            let g = shape.geometry(r, &h);
+            let n = if g.n.dot(r.d) < 0.0 { g.n } else { -g.n };
+            let z = hash_u64(i as u64);
+            let u = Vec2::new(
+                (z >> 40) as f32 / (1u64 << 24) as f32,
+                ((z >> 16) & 0xff_ffff) as f32 / (1u64 << 24) as f32,
+            );
+            let w = Frame::from_normal(n).to_world(square_to_cosine_hemisphere(u));
+            Some(Ray::new(offset_ray_origin(g.p, g.p_err, g.n, w), w))
+        })
+        .collect()
+}
+
 fn time_best<T: Send>(pool: &rayon::ThreadPool, repeats: u32, f: impl Fn() -> T + Sync) -> (T, f64) {
     let mut best = f64::INFINITY;
     let mut out = None;
@@ -130,6 +160,14 @@ pub fn run(pool: &rayon::ThreadPool, size: u32, repeats: u32) -> Vec<ImplicitRep
             })
             .reduce(|| (0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
     });
+    let sphere_shape = Shape::Sphere(sphere);
+    let second = secondary_rays(&sphere_shape, &rays);
+    let (_, secs2) = time_best(pool, repeats, || {
+        second
+            .par_iter()
+            .filter(|r| sphere_shape.intersect(r, f32::INFINITY).is_some())
+            .count()
+    });
     out.push(ImplicitReport {
         surface: "sphere".into(),
         march: "analytic (quadratic)".into(),
@@ -137,6 +175,8 @@ pub fn run(pool: &rayon::ThreadPool, size: u32, repeats: u32) -> Vec<ImplicitRep
         evals_per_ray: 0.0,
         mrays_per_s: rays.len() as f64 / secs / 1e6,
         hits,
+        evals_per_secondary_ray: 0.0,
+        secondary_mrays_per_s: second.len() as f64 / secs2 / 1e6,
         mean_abs_error: err / hits.max(1) as f64,
     });
     for (name, field, bounds) in surfaces() {
@@ -148,7 +188,14 @@ pub fn run(pool: &rayon::ThreadPool, size: u32, repeats: u32) -> Vec<ImplicitRep
                 tolerance: 1e-4,
                 ..ImplicitSettings::default()
             };
-            let s = ImplicitSurface::new(field.clone(), bounds, settings);
+            let s = Arc::new(ImplicitSurface::new(field.clone(), bounds, settings));
+            let second = secondary_rays(&Shape::Implicit(Implicit::new(s.clone(), None)), &rays);
+            let (evals2, secs2) = time_best(pool, repeats, || {
+                second
+                    .par_iter()
+                    .map(|r| s.march(r, f32::INFINITY, false).evals as u64)
+                    .sum::<u64>()
+            });
             let ((hits, evals, err), secs) = time_best(pool, repeats, || {
                 rays.par_iter()
                     .map(|r| {
@@ -171,6 +218,8 @@ pub fn run(pool: &rayon::ThreadPool, size: u32, repeats: u32) -> Vec<ImplicitRep
                 evals_per_ray: evals as f64 / rays.len() as f64,
                 mrays_per_s: rays.len() as f64 / secs / 1e6,
                 hits,
+                evals_per_secondary_ray: evals2 as f64 / second.len().max(1) as f64,
+                secondary_mrays_per_s: second.len() as f64 / secs2 / 1e6,
                 mean_abs_error: err / hits.max(1) as f64,
             });
         }
@@ -181,12 +230,20 @@ pub fn run(pool: &rayon::ThreadPool, size: u32, repeats: u32) -> Vec<ImplicitRep
 /// The table as GitHub markdown.
 pub fn markdown(rows: &[ImplicitReport]) -> String {
     let mut s = String::from(
-        "| surface | march | refine | evals/ray | Mrays/s | hits | mean |error| |\n|---|---|---|---:|---:|---:|---:|\n",
+        "| surface | march | refine | evals/ray | Mrays/s | hits | evals/secondary ray | secondary Mrays/s | mean |error| |\n|---|---|---|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         s += &format!(
-            "| {} | {} | {} | {:.1} | {:.2} | {} | {:.1e} |\n",
-            r.surface, r.march, r.refine, r.evals_per_ray, r.mrays_per_s, r.hits, r.mean_abs_error
+            "| {} | {} | {} | {:.1} | {:.2} | {} | {:.1} | {:.2} | {:.1e} |\n",
+            r.surface,
+            r.march,
+            r.refine,
+            r.evals_per_ray,
+            r.mrays_per_s,
+            r.hits,
+            r.evals_per_secondary_ray,
+            r.secondary_mrays_per_s,
+            r.mean_abs_error
         );
     }
     s

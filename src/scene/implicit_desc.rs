@@ -120,6 +120,9 @@ pub struct ImplicitDesc {
     pub params: BTreeMap<String, Finite>,
     /// The box the surface is clipped to (required except for metaballs and NRRD volumes).
     pub bounds: Option<Spanned<BoundsDesc>>,
+    /// A box that cuts the surface open (intersected with the bounds): shows the inside of a
+    /// volume or a solid.
+    pub clip: Option<Spanned<BoundsDesc>>,
     /// March method (default `lipschitz`).
     pub march: Option<Spanned<MarchKind>>,
     /// Step length of `fixed_step`.

@@ -139,6 +139,31 @@ pub(super) fn build_implicit(
             (Field::Volume { volume, iso }, bounds)
         }
     };
+    // A clip box caps the cut: the field becomes max(F, d_box), inside bounds enlarged a little
+    // so that the caps lie strictly inside them.
+    let (field, bounds) = match &d.clip {
+        None => (field, bounds),
+        Some(c) => {
+            let (lo, hi) = (v3(c.get_ref().min.0), v3(c.get_ref().max.0));
+            if !lo.cmplt(hi).all() {
+                return Err(SpanError::new(
+                    c.span(),
+                    format!("clip: min {lo} must be below max {hi} on every axis"),
+                ));
+            }
+            let (lo_c, hi_c) = (lo.max(bounds.min), hi.min(bounds.max));
+            if !lo_c.cmplt(hi_c).all() {
+                return Err(SpanError::new(
+                    c.span(),
+                    "this clip box does not overlap the surface's bounds",
+                ));
+            }
+            let pad = Vec3A::splat(0.01 * bounds.extent().max_element());
+            let clip = Aabb::from_points(lo, hi);
+            let grown = Aabb::from_points((lo_c - pad).max(bounds.min - pad), (hi_c + pad).min(bounds.max + pad));
+            (Field::Clipped(Box::new(field), clip), grown)
+        }
+    };
     let march = match d.march.as_ref().map(|m| *m.get_ref()) {
         Some(MarchKind::FixedStep) => MarchMethod::FixedStep {
             step: d

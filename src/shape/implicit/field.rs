@@ -3,7 +3,7 @@
 
 use super::metaballs::Metaballs;
 use super::program::Program;
-use super::sdf::SdfNode;
+use super::sdf::{SdfNode, SdfPrim};
 use super::volume::Volume;
 use crate::math::{Aabb, Vec3A};
 
@@ -24,6 +24,19 @@ pub enum Field {
         /// The iso value.
         iso: f32,
     },
+    /// Another field intersected with a box: max(F, d_box), so a cut-open solid gets flat caps.
+    /// The maximum of two Lipschitz functions is Lipschitz with the larger constant.
+    Clipped(Box<Field>, Aabb),
+}
+
+/// Signed distance to an axis-aligned box and its gradient.
+#[inline]
+fn box_distance(b: &Aabb, p: Vec3A) -> (f32, Vec3A) {
+    SdfPrim::Box {
+        half: 0.5 * b.extent(),
+        r: 0.0,
+    }
+    .eval(p - b.center())
 }
 
 impl Field {
@@ -35,6 +48,7 @@ impl Field {
             Field::Sdf(n) => n.eval(p).0,
             Field::Metaballs(m) => m.value(p),
             Field::Volume { volume, iso } => iso - volume.value(p),
+            Field::Clipped(f, b) => f.value(p).max(box_distance(b, p).0),
         }
     }
 
@@ -48,6 +62,14 @@ impl Field {
             Field::Volume { volume, iso } => {
                 let (v, g) = volume.value_grad(p);
                 (iso - v, -g)
+            }
+            Field::Clipped(f, b) => {
+                let (a, c) = (f.value_grad(p), box_distance(b, p));
+                if c.0 > a.0 {
+                    c
+                } else {
+                    a
+                }
             }
         }
     }
@@ -72,6 +94,12 @@ impl Field {
                 let pad = 1e-6 * (lo.abs() + hi.abs()) + 1e-7;
                 (iso - hi - pad, iso - lo + pad)
             }
+            Field::Clipped(f, clip) => {
+                let (lo, hi) = f.range(b);
+                let r = 0.5 * b.extent().length() * (1.0 + 1e-5) + 1e-6;
+                let d = box_distance(clip, b.center()).0;
+                (lo.max(d - r), hi.max(d + r))
+            }
         }
     }
 
@@ -82,6 +110,7 @@ impl Field {
             Field::Sdf(_) => 1.0,
             Field::Metaballs(m) => m.gradient_bound(b),
             Field::Volume { volume, .. } => volume.grad_bound(b.min, b.max) * (1.0 + 1e-5),
+            Field::Clipped(f, _) => f.gradient_bound(b).max(1.0),
         }
     }
 
@@ -92,6 +121,7 @@ impl Field {
             Field::Sdf(_) => "sdf",
             Field::Metaballs(_) => "metaballs",
             Field::Volume { .. } => "volume",
+            Field::Clipped(f, _) => f.kind(),
         }
     }
 }

@@ -33,6 +33,9 @@ use std::sync::Arc;
 /// Most field evaluations one ray may spend before it is counted as a miss.
 pub const MAX_EVALS: u32 = 1 << 16;
 
+/// Over-relaxation factor of Lipschitz steps (Keinert et al. 2014 use 1.2–1.9).
+pub const RELAXATION: f32 = 1.8;
+
 /// How the march advances along the ray.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum MarchMethod {
@@ -198,6 +201,11 @@ impl Marcher<'_> {
         }
     }
 
+    /// Lipschitz steps through the non-empty cells, over-relaxed after Keinert et al. 2014
+    /// ("Enhanced sphere tracing"): try ω·|F|/L with ω = [`RELAXATION`]; the segment skipped is
+    /// root-free when the two balls |F(tᵢ)|/L and |F(tᵢ₊₁)|/L cover it, otherwise fall back to the
+    /// safe step |F|/L and stop relaxing for this ray. A sign change is only trusted on a
+    /// covered step, so the first root is never skipped when L is a true bound.
     fn bracket_lipschitz(&mut self, t0: f32, t1: f32) -> Option<(f32, f32, f32, f32)> {
         let s = self.s;
         let ray = self.ray;
@@ -205,6 +213,7 @@ impl Marcher<'_> {
         let tol_t = s.settings.tolerance / dl;
         let user = s.settings.lipschitz;
         let mut cache: Option<(f32, f32)> = None;
+        let mut relax = RELAXATION;
         s.grid
             .walk(ray, t0, t1, |ta, tb, cell_l| {
                 let l = user.unwrap_or(cell_l) * dl;
@@ -212,19 +221,26 @@ impl Marcher<'_> {
                     Some((tc, fc)) if tc == ta => (tc, fc),
                     _ => (ta, self.f(ta)),
                 };
+                let bounded = l.is_finite() && l > 0.0;
                 let fallback = ((tb - ta) / 32.0).max(tol_t);
                 loop {
-                    let step = if l.is_finite() && l > 0.0 && fa.is_finite() {
-                        (fa.abs() / l).max(tol_t)
+                    let safe = if bounded && fa.is_finite() {
+                        fa.abs() / l
                     } else {
                         fallback
                     };
-                    let tn = (t + step).min(tb);
+                    let mut tn = (t + (relax * safe).max(tol_t)).min(tb);
                     if tn <= t {
                         cache = None;
                         return ControlFlow::Continue(());
                     }
-                    let fb = self.f(tn);
+                    let mut fb = self.f(tn);
+                    if relax > 1.0 && bounded && tn - t > safe.max(tol_t) && (fa.abs() + fb.abs()) / l < tn - t {
+                        // The balls do not cover the step: take the safe one instead.
+                        relax = 1.0;
+                        tn = (t + safe.max(tol_t)).min(tb);
+                        fb = self.f(tn);
+                    }
                     self.witness(fa, fb, tn - t);
                     if crosses(fa, fb) {
                         return ControlFlow::Break(Some((t, fa, tn, fb)));
@@ -361,7 +377,15 @@ impl ImplicitSurface {
     pub fn summary(&self) -> String {
         let g = &self.grid;
         let (_, unbounded) = g.max_bound();
-        let field = match &self.field {
+        let (inner, clip) = match &self.field {
+            Field::Clipped(f, b) => (
+                &**f,
+                format!(", clipped to {:?} to {:?}", b.min.to_array(), b.max.to_array()),
+            ),
+            f => (f, String::new()),
+        };
+        let field = match inner {
+            Field::Clipped(..) => "clipped field".to_string(),
             Field::Expression(p) => format!("expression ({} operations)", p.len()),
             Field::Sdf(_) => "sdf".to_string(),
             Field::Metaballs(m) => format!("metaballs ({} blobs)", m.balls.len()),
@@ -378,7 +402,7 @@ impl ImplicitSurface {
             },
         };
         format!(
-            "{field}, bounds {:?} to {:?}; grid {}×{}×{}, {} of {} cells hold surface{}; max ‖∇F‖ ≤ {:.4} (interval bound, built in {:.3} s); march {march}, refine {}, gradient {}, tolerance {:e}",
+            "{field}{clip}, bounds {:?} to {:?}; grid {}×{}×{}, {} of {} cells hold surface{}; max ‖∇F‖ ≤ {:.4} (interval bound, built in {:.3} s); march {march}, refine {}, gradient {}, tolerance {:e}",
             self.bounds.min.to_array(),
             self.bounds.max.to_array(),
             g.res[0],

@@ -128,9 +128,54 @@ pub fn shepp_logan(n: usize) -> Vec<f32> {
     out
 }
 
+/// The phantom as a scanner would record it: each sample is the mean density over its voxel
+/// (the cube of one grid spacing around the node), estimated from `sub`³ evenly spaced points, so
+/// boundaries get partial-volume values and iso-surfaces come out smooth instead of stair-stepped.
+/// `sub = 1` is [`shepp_logan`].
+pub fn shepp_logan_averaged(n: usize, sub: usize) -> Vec<f32> {
+    let sub = sub.max(1);
+    if n < 2 || sub == 1 {
+        return shepp_logan(n);
+    }
+    let ellipsoids: Vec<Prepared> = MODIFIED_SHEPP_LOGAN.iter().map(prepare).collect();
+    let h = 2.0 / (n - 1) as f64;
+    let offsets: Vec<f64> = (0..sub).map(|s| ((s as f64 + 0.5) / sub as f64 - 0.5) * h).collect();
+    let inv = 1.0 / (sub * sub * sub) as f64;
+    let mut out = Vec::with_capacity(n * n * n);
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let c = [-1.0 + i as f64 * h, -1.0 + j as f64 * h, -1.0 + k as f64 * h];
+                let mut sum = 0.0;
+                for dz in &offsets {
+                    for dy in &offsets {
+                        for dx in &offsets {
+                            sum += density(&ellipsoids, [c[0] + dx, c[1] + dy, c[2] + dz]) as f64;
+                        }
+                    }
+                }
+                out.push((sum * inv) as f32);
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn averaging_keeps_the_interiors_and_softens_the_edges() {
+        let (a, b) = (shepp_logan(16), shepp_logan_averaged(16, 3));
+        assert_eq!(a.len(), b.len());
+        // The centre (brain, far from any edge) keeps its density.
+        let c = 8 + 16 * (8 + 16 * 8);
+        assert!((a[c] - b[c]).abs() < 1e-6);
+        // Some samples near boundaries take values strictly between the tissue densities.
+        assert!(b.iter().any(|&v| v > 0.3 && v < 0.9));
+        assert!(b.iter().all(|v| (0.0..=1.0).contains(v)));
+    }
 
     fn at(p: [f64; 3]) -> f32 {
         let e: Vec<Prepared> = MODIFIED_SHEPP_LOGAN.iter().map(prepare).collect();
