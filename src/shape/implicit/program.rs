@@ -97,29 +97,10 @@ impl Program {
                 }
                 Op::Neg => st[sp - 1] = -st[sp - 1],
                 Op::Powi(n) => st[sp - 1] = st[sp - 1].powi(n),
-                Op::Call1(f) => {
-                    let a = st[sp - 1];
-                    st[sp - 1] = match f {
-                        Func1::Sqrt => a.sqrt(),
-                        Func1::Abs => a.abs(),
-                        Func1::Sin => a.sin(),
-                        Func1::Cos => a.cos(),
-                        Func1::Exp => a.exp(),
-                        Func1::Log => a.ln(),
-                    };
-                }
+                Op::Call1(f) => st[sp - 1] = apply1(f, st[sp - 1]),
                 Op::Call2(f) => {
                     sp -= 1;
-                    let (a, b) = (st[sp - 1], st[sp]);
-                    st[sp - 1] = match f {
-                        Func2::Add => a + b,
-                        Func2::Sub => a - b,
-                        Func2::Mul => a * b,
-                        Func2::Div => a / b,
-                        Func2::Pow => a.powf(b),
-                        Func2::Min => a.min(b),
-                        Func2::Max => a.max(b),
-                    };
+                    st[sp - 1] = apply2(f, st[sp - 1], st[sp]);
                 }
             }
         }
@@ -146,29 +127,8 @@ impl Program {
                 FastOp::Powi(d, n) => st[d as usize & M] = Real::powi(st[d as usize & M], n),
                 FastOp::AddC(d, c) => st[d as usize & M] += c,
                 FastOp::MulC(d, c) => st[d as usize & M] *= c,
-                FastOp::Call1(d, f) => {
-                    let a = st[d as usize & M];
-                    st[d as usize & M] = match f {
-                        Func1::Sqrt => a.sqrt(),
-                        Func1::Abs => a.abs(),
-                        Func1::Sin => a.sin(),
-                        Func1::Cos => a.cos(),
-                        Func1::Exp => a.exp(),
-                        Func1::Log => a.ln(),
-                    };
-                }
-                FastOp::Call2(d, f) => {
-                    let (a, b) = (st[d as usize & M], st[(d as usize + 1) & M]);
-                    st[d as usize & M] = match f {
-                        Func2::Add => a + b,
-                        Func2::Sub => a - b,
-                        Func2::Mul => a * b,
-                        Func2::Div => a / b,
-                        Func2::Pow => a.powf(b),
-                        Func2::Min => a.min(b),
-                        Func2::Max => a.max(b),
-                    };
-                }
+                FastOp::Call1(d, f) => st[d as usize & M] = apply1(f, st[d as usize & M]),
+                FastOp::Call2(d, f) => st[d as usize & M] = apply2(f, st[d as usize & M], st[(d as usize + 1) & M]),
             }
         }
         st[0]
@@ -196,6 +156,31 @@ impl Program {
     pub fn gradient_bound(&self, b: &Aabb) -> f64 {
         let iv = |i: usize| IntervalDual::var(b.min[i] as f64, b.max[i] as f64, i);
         self.eval(iv(0), iv(1), iv(2)).gradient_bound()
+    }
+}
+
+#[inline(always)]
+fn apply1<T: Real>(f: Func1, a: T) -> T {
+    match f {
+        Func1::Sqrt => a.sqrt(),
+        Func1::Abs => a.abs(),
+        Func1::Sin => a.sin(),
+        Func1::Cos => a.cos(),
+        Func1::Exp => a.exp(),
+        Func1::Log => a.ln(),
+    }
+}
+
+#[inline(always)]
+fn apply2<T: Real>(f: Func2, a: T, b: T) -> T {
+    match f {
+        Func2::Add => a + b,
+        Func2::Sub => a - b,
+        Func2::Mul => a * b,
+        Func2::Div => a / b,
+        Func2::Pow => a.powf(b),
+        Func2::Min => a.min(b),
+        Func2::Max => a.max(b),
     }
 }
 
