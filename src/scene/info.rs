@@ -76,7 +76,8 @@ pub fn describe(scene: &Scene) -> String {
     }
     for (i, shape) in scene.shapes.iter().enumerate() {
         if let crate::shape::Shape::Implicit(imp) = shape {
-            let _ = writeln!(s, "  implicit (primitive {i}): {}", imp.surface.summary());
+            let source = scene.prims[i].source + 1;
+            let _ = writeln!(s, "  implicit, [[shapes]] entry {source}: {}", imp.surface.summary());
         }
     }
     let _ = writeln!(s, "lights: {}", scene.lights.len());

@@ -176,12 +176,12 @@ impl Scene {
             if let Shape::Implicit(imp) = shape {
                 let source = self.prims[i].source + 1;
                 if let Some(w) = imp.surface.warning() {
-                    out.push(format!("implicit shape {source}: {w}"));
+                    out.push(format!("implicit, [[shapes]] entry {source}: {w}"));
                 }
                 let capped = imp.surface.capped_rays();
                 if capped > 0 {
                     out.push(format!(
-                        "implicit shape {source}: {capped} rays spent {} field evaluations without finding the surface and were counted as misses (a larger tolerance or step helps)",
+                        "implicit, [[shapes]] entry {source}: {capped} rays spent {} field evaluations without finding the surface and were counted as misses (a larger tolerance or step helps)",
                         crate::shape::implicit::MAX_EVALS
                     ));
                 }

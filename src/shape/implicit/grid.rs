@@ -28,6 +28,45 @@ pub struct CellGrid {
     inv_cell: Vec3A,
     /// Per cell (x fastest): the bound of ‖∇F‖, or [`EMPTY`].
     pub lipschitz: Vec<f32>,
+    /// Per cell: the Chebyshev distance in cells to the nearest cell that may hold surface (0 for
+    /// those, capped at 255), so a walk in an empty cell at distance k skips the (2k − 1)³ block
+    /// of empty cells around it in one step (Cohen & Sheffer 1994, "proximity clouds").
+    skip: Vec<u8>,
+}
+
+/// Chebyshev (L∞) distance transform of the non-empty cells, separable: along x, then the
+/// running result along y and z with d(i) = min over j of max(|i − j|, d_prev(j)).
+fn chebyshev_distances(lipschitz: &[f32], res: [u32; 3]) -> Vec<u8> {
+    let (nx, ny, nz) = (res[0] as usize, res[1] as usize, res[2] as usize);
+    let big = 255u32;
+    let mut d: Vec<u32> = lipschitz.iter().map(|&l| if l == EMPTY { big } else { 0 }).collect();
+    let idx = |x: usize, y: usize, z: usize| x + nx * (y + ny * z);
+    let mut line = Vec::new();
+    for axis in 0..3 {
+        let (n, others) = match axis {
+            0 => (nx, [(ny, 1), (nz, 2)]),
+            1 => (ny, [(nx, 0), (nz, 2)]),
+            _ => (nz, [(nx, 0), (ny, 1)]),
+        };
+        for a in 0..others[0].0 {
+            for b in 0..others[1].0 {
+                let at = |i: usize| {
+                    let mut c = [0usize; 3];
+                    c[axis] = i;
+                    c[others[0].1] = a;
+                    c[others[1].1] = b;
+                    idx(c[0], c[1], c[2])
+                };
+                line.clear();
+                line.extend((0..n).map(|i| d[at(i)]));
+                for i in 0..n {
+                    let best = (0..n).map(|j| (i.abs_diff(j) as u32).max(line[j])).min().unwrap_or(big);
+                    d[at(i)] = best.min(big);
+                }
+            }
+        }
+    }
+    d.into_iter().map(|v| v as u8).collect()
 }
 
 impl CellGrid {
@@ -38,7 +77,7 @@ impl CellGrid {
         let res = [0, 1, 2].map(|i| ((longest as f32 * ext[i] / m).ceil() as u32).clamp(1, longest));
         let cell = ext / Vec3A::new(res[0] as f32, res[1] as f32, res[2] as f32);
         let n = (res[0] * res[1] * res[2]) as usize;
-        let lipschitz = (0..n)
+        let lipschitz: Vec<f32> = (0..n)
             .into_par_iter()
             .map(|i| {
                 let i = i as u32;
@@ -57,12 +96,14 @@ impl CellGrid {
                 }
             })
             .collect();
+        let skip = chebyshev_distances(&lipschitz, res);
         CellGrid {
             bounds,
             res,
             cell,
             inv_cell: cell.recip(),
             lipschitz,
+            skip,
         }
     }
 
@@ -108,80 +149,111 @@ impl CellGrid {
         t1: f32,
         mut visit: impl FnMut(f32, f32, f32) -> ControlFlow<R>,
     ) -> Option<R> {
-        let p = (ray.at(t0) - self.bounds.min) * self.inv_cell;
         let res = [self.res[0] as i32, self.res[1] as i32, self.res[2] as i32];
-        let mut idx = [0i32; 3];
+        let (rx, rxy) = (res[0], res[0] * res[1]);
         let mut step = [0i32; 3];
-        let mut t_next = [f32::INFINITY; 3];
         let mut delta = [f32::INFINITY; 3];
         for a in 0..3 {
-            let i = (p[a].floor() as i32).clamp(0, res[a] - 1);
-            idx[a] = i;
             let d = ray.d[a];
             if d > 0.0 {
                 step[a] = 1;
-                t_next[a] = (self.bounds.min[a] + (i + 1) as f32 * self.cell[a] - ray.o[a]) / d;
                 delta[a] = self.cell[a] / d;
             } else if d < 0.0 {
                 step[a] = -1;
-                t_next[a] = (self.bounds.min[a] + i as f32 * self.cell[a] - ray.o[a]) / d;
                 delta[a] = -self.cell[a] / d;
             }
         }
-        let [mut ix, mut iy, mut iz] = idx;
-        let [mut tx, mut ty, mut tz] = t_next;
-        let (rx, rxy) = (res[0], res[0] * res[1]);
         let mut t = t0;
+        // Each pass of the outer loop (re)starts the DDA at t: at the start, and after a skip.
         loop {
-            let l = self.lipschitz[(ix + iy * rx + iz * rxy) as usize];
-            let axis = if tx <= ty && tx <= tz {
-                0
-            } else if ty <= tz {
-                1
-            } else {
-                2
-            };
-            let t_axis = match axis {
-                0 => tx,
-                1 => ty,
-                _ => tz,
-            };
-            let mut t_exit = if t_axis < t1 { t_axis } else { t1 };
-            if t_exit < t {
-                t_exit = t;
-            }
-            if l != EMPTY {
-                if let ControlFlow::Break(r) = visit(t, t_exit, l) {
-                    return Some(r);
+            let p = (ray.at(t) - self.bounds.min) * self.inv_cell;
+            let mut idx = [0i32; 3];
+            let mut t_next = [f32::INFINITY; 3];
+            for a in 0..3 {
+                let i = (p[a].floor() as i32).clamp(0, res[a] - 1);
+                idx[a] = i;
+                let next = if step[a] > 0 { i + 1 } else { i };
+                if step[a] != 0 {
+                    t_next[a] = (self.bounds.min[a] + next as f32 * self.cell[a] - ray.o[a]) / ray.d[a];
                 }
             }
-            if t_exit >= t1 {
-                return None;
-            }
-            match axis {
-                0 => {
-                    ix += step[0];
-                    if ix < 0 || ix >= res[0] {
+            let [mut ix, mut iy, mut iz] = idx;
+            let [mut tx, mut ty, mut tz] = t_next;
+            let mut may_skip = false;
+            loop {
+                let c = (ix + iy * rx + iz * rxy) as usize;
+                let l = self.lipschitz[c];
+                let k = self.skip[c] as i32;
+                if may_skip && k >= 3 {
+                    // Leave the block of cells within k − 1 of this one: all empty.
+                    let r = k - 1;
+                    let exit = |a: usize, i: i32| {
+                        let face = if step[a] > 0 { i + r + 1 } else { i - r };
+                        if step[a] == 0 {
+                            f32::INFINITY
+                        } else {
+                            (self.bounds.min[a] + face as f32 * self.cell[a] - ray.o[a]) / ray.d[a]
+                        }
+                    };
+                    let tj = exit(0, ix).min(exit(1, iy)).min(exit(2, iz));
+                    if tj >= t1 {
                         return None;
                     }
-                    tx += delta[0];
-                }
-                1 => {
-                    iy += step[1];
-                    if iy < 0 || iy >= res[1] {
-                        return None;
+                    if tj > t {
+                        t = tj;
+                        break;
                     }
-                    ty += delta[1];
                 }
-                _ => {
-                    iz += step[2];
-                    if iz < 0 || iz >= res[2] {
-                        return None;
+                may_skip = true;
+                let axis = if tx <= ty && tx <= tz {
+                    0
+                } else if ty <= tz {
+                    1
+                } else {
+                    2
+                };
+                let t_axis = match axis {
+                    0 => tx,
+                    1 => ty,
+                    _ => tz,
+                };
+                let mut t_exit = if t_axis < t1 { t_axis } else { t1 };
+                if t_exit < t {
+                    t_exit = t;
+                }
+                if l != EMPTY {
+                    if let ControlFlow::Break(r) = visit(t, t_exit, l) {
+                        return Some(r);
                     }
-                    tz += delta[2];
                 }
+                if t_exit >= t1 {
+                    return None;
+                }
+                match axis {
+                    0 => {
+                        ix += step[0];
+                        if ix < 0 || ix >= res[0] {
+                            return None;
+                        }
+                        tx += delta[0];
+                    }
+                    1 => {
+                        iy += step[1];
+                        if iy < 0 || iy >= res[1] {
+                            return None;
+                        }
+                        ty += delta[1];
+                    }
+                    _ => {
+                        iz += step[2];
+                        if iz < 0 || iz >= res[2] {
+                            return None;
+                        }
+                        tz += delta[2];
+                    }
+                }
+                t = t_exit;
             }
-            t = t_exit;
         }
     }
 }
@@ -191,8 +263,7 @@ mod tests {
     use super::super::metaballs::{Ball, Metaballs};
     use super::*;
 
-    #[test]
-    fn walk_visits_cells_in_order_and_covers_the_segment() {
+    fn grid_with(cells: impl Fn(usize) -> f32) -> CellGrid {
         let f = Field::Metaballs(Metaballs {
             balls: vec![Ball {
                 center: Vec3A::ZERO,
@@ -201,32 +272,82 @@ mod tests {
             }],
             threshold: 0.5,
         });
-        // Every cell holds surface? No: make a grid whose cells all straddle by using a huge
-        // box range check instead: count the cells the walk reports against a brute force.
         let b = Aabb::from_points(Vec3A::splat(-1.0), Vec3A::splat(1.0));
-        let mut g = CellGrid::build(&f, b, 8);
-        g.lipschitz.iter_mut().for_each(|l| *l = 1.0);
+        let mut g = CellGrid::build(&f, b, 16);
+        for (i, l) in g.lipschitz.iter_mut().enumerate() {
+            *l = cells(i);
+        }
+        g.skip = chebyshev_distances(&g.lipschitz, g.res);
+        g
+    }
+
+    /// With every cell non-empty the walk tiles the ray's segment with contiguous cells.
+    #[test]
+    fn walk_visits_cells_in_order_and_covers_the_segment() {
+        let g = grid_with(|_| 1.0);
         let mut rng = crate::sampling::Rng::new(5, 5);
         for _ in 0..200 {
             let o = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 4.0 - Vec3A::splat(2.0);
             let d = (Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) - Vec3A::splat(0.5)).normalize();
             let ray = Ray::new(o, d);
-            let Some((t0, t1)) = b.intersect(&ray, f32::INFINITY) else {
+            let Some((t0, t1)) = g.bounds.intersect(&ray, f32::INFINITY) else {
                 continue;
             };
-            let mut last = t0;
-            let mut covered = 0.0;
+            let (mut last, mut covered) = (t0, 0.0);
             g.walk::<()>(&ray, t0, t1, |a, e, _| {
                 assert!((a - last).abs() < 1e-5, "cells are contiguous");
                 assert!(e >= a);
-                // The midpoint of the segment lies in the cell the walk claims.
-                let mid = ray.at(0.5 * (a + e));
-                assert!(b.grow(mid).extent().max_element() <= b.extent().max_element() + 1e-4);
                 covered += e - a;
                 last = e;
                 ControlFlow::Continue(())
             });
             assert!((covered - (t1 - t0)).abs() < 1e-4, "{covered} vs {}", t1 - t0);
+        }
+    }
+
+    /// On a sparse grid, the walk with its empty-space skips reports exactly the non-empty cells
+    /// that fine sampling of the ray finds, in order.
+    #[test]
+    fn skipping_never_misses_a_cell() {
+        let mut rng = crate::sampling::Rng::new(8, 1);
+        let occupied: Vec<bool> = (0..16 * 16 * 16).map(|_| rng.uniform() < 0.01).collect();
+        // Each non-empty cell reports its own index as its "bound".
+        let g = grid_with(|i| if occupied[i] { i as f32 } else { EMPTY });
+        assert!(g.skip.iter().any(|&k| k >= 3), "the test must exercise skips");
+        let cell_of = |p: Vec3A| {
+            let q = ((p - g.bounds.min) * g.inv_cell)
+                .floor()
+                .clamp(Vec3A::ZERO, Vec3A::splat(15.0));
+            q.x as usize + 16 * (q.y as usize + 16 * q.z as usize)
+        };
+        for _ in 0..300 {
+            let o = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 4.0 - Vec3A::splat(2.0);
+            let d = (Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) - Vec3A::splat(0.5)).normalize();
+            let ray = Ray::new(o, d);
+            let Some((t0, t1)) = g.bounds.intersect(&ray, f32::INFINITY) else {
+                continue;
+            };
+            let mut walked = Vec::new();
+            g.walk::<()>(&ray, t0, t1, |_, _, l| {
+                walked.push(l as usize);
+                ControlFlow::Continue(())
+            });
+            let mut sampled: Vec<usize> = Vec::new();
+            let n = 20_000;
+            for k in 0..n {
+                let c = cell_of(ray.at(t0 + (t1 - t0) * (k as f32 + 0.5) / n as f32));
+                if occupied[c] && sampled.last() != Some(&c) {
+                    sampled.push(c);
+                }
+            }
+            // Fine sampling may miss a cell the ray only grazes; the walk must hold all it found.
+            let mut it = walked.iter();
+            for c in &sampled {
+                assert!(
+                    it.any(|w| w == c),
+                    "cell {c} missing from {walked:?} (sampled {sampled:?})"
+                );
+            }
         }
     }
 }

@@ -73,7 +73,8 @@ pub enum GradientMethod {
 pub struct ImplicitSettings {
     /// March method.
     pub march: MarchMethod,
-    /// A user-given global bound L ≥ max ‖∇F‖; `None` = computed per cell.
+    /// A user-given global bound L ≥ max ‖∇F‖, used where it is below lancer's own per-cell
+    /// bound; `None` = the per-cell bounds alone.
     pub lipschitz: Option<f32>,
     /// Refinement.
     pub refine: Refinement,
@@ -143,6 +144,9 @@ struct Marcher<'a> {
     ray: &'a Ray,
     /// 1/‖d‖: converts differences in t into distances.
     inv_dl: f32,
+    /// Shortest step (in t) whose difference quotient counts as a gradient witness: shorter ones
+    /// are dominated by the rounding of F.
+    min_witness_dt: f32,
     evals: u32,
     seen: f32,
 }
@@ -172,12 +176,20 @@ impl Marcher<'_> {
         }
     }
 
-    /// A lower bound of max‖∇F‖ from two samples dt apart.
+    /// A lower bound of max‖∇F‖ from two samples dt apart (by the mean value theorem), taken
+    /// only over steps long enough for rounding not to matter.
     #[inline]
     fn witness(&mut self, fa: f32, fb: f32, dt: f32) {
-        let g = (fb - fa).abs() * self.inv_dl / dt;
-        if g.is_finite() && g > self.seen {
-            self.seen = g;
+        if dt < self.min_witness_dt {
+            return;
+        }
+        // Compared by multiplication: the division runs only when the witness grows.
+        let df = (fb - fa).abs() * self.inv_dl;
+        if df > self.seen * dt {
+            let g = df / dt;
+            if g.is_finite() {
+                self.seen = g;
+            }
         }
     }
 
@@ -216,7 +228,12 @@ impl Marcher<'_> {
         let mut relax = RELAXATION;
         s.grid
             .walk(ray, t0, t1, |ta, tb, cell_l| {
-                let l = user.unwrap_or(cell_l) * dl;
+                // A user bound caps lancer's own (both are upper bounds: the smaller is the better).
+                let l = match user {
+                    Some(u) => u.min(cell_l),
+                    None => cell_l,
+                } * dl;
+                let inv_l = 1.0 / l;
                 let (mut t, mut fa) = match cache {
                     Some((tc, fc)) if tc == ta => (tc, fc),
                     _ => (ta, self.f(ta)),
@@ -225,7 +242,7 @@ impl Marcher<'_> {
                 let fallback = ((tb - ta) / 32.0).max(tol_t);
                 loop {
                     let safe = if bounded && fa.is_finite() {
-                        fa.abs() / l
+                        fa.abs() * inv_l
                     } else {
                         fallback
                     };
@@ -235,7 +252,7 @@ impl Marcher<'_> {
                         return ControlFlow::Continue(());
                     }
                     let mut fb = self.f(tn);
-                    if relax > 1.0 && bounded && tn - t > safe.max(tol_t) && (fa.abs() + fb.abs()) / l < tn - t {
+                    if relax > 1.0 && bounded && tn - t > safe.max(tol_t) && (fa.abs() + fb.abs()) * inv_l < tn - t {
                         // The balls do not cover the step: take the safe one instead.
                         relax = 1.0;
                         tn = (t + safe.max(tol_t)).min(tb);
@@ -301,6 +318,7 @@ impl ImplicitSurface {
             s: self,
             ray,
             inv_dl: 1.0 / ray.d.length(),
+            min_witness_dt: 64.0 * self.settings.tolerance / ray.d.length(),
             evals: 0,
             seen: 0.0,
         };
@@ -402,7 +420,7 @@ impl ImplicitSurface {
             },
         };
         format!(
-            "{field}{clip}, bounds {:?} to {:?}; grid {}×{}×{}, {} of {} cells hold surface{}; max ‖∇F‖ ≤ {:.4} (interval bound, built in {:.3} s); march {march}, refine {}, gradient {}, tolerance {:e}",
+            "{field}{clip}, bounds {:?} to {:?}; grid {}×{}×{}, {} of {} cells hold surface{}; max ‖∇F‖ ≤ {:.4} in those cells (interval bound, built in {:.3} s); march {march}, refine {}, gradient {}, tolerance {:e}",
             self.bounds.min.to_array(),
             self.bounds.max.to_array(),
             g.res[0],
@@ -430,12 +448,12 @@ impl ImplicitSurface {
         let seen = self.max_gradient_seen();
         if seen > l * 1.001 {
             Some(format!(
-                "lipschitz = {l} is too low: a gradient of {seen:.4} was met while rendering, so the march may have stepped over the surface (holes); use lipschitz ≥ {seen:.4}, or leave it out and lancer bounds it itself (it finds {:.4})",
+                "lipschitz = {l} is too low: a gradient of at least {seen:.4} was met while rendering, so the march may have stepped over the surface (holes); use a larger bound, or leave it out and lancer bounds ‖∇F‖ itself (≤ {:.4} in the cells that may hold surface)",
                 self.auto_lipschitz
             ))
         } else if self.auto_lipschitz > 0.0 && l > 4.0 * self.auto_lipschitz {
             Some(format!(
-                "lipschitz = {l} is {:.0}× the guaranteed bound {:.4} lancer computes: the march takes more steps than needed; leave it out",
+                "lipschitz = {l} is {:.0}× the guaranteed bound {:.4} lancer computes over the cells that may hold surface (the only ones marched): the march takes more steps than needed; leave it out",
                 l / self.auto_lipschitz,
                 self.auto_lipschitz
             ))
