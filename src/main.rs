@@ -306,6 +306,18 @@ fn run_render(args: RenderArgs) -> Result<i32> {
                 String::new()
             }
         );
+        if let Some(p) = &out.photons {
+            eprintln!(
+                "photons: {} shot in {:.2} s ({:.2} M/s), {} caustic + {} global stored, kd-trees built in {:.3} s, {:.1} MB",
+                p.emitted,
+                p.trace_seconds,
+                p.emitted as f64 / p.trace_seconds.max(1e-9) / 1e6,
+                p.caustic_photons,
+                p.global_photons,
+                p.build_seconds,
+                p.memory_bytes as f64 / 1e6
+            );
+        }
         println!("wrote {}", args.output.display());
     }
     if let Some(path) = &args.stats_json {
@@ -314,6 +326,7 @@ fn run_render(args: RenderArgs) -> Result<i32> {
             "width": w, "height": h, "spp": spp, "threads": out.threads, "seconds": out.seconds,
             "interrupted": out.interrupted,
             "rays": {"camera": s.camera, "shadow": s.shadow, "secondary": s.secondary, "total": total},
+            "photons": out.photons,
         });
         std::fs::write(path, format!("{json}\n")).with_context(|| format!("cannot write {}", path.display()))?;
     }

@@ -6,7 +6,7 @@
 //! thread count or tile order, and renders of disjoint sample ranges merge exactly.
 
 use crate::film::Film;
-use crate::integrator::{Integrator, IntegratorConfig, RayStats};
+use crate::integrator::{photon::PhotonReport, Integrator, IntegratorConfig, PhotonIntegrator, RayStats};
 use crate::math::Vec2;
 use crate::sampling::{sample_filter_offset, Sampler};
 use crate::scene::Scene;
@@ -58,8 +58,10 @@ pub struct RenderOutput {
     pub threads: usize,
     /// True when `cancel` stopped the render early: tiles not started stay black.
     pub interrupted: bool,
-    /// Samples per pixel rendered (in every finished tile).
+    /// Samples per pixel rendered (in every finished tile); SPPM: passes.
     pub spp: u32,
+    /// What the photon pass of a photon mapper did.
+    pub photons: Option<PhotonReport>,
 }
 
 /// Progress seen by a [`render`] callback.
@@ -74,7 +76,9 @@ pub struct Progress {
 }
 
 /// Renders `scene` at its film settings. `cancel` may be set from another thread (Ctrl-C) to
-/// stop after the tiles in flight; `on_progress` is called after every tile.
+/// stop after the tiles in flight; `on_progress` is called after every tile. A photon
+/// mapper shoots its photons first; SPPM renders `opts.spp` passes of its own loop (and
+/// always whole images: `first_sample` and `sample_count` do not apply to it).
 pub fn render(
     scene: &Scene,
     opts: &RenderOptions,
@@ -82,29 +86,85 @@ pub fn render(
     on_progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<RenderOutput, rayon::ThreadPoolBuildError> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(opts.threads).build()?;
-    let threads = pool.current_num_threads();
     let start = Instant::now();
-    let out = pool.install(|| match &scene.integrator {
-        IntegratorConfig::Whitted(i) => render_with(scene, i, opts, cancel, on_progress),
-        IntegratorConfig::Path(i) => render_with(scene, i, opts, cancel, on_progress),
-        IntegratorConfig::Direct(i) => render_with(scene, i, opts, cancel, on_progress),
-        IntegratorConfig::Ao(i) => render_with(scene, i, opts, cancel, on_progress),
-        IntegratorConfig::Aov(i) => render_with(scene, i, opts, cancel, on_progress),
-    });
-    let (film, stats, interrupted) = out;
+    if let IntegratorConfig::Sppm(cfg) = &scene.integrator {
+        return Ok(pool.install(|| render_sppm_output(scene, cfg, opts, f64::INFINITY, cancel, on_progress, start)));
+    }
+    let photons = pool.install(|| prepare_photons(scene, opts.seed));
+    let mut out = pool.install(|| render_prepared(scene, photons.as_ref(), opts, cancel, on_progress));
+    out.threads = pool.current_num_threads();
+    out.seconds = start.elapsed().as_secs_f64();
+    out.photons = photons.map(|p| p.report);
+    Ok(out)
+}
+
+/// The photon pass of a photon-mapping scene (none for other integrators).
+fn prepare_photons(scene: &Scene, seed: u64) -> Option<PhotonIntegrator> {
+    match &scene.integrator {
+        IntegratorConfig::Photon(cfg) => Some(PhotonIntegrator::new(scene, cfg, seed)),
+        _ => None,
+    }
+}
+
+fn render_sppm_output(
+    scene: &Scene,
+    cfg: &crate::integrator::Sppm,
+    opts: &RenderOptions,
+    time_limit: f64,
+    cancel: &AtomicBool,
+    on_progress: &(dyn Fn(Progress) + Sync),
+    start: Instant,
+) -> RenderOutput {
+    let out = crate::integrator::sppm::render_sppm(scene, cfg, opts, time_limit, cancel, on_progress);
+    RenderOutput {
+        film: out.film,
+        stats: out.stats,
+        seconds: start.elapsed().as_secs_f64(),
+        threads: rayon::current_num_threads(),
+        interrupted: cancel.load(Ordering::Relaxed),
+        spp: out.passes,
+        photons: None,
+    }
+}
+
+/// One render of `opts` with the photon maps (if any) already built, in the current pool.
+fn render_prepared(
+    scene: &Scene,
+    photons: Option<&PhotonIntegrator>,
+    opts: &RenderOptions,
+    cancel: &AtomicBool,
+    on_progress: &(dyn Fn(Progress) + Sync),
+) -> RenderOutput {
+    let (film, stats, interrupted) = match (&scene.integrator, photons) {
+        (_, Some(p)) => render_with(scene, p, opts, cancel, on_progress),
+        (IntegratorConfig::Whitted(i), _) => render_with(scene, i, opts, cancel, on_progress),
+        (IntegratorConfig::Path(i), _) => render_with(scene, i, opts, cancel, on_progress),
+        (IntegratorConfig::Direct(i), _) => render_with(scene, i, opts, cancel, on_progress),
+        (IntegratorConfig::Ao(i), _) => render_with(scene, i, opts, cancel, on_progress),
+        (IntegratorConfig::Aov(i), _) => render_with(scene, i, opts, cancel, on_progress),
+        (IntegratorConfig::Photon(cfg), None) => {
+            let p = PhotonIntegrator::new(scene, cfg, opts.seed);
+            render_with(scene, &p, opts, cancel, on_progress)
+        }
+        (IntegratorConfig::Sppm(cfg), None) => {
+            let out = crate::integrator::sppm::render_sppm(scene, cfg, opts, f64::INFINITY, cancel, on_progress);
+            (out.film, out.stats, cancel.load(Ordering::Relaxed))
+        }
+    };
     let spp = opts
         .first_sample
         .saturating_add(opts.sample_count)
         .min(opts.spp)
         .saturating_sub(opts.first_sample);
-    Ok(RenderOutput {
+    RenderOutput {
         film,
         stats,
-        seconds: start.elapsed().as_secs_f64(),
-        threads,
+        seconds: 0.0,
+        threads: rayon::current_num_threads(),
         interrupted,
         spp,
-    })
+        photons: None,
+    }
 }
 
 /// Renders in passes until `opts.spp` samples per pixel are done, `time_limit` seconds have
@@ -112,7 +172,9 @@ pub fn render(
 /// holds whole passes: every pixel has the same number of samples. Pass sizes adapt to the
 /// measured time per sample (doubling at most from one pass to the next) so the last pass
 /// ends near the limit. The samples are those of a single render of `opts.spp` samples, so a
-/// progressive render that reaches `opts.spp` equals the one-shot render exactly.
+/// progressive render that reaches `opts.spp` equals the one-shot render exactly. A photon
+/// mapper shoots its photons once, before the first pass (that time counts in the limit);
+/// SPPM runs its own passes, one photon pass each, until the limit.
 pub fn render_progressive(
     scene: &Scene,
     opts: &RenderOptions,
@@ -121,10 +183,16 @@ pub fn render_progressive(
     on_progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<RenderOutput, rayon::ThreadPoolBuildError> {
     let start = Instant::now();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(opts.threads).build()?;
+    if let IntegratorConfig::Sppm(cfg) = &scene.integrator {
+        return Ok(pool.install(|| render_sppm_output(scene, cfg, opts, time_limit, cancel, on_progress, start)));
+    }
+    let photons = pool.install(|| prepare_photons(scene, opts.seed));
     let never = AtomicBool::new(false);
     let mut film = Film::new(scene.film.width, scene.film.height);
     let mut stats = RayStats::default();
-    let (mut done, mut pass, mut threads) = (0u32, 1u32, 0usize);
+    let (mut done, mut pass) = (0u32, 1u32);
+    let threads = pool.current_num_threads();
     while done < opts.spp {
         let count = pass.min(opts.spp - done);
         let o = RenderOptions {
@@ -132,10 +200,9 @@ pub fn render_progressive(
             sample_count: count,
             ..*opts
         };
-        let out = render(scene, &o, &never, on_progress)?;
+        let out = pool.install(|| render_prepared(scene, photons.as_ref(), &o, &never, on_progress));
         film.merge(&out.film, 0, 0);
         stats += out.stats;
-        threads = out.threads;
         done += count;
         let elapsed = start.elapsed().as_secs_f64();
         if cancel.load(Ordering::Relaxed) || elapsed >= time_limit {
@@ -155,6 +222,7 @@ pub fn render_progressive(
         threads,
         interrupted: cancel.load(Ordering::Relaxed),
         spp: done,
+        photons: photons.map(|p| p.report),
     })
 }
 

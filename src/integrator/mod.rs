@@ -6,12 +6,16 @@
 mod aov;
 mod direct;
 mod path;
+pub mod photon;
+pub mod sppm;
 mod stats;
 mod whitted;
 
 pub use aov::{AmbientOcclusion, Aov};
 pub use direct::Direct;
-pub use path::{power_heuristic, PathTracer};
+pub use path::{power_heuristic, sample_one_light, sample_one_light_unweighted, PathTracer};
+pub use photon::{KernelFilter, PhotonIntegrator, PhotonMapper};
+pub use sppm::Sppm;
 pub use stats::RayStats;
 pub use whitted::Whitted;
 
@@ -40,6 +44,10 @@ pub enum IntegratorConfig {
     Ao(AmbientOcclusion),
     /// Normals or albedo view.
     Aov(Aov),
+    /// Photon mapping (Jensen): the maps are built when the render starts.
+    Photon(PhotonMapper),
+    /// Stochastic progressive photon mapping (its own render loop).
+    Sppm(Sppm),
 }
 
 impl IntegratorConfig {
@@ -54,6 +62,8 @@ impl IntegratorConfig {
             IntegratorConfig::Aov(Aov::Albedo) => "albedo",
             IntegratorConfig::Aov(Aov::Normal) => "normal (raw)",
             IntegratorConfig::Aov(Aov::Depth) => "depth",
+            IntegratorConfig::Photon(_) => "photon",
+            IntegratorConfig::Sppm(_) => "sppm",
         }
     }
 }

@@ -44,6 +44,31 @@ pub fn sample_one_light(
     rng: &mut Sampler,
     stats: &mut RayStats,
 ) -> Spectrum {
+    light_sample(scene, it, bsdf, wo, rng, stats, true)
+}
+
+/// One light sample at `it` by the scene's light distribution, without MIS: Σ f·Li·|cos|/p,
+/// for integrators (photon mapping) that never count emission found by BSDF sampling.
+pub fn sample_one_light_unweighted(
+    scene: &Scene,
+    it: &Interaction,
+    bsdf: &crate::material::Bsdf,
+    wo: Vec3A,
+    rng: &mut Sampler,
+    stats: &mut RayStats,
+) -> Spectrum {
+    light_sample(scene, it, bsdf, wo, rng, stats, false)
+}
+
+fn light_sample(
+    scene: &Scene,
+    it: &Interaction,
+    bsdf: &crate::material::Bsdf,
+    wo: Vec3A,
+    rng: &mut Sampler,
+    stats: &mut RayStats,
+    mis: bool,
+) -> Spectrum {
     let Some(dist) = &scene.light_distribution else {
         return Spectrum::ZERO;
     };
@@ -67,7 +92,7 @@ pub fn sample_one_light(
         return Spectrum::ZERO;
     }
     let p_light = ls.pdf * pmf;
-    if ls.is_delta {
+    if ls.is_delta || !mis {
         f * ls.li / p_light
     } else {
         let w = power_heuristic(p_light, bsdf.pdf(wo, wi));

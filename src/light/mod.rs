@@ -3,6 +3,7 @@
 
 mod area;
 mod directional;
+mod emission;
 mod environment;
 mod envmap;
 mod point;
@@ -10,6 +11,7 @@ mod spot;
 
 pub use area::AreaLight;
 pub use directional::DirectionalLight;
+pub use emission::{EmissionSample, SceneSphere};
 pub use environment::ConstantEnvironment;
 pub use envmap::EnvMap;
 pub use point::PointLight;
@@ -75,6 +77,28 @@ impl Light {
             Light::Environment(l) => l.pdf_li(),
             Light::EnvMap(l) => l.pdf_li((pl - p).normalize_or_zero()),
             Light::Point(_) | Light::Spot(_) | Light::Directional(_) => 0.0,
+        }
+    }
+
+    /// Samples light leaving the source (for photons): `u_pos` places the origin, `u_dir`
+    /// picks the direction, `uc` the side of a two-sided emitter. Lights at infinity shoot
+    /// through a disk covering `sphere`. `None` for image environments (not supported for
+    /// photons yet) and for samples that carry nothing.
+    pub fn sample_le(
+        &self,
+        shapes: &[Shape],
+        sphere: &SceneSphere,
+        u_pos: Vec2,
+        u_dir: Vec2,
+        uc: f32,
+    ) -> Option<EmissionSample> {
+        match self {
+            Light::Point(l) => l.sample_le(u_dir),
+            Light::Spot(l) => l.sample_le(u_dir),
+            Light::Area(l) => l.sample_le(&shapes[l.prim as usize], u_pos, u_dir, uc),
+            Light::Directional(l) => l.sample_le(sphere, u_pos),
+            Light::Environment(l) => l.sample_le(sphere, u_dir, u_pos),
+            Light::EnvMap(_) => None,
         }
     }
 

@@ -6,6 +6,7 @@
 //! the render-ready [`crate::scene::Scene`].
 
 pub use super::material_desc::*;
+pub use super::photon_desc::*;
 use super::values::{Bounded, Direction, Finite, Fov, NonNegative, Point3, Positive, Rgb};
 use crate::camera::FovAxis;
 use crate::film::Filter;
@@ -151,6 +152,10 @@ pub enum IntegratorKind {
     Normals,
     /// Albedo view.
     Albedo,
+    /// Photon mapping.
+    Photon,
+    /// Stochastic progressive photon mapping.
+    Sppm,
 }
 
 /// `[integrator]` (default: Whitted).
@@ -168,6 +173,10 @@ pub enum IntegratorDesc {
     Normals(EmptyDesc),
     /// Albedo view.
     Albedo(EmptyDesc),
+    /// Photon mapping.
+    Photon(PhotonDesc),
+    /// Stochastic progressive photon mapping.
+    Sppm(SppmDesc),
 }
 
 /// Path tracing: `max_depth` (−1 = unlimited, default −1; 1 = direct light only), `rr_depth`

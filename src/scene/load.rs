@@ -8,7 +8,7 @@ use super::{FilmSettings, PrimInfo, Scene};
 use crate::accel::Accel;
 use crate::camera::{tan_half_extents, Camera, Perspective, ThinLens};
 use crate::image::Image;
-use crate::integrator::{AmbientOcclusion, Aov, Direct, IntegratorConfig, PathTracer, Whitted};
+use crate::integrator::{AmbientOcclusion, Aov, Direct, IntegratorConfig, PathTracer, PhotonMapper, Sppm, Whitted};
 use crate::light::{AreaLight, ConstantEnvironment, DirectionalLight, EnvMap, Light, PointLight, SpotLight};
 use crate::material::{conductor_preset, fresnel_diffuse_reflectance, LobeMaterial, Material, Texture};
 use crate::math::Frame;
@@ -142,6 +142,22 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
         }),
         IntegratorDesc::Normals(_) => IntegratorConfig::Aov(Aov::Normals),
         IntegratorDesc::Albedo(_) => IntegratorConfig::Aov(Aov::Albedo),
+        // Radii left out are set from the scene's size once it is known (`default_radii`).
+        IntegratorDesc::Photon(p) => IntegratorConfig::Photon(PhotonMapper {
+            photons: p.photons.0 as u64,
+            caustic_photons: p.caustic_photons.unwrap_or(p.photons).0 as u64,
+            k: p.k.0,
+            max_radius: p.max_radius.map_or(f32::NAN, |r| r.0),
+            filter: p.filter,
+            final_gather: p.final_gather.0,
+            max_depth: p.max_depth.0,
+        }),
+        IntegratorDesc::Sppm(p) => IntegratorConfig::Sppm(Sppm {
+            photons: p.photons.0 as u64,
+            alpha: p.alpha.0,
+            initial_radius: p.initial_radius.map_or(f32::NAN, |r| r.0),
+            max_depth: p.max_depth.0,
+        }),
     };
 
     let mut images = ImageCache {
@@ -298,6 +314,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
             (0.5 * b.extent().length()).max(1.0)
         }
     };
+    let integrator = default_radii(integrator, radius);
     let powers: Vec<f32> = lights.iter().map(|l| l.power(&shapes, radius).luminance()).collect();
     let light_distribution = Distribution1D::new(&powers).or_else(|| Distribution1D::new(&vec![1.0; lights.len()]));
     Ok(Scene {
@@ -317,6 +334,17 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
         meshes: meshes.summaries,
         accel,
     })
+}
+
+/// The photon mappers' radii not given in the file: 5 % (photon) and 2 % (SPPM) of the
+/// scene's bounding radius.
+fn default_radii(mut integrator: IntegratorConfig, radius: f32) -> IntegratorConfig {
+    match &mut integrator {
+        IntegratorConfig::Photon(p) if p.max_radius.is_nan() => p.max_radius = 0.05 * radius,
+        IntegratorConfig::Sppm(p) if p.initial_radius.is_nan() => p.initial_radius = 0.02 * radius,
+        _ => {}
+    }
+    integrator
 }
 
 fn build_camera(

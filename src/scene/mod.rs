@@ -9,6 +9,7 @@ mod interaction;
 mod load;
 mod material_desc;
 mod parse;
+mod photon_desc;
 pub mod values;
 
 pub use error::{SceneError, SpanError};

@@ -126,6 +126,8 @@ fn parse_integrator(v: Val<'_>) -> Result<IntegratorDesc, SpanError> {
         IntegratorKind::Ao => IntegratorDesc::Ao(de(rest)?),
         IntegratorKind::Normals => IntegratorDesc::Normals(de(rest)?),
         IntegratorKind::Albedo => IntegratorDesc::Albedo(de(rest)?),
+        IntegratorKind::Photon => IntegratorDesc::Photon(de(rest)?),
+        IntegratorKind::Sppm => IntegratorDesc::Sppm(de(rest)?),
     })
 }
 

@@ -1,0 +1,237 @@
+//! Stochastic progressive photon mapping (Hachisuka & Jensen 2009), after pbrt-v3's `SPPM`.
+//!
+//! Every pass (one per "sample per pixel"):
+//! 1. a camera pass traces one path per pixel through specular surfaces to its first surface
+//!    with a non-delta part, adding emission met on the way and direct light there (light
+//!    sampling), and records that *visible point* (position, BSDF, throughput);
+//! 2. a photon pass traces `photons` photons and builds a kd-tree of those that bounced at
+//!    least once (direct light is already counted);
+//! 3. each pixel gathers the photons within its radius R (Φ = Σ β·f·Φp, M photons) and
+//!    updates N' = N + αM, R' = R·√(N'/(N + M)), τ' = (τ + Φ)·R'²/R².
+//!
+//! The pixel is Ld/passes + τ/(passes·π R²): the radius shrinks while the photon count grows,
+//! so the estimate converges to the right image (the bias vanishes, unlike a single photon
+//! map). Gathering per pixel from a photon kd-tree (rather than splatting photons into a grid
+//! of visible points) keeps every sum in a fixed order: the image is identical whatever the
+//! thread count.
+
+use super::photon::{pick_specular, trace_photons, KdTree};
+use super::RayStats;
+use crate::film::Film;
+use crate::material::{Bsdf, TransportMode};
+use crate::math::{Frame, Vec2, Vec3A, PI};
+use crate::render::{Progress, RenderOptions};
+use crate::sampling::Sampler;
+use crate::scene::Scene;
+use crate::spectrum::Spectrum;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Parameters of `type = "sppm"`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sppm {
+    /// Photon paths per pass.
+    pub photons: u64,
+    /// Fraction of new photons kept per pass, in (0, 1) (0.7 in the paper).
+    pub alpha: f32,
+    /// Gather radius of the first pass.
+    pub initial_radius: f32,
+    /// Most specular bounces of a camera path, and most scattering events of a photon.
+    pub max_depth: u32,
+}
+
+/// A camera path's first non-specular vertex.
+#[derive(Clone, Copy, Debug)]
+struct VisiblePoint {
+    p: Vec3A,
+    wo: Vec3A,
+    frame: Frame,
+    bsdf: Bsdf,
+    beta: Spectrum,
+}
+
+/// What a pixel accumulates over the passes.
+#[derive(Clone, Copy, Debug)]
+struct PixelState {
+    ld: Spectrum,
+    tau: Spectrum,
+    n: f32,
+    r: f32,
+}
+
+/// What an SPPM render produced.
+#[derive(Clone, Debug)]
+pub struct SppmOutput {
+    /// The image (one sample of weight 1 per pixel: the current estimate).
+    pub film: Film,
+    /// Rays traced (photon rays counted as secondary).
+    pub stats: RayStats,
+    /// Passes finished.
+    pub passes: u32,
+    /// Photon paths traced.
+    pub photons: u64,
+}
+
+/// Renders `opts.spp` passes (fewer if `time_limit` seconds pass or `cancel` is set; both
+/// are looked at between passes), in the current rayon pool.
+pub fn render_sppm(
+    scene: &Scene,
+    cfg: &Sppm,
+    opts: &RenderOptions,
+    time_limit: f64,
+    cancel: &AtomicBool,
+    on_progress: &(dyn Fn(Progress) + Sync),
+) -> SppmOutput {
+    use rayon::prelude::*;
+    let start = Instant::now();
+    let (w, h) = (scene.film.width, scene.film.height);
+    let tiles_total = (w.div_ceil(crate::render::TILE) * h.div_ceil(crate::render::TILE)) as usize;
+    let mut pixels = vec![
+        PixelState {
+            ld: Spectrum::ZERO,
+            tau: Spectrum::ZERO,
+            n: 0.0,
+            r: cfg.initial_radius,
+        };
+        (w * h) as usize
+    ];
+    let mut stats = RayStats::default();
+    let mut passes = 0u32;
+    let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
+    while passes < opts.spp {
+        let pass = passes;
+        // 1. Camera pass.
+        let camera: Vec<(Spectrum, Option<VisiblePoint>, RayStats)> = (0..(w * h) as u64)
+            .into_par_iter()
+            .map(|pixel| {
+                let (px, py) = ((pixel % w as u64) as u32, (pixel / w as u64) as u32);
+                let mut rng = Sampler::new(scene.sampler, opts.seed, pixel, pass, opts.spp);
+                let film_pos = (Vec2::new(px as f32, py as f32) + rng.uniform2()) * inv;
+                let lens = rng.uniform2();
+                let ray = scene.camera.generate_ray(film_pos, lens);
+                let mut s = RayStats::default();
+                let (ld, vp) = camera_path(scene, cfg, ray, &mut rng, &mut s);
+                (ld, vp, s)
+            })
+            .collect();
+        // 2. Photon pass: photons that bounced at least once.
+        let traced = trace_photons(
+            scene,
+            pass as u64 * cfg.photons,
+            cfg.photons,
+            opts.seed ^ 0x5350_504D,
+            cfg.max_depth,
+            &|p| p.depth() > 0,
+        );
+        stats.secondary += traced.rays;
+        let tree = KdTree::build(traced.photons);
+        // 3. Gather and update.
+        pixels.par_iter_mut().zip(&camera).for_each(|(px, (ld, vp, _))| {
+            px.ld += *ld;
+            let Some(vp) = vp else {
+                return;
+            };
+            let wo = vp.frame.to_local(vp.wo);
+            let mut phi = Spectrum::ZERO;
+            let mut m = 0u32;
+            tree.within(vp.p, px.r * px.r, |ph, _| {
+                let wi = vp.frame.to_local(ph.incoming());
+                let f = vp.bsdf.eval(wo, wi, TransportMode::Radiance);
+                if !f.is_black() {
+                    phi += f * ph.flux();
+                }
+                m += 1;
+            });
+            if m > 0 {
+                let n_new = px.n + cfg.alpha * m as f32;
+                let r_new = px.r * (n_new / (px.n + m as f32)).sqrt();
+                px.tau = (px.tau + vp.beta * phi) * ((r_new * r_new) / (px.r * px.r));
+                px.n = n_new;
+                px.r = r_new;
+            }
+        });
+        for (_, _, s) in &camera {
+            stats += *s;
+        }
+        passes += 1;
+        on_progress(Progress {
+            tiles_done: (tiles_total as u64 * passes as u64 / opts.spp as u64) as usize,
+            tiles_total,
+            rays: stats.total(),
+        });
+        if cancel.load(Ordering::Relaxed) || start.elapsed().as_secs_f64() >= time_limit {
+            break;
+        }
+    }
+    let mut film = Film::new(w, h);
+    let k = 1.0 / passes.max(1) as f32;
+    for (i, px) in pixels.iter().enumerate() {
+        let l = px.ld * k + px.tau * (k / (PI * px.r * px.r));
+        film.add_sample(i as u32 % w, i as u32 / w, l, 1.0);
+    }
+    SppmOutput {
+        film,
+        stats,
+        passes,
+        photons: passes as u64 * cfg.photons,
+    }
+}
+
+/// One camera path: emission and direct light along it, and its visible point. At a surface
+/// with both delta and non-delta parts the path either stops there (a visible point) or goes
+/// on along a delta lobe, with probability ½ each.
+fn camera_path(
+    scene: &Scene,
+    cfg: &Sppm,
+    mut ray: crate::math::Ray,
+    rng: &mut Sampler,
+    stats: &mut RayStats,
+) -> (Spectrum, Option<VisiblePoint>) {
+    stats.camera += 1;
+    let mut l = Spectrum::ZERO;
+    let mut beta = Spectrum::ONE;
+    for depth in 0..=cfg.max_depth {
+        let Some(hit) = scene.intersect(&ray, f32::INFINITY) else {
+            l += beta * scene.escaped(&ray);
+            break;
+        };
+        let it = scene.interaction(&ray, &hit);
+        l += beta * scene.emitted(&it);
+        let bsdf = scene.materials[it.material as usize].bsdf(it.geo.uv);
+        let wo = it.frame.to_local(it.wo);
+        let smooth = bsdf.has_smooth_part();
+        if smooth {
+            l += beta * super::path::sample_one_light_unweighted(scene, &it, &bsdf, wo, rng, stats);
+        }
+        let u = rng.uniform();
+        let lobes = bsdf.specular(wo, TransportMode::Radiance);
+        let has_delta = lobes.reflection.is_some() || lobes.transmission.is_some();
+        let specular = depth < cfg.max_depth && has_delta;
+        // With both parts: the visible point with probability ½, else the delta lobes.
+        let (stop_here, p_stop) = match (smooth, specular) {
+            (true, false) => (true, 1.0),
+            (false, _) => (false, 1.0),
+            (true, true) => (u < 0.5, 0.5),
+        };
+        if stop_here {
+            let vp = VisiblePoint {
+                p: it.geo.p,
+                wo: it.wo,
+                frame: it.frame,
+                bsdf,
+                beta: beta / p_stop,
+            };
+            return (l, Some(vp));
+        }
+        if !specular {
+            break;
+        }
+        let Some((wi, weight)) = pick_specular(&bsdf, wo, rng.uniform()) else {
+            break;
+        };
+        beta *= weight / p_stop;
+        stats.secondary += 1;
+        ray = it.spawn_ray(it.frame.to_world(wi));
+    }
+    (l, None)
+}
