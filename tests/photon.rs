@@ -336,3 +336,35 @@ fn photon_and_sppm_images_do_not_depend_on_the_thread_count() {
         );
     }
 }
+
+#[test]
+fn cornell_box_mean_matches_path_tracing() {
+    // Diffuse interreflection only (no caustics): the final gather into the global map, and
+    // the global map read directly, against the path tracer on the image mean.
+    let src = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/cornell-box.toml")).unwrap();
+    let with = |integrator: &str| {
+        let text = src.replace("type = \"path\"\nmax_depth = 8", integrator);
+        let mut s = scene(&text);
+        s.set_resolution(32, 32);
+        s
+    };
+    let path = with("type = \"path\"\nmax_depth = 8");
+    let means: Vec<f64> = (0..8)
+        .map(|seed| render_scene(&path, 64, 2, seed).mean().0.x as f64)
+        .collect();
+    let (want, se) = mean_and_se(&means);
+    for integrator in [
+        "type = \"photon\"\nphotons = 100000\nfinal_gather = 16\nmax_depth = 8",
+        "type = \"photon\"\nphotons = 200000\nfinal_gather = 0\nk = 100\nmax_depth = 8",
+        "type = \"sppm\"\nphotons = 20000\nmax_depth = 8",
+    ] {
+        let got = render_scene(&with(integrator), 32, 2, 1).mean().0.x as f64;
+        eprintln!("{integrator}: {got} vs path {want} ± {se}");
+        // Measured: +0.44 % (gather), +0.38 % (direct map), −0.18 % (SPPM); the density
+        // estimates' blur at the box's corners is their bias. Allowed: 1.5 % plus 3σ.
+        assert!(
+            (got - want).abs() < 0.015 * want + 3.0 * se,
+            "{integrator}: {got} vs path {want} ± {se}"
+        );
+    }
+}

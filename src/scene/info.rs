@@ -44,8 +44,8 @@ pub fn describe(scene: &Scene) -> String {
         IntegratorConfig::Ao(a) => format!("samples {}, max_distance {}", a.samples, a.max_distance),
         IntegratorConfig::Aov(_) => "a debugging view".to_string(),
         IntegratorConfig::Photon(p) => format!(
-            "photons {}, caustic_photons {}, k {}, max_radius {}, filter {:?}, final_gather {}, max_depth {}",
-            p.photons, p.caustic_photons, p.k, p.max_radius, p.filter, p.final_gather, p.max_depth
+            "photons {}, caustic_photons {}, k {}, gather_k {}, max_radius {}, filter {:?}, final_gather {}, max_depth {}",
+            p.photons, p.caustic_photons, p.k, p.gather_k, p.max_radius, p.filter, p.final_gather, p.max_depth
         ),
         IntegratorConfig::Sppm(p) => format!(
             "photons per pass {}, alpha {}, initial_radius {}, max_depth {}",

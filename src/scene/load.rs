@@ -147,6 +147,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
             photons: p.photons.0 as u64,
             caustic_photons: p.caustic_photons.unwrap_or(p.photons).0 as u64,
             k: p.k.0,
+            gather_k: p.gather_k.0,
             max_radius: p.max_radius.map_or(f32::NAN, |r| r.0),
             filter: p.filter,
             final_gather: p.final_gather.0,

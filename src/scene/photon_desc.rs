@@ -17,6 +17,7 @@ pub const MAX_PHOTONS: u32 = 10_000_000;
 /// photons = 200000     # photon paths for the global map (default 100000)
 /// caustic_photons = 1000000 # photon paths for the caustic map (default: = photons)
 /// k = 50               # photons per radiance estimate (default 50)
+/// gather_k = 16        # photons per estimate at final-gather hits (default 16)
 /// max_radius = 0.1     # largest search radius (default: 5 % of the scene's radius)
 /// filter = "cone"      # "box", "cone" (default) or "epanechnikov"
 /// final_gather = 32    # gather rays per visible point; 0 reads the global map directly
@@ -33,6 +34,9 @@ pub struct PhotonDesc {
     /// Photons per estimate.
     #[serde(default = "default_k")]
     pub k: Bounded<1, 10_000>,
+    /// Photons per estimate at final-gather hits.
+    #[serde(default = "default_gather_k")]
+    pub gather_k: Bounded<1, 10_000>,
     /// Largest search radius.
     pub max_radius: Option<Positive>,
     /// Kernel.
@@ -95,6 +99,9 @@ fn default_photons() -> Bounded<1, MAX_PHOTONS> {
 }
 fn default_k() -> Bounded<1, 10_000> {
     Bounded(50)
+}
+fn default_gather_k() -> Bounded<1, 10_000> {
+    Bounded(16)
 }
 fn default_gather() -> Bounded<0, 4096> {
     Bounded(32)

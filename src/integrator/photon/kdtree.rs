@@ -1,7 +1,8 @@
 //! A kd-tree over photons (Jensen 2001, §6): the photon array itself, reordered so that every
 //! range `[lo, hi)` has its median element at `lo + (hi − lo)/2`, split along the axis of the
-//! range's largest extent. No pointers: the tree costs one byte per photon for the split
-//! axes. Built by parallel median selection (rayon), deterministically: the same photons
+//! range's largest extent, down to leaves of at most [`LEAF`] photons that queries scan. No
+//! pointers: besides the photons the tree holds one byte per photon for the split axes and a
+//! copy of the positions (12 bytes each, packed, so traversal touches less memory). Built by parallel median selection (rayon), deterministically: the same photons
 //! give the same tree whatever the thread count.
 
 use super::Photon;
@@ -12,11 +13,14 @@ use std::collections::BinaryHeap;
 
 /// Ranges at least this long build their two halves in parallel.
 const PARALLEL_BELOW: usize = 8192;
+/// Ranges this short are leaves, scanned by queries.
+pub const LEAF: usize = 8;
 
 /// The photons, in kd-tree order.
 #[derive(Clone, Debug, Default)]
 pub struct KdTree {
     photons: Vec<Photon>,
+    positions: Vec<[f32; 3]>,
     axes: Vec<u8>,
 }
 
@@ -51,7 +55,12 @@ impl KdTree {
     pub fn build(mut photons: Vec<Photon>) -> Self {
         let mut axes = vec![0u8; photons.len()];
         build(&mut photons, &mut axes);
-        Self { photons, axes }
+        let positions = photons.iter().map(|p| p.p).collect();
+        Self {
+            photons,
+            positions,
+            axes,
+        }
     }
 
     /// The photons in tree order.
@@ -71,7 +80,7 @@ impl KdTree {
 
     /// Bytes of memory held (photons and split axes).
     pub fn memory_bytes(&self) -> usize {
-        self.photons.capacity() * std::mem::size_of::<Photon>() + self.axes.capacity()
+        self.photons.capacity() * std::mem::size_of::<Photon>() + self.positions.capacity() * 12 + self.axes.capacity()
     }
 
     /// The (at most) `k` photons nearest to `p` closer than √`max_r2`, passed to `f` (in no
@@ -92,31 +101,39 @@ impl KdTree {
     }
 
     fn knn_in(&self, lo: usize, hi: usize, p: Vec3A, k: usize, heap: &mut BinaryHeap<Neighbour>, r2: &mut f32) {
-        if lo >= hi {
+        if hi - lo <= LEAF {
+            for i in lo..hi {
+                self.offer(i, p, k, heap, r2);
+            }
             return;
         }
         let mid = lo + (hi - lo) / 2;
-        let ph = &self.photons[mid];
         let axis = self.axes[mid] as usize;
-        let delta = p[axis] - ph.p[axis];
+        let delta = p[axis] - self.positions[mid][axis];
         let (near, far) = if delta < 0.0 {
             ((lo, mid), (mid + 1, hi))
         } else {
             ((mid + 1, hi), (lo, mid))
         };
         self.knn_in(near.0, near.1, p, k, heap, r2);
-        let d2 = (ph.position() - p).length_squared();
+        self.offer(mid, p, k, heap, r2);
+        if delta * delta < *r2 {
+            self.knn_in(far.0, far.1, p, k, heap, r2);
+        }
+    }
+
+    /// Considers photon `i` for the k nearest.
+    #[inline]
+    fn offer(&self, i: usize, p: Vec3A, k: usize, heap: &mut BinaryHeap<Neighbour>, r2: &mut f32) {
+        let d2 = (Vec3A::from_array(self.positions[i]) - p).length_squared();
         if d2 < *r2 {
-            heap.push(Neighbour { d2, index: mid as u32 });
-            if heap.len() > k {
+            if heap.len() == k {
                 heap.pop();
             }
+            heap.push(Neighbour { d2, index: i as u32 });
             if heap.len() == k {
                 *r2 = heap.peek().map_or(*r2, |n| n.d2);
             }
-        }
-        if delta * delta < *r2 {
-            self.knn_in(far.0, far.1, p, k, heap, r2);
         }
     }
 
@@ -127,19 +144,24 @@ impl KdTree {
     }
 
     fn within_in(&self, lo: usize, hi: usize, p: Vec3A, r2: f32, f: &mut impl FnMut(&Photon, f32)) {
-        if lo >= hi {
+        if hi - lo <= LEAF {
+            for i in lo..hi {
+                let d2 = (Vec3A::from_array(self.positions[i]) - p).length_squared();
+                if d2 < r2 {
+                    f(&self.photons[i], d2);
+                }
+            }
             return;
         }
         let mid = lo + (hi - lo) / 2;
-        let ph = &self.photons[mid];
         let axis = self.axes[mid] as usize;
-        let delta = p[axis] - ph.p[axis];
+        let delta = p[axis] - self.positions[mid][axis];
         if delta < 0.0 || delta * delta < r2 {
             self.within_in(lo, mid, p, r2, f);
         }
-        let d2 = (ph.position() - p).length_squared();
+        let d2 = (Vec3A::from_array(self.positions[mid]) - p).length_squared();
         if d2 < r2 {
-            f(ph, d2);
+            f(&self.photons[mid], d2);
         }
         if delta >= 0.0 || delta * delta < r2 {
             self.within_in(mid + 1, hi, p, r2, f);
@@ -149,7 +171,7 @@ impl KdTree {
 
 fn build(photons: &mut [Photon], axes: &mut [u8]) {
     let n = photons.len();
-    if n <= 1 {
+    if n <= LEAF {
         return;
     }
     let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));

@@ -148,8 +148,12 @@ pub struct PhotonMapper {
     /// Photon paths shot for the caustic map (a pass of its own that keeps caustic photons
     /// only, so caustics can be sharp without a large global map).
     pub caustic_photons: u64,
-    /// Photons per radiance estimate.
+    /// Photons per radiance estimate of the caustic map (and of the global map when it is
+    /// read directly).
     pub k: u32,
+    /// Photons per estimate of the global map at final-gather hits (fewer than `k`: the
+    /// gather averages many of them).
+    pub gather_k: u32,
     /// Largest search radius of an estimate.
     pub max_radius: f32,
     /// Weighting of photons by distance.
@@ -228,10 +232,10 @@ impl PhotonIntegrator {
         }
     }
 
-    /// Radiance reflected at `it` towards `wo` estimated from `map`.
-    fn reflected(&self, map: &KdTree, it: &Interaction, bsdf: &Bsdf, wo: Vec3A) -> Spectrum {
+    /// Radiance reflected at `it` towards `wo` estimated from the `k` nearest photons of `map`.
+    fn reflected(&self, map: &KdTree, k: u32, it: &Interaction, bsdf: &Bsdf, wo: Vec3A) -> Spectrum {
         let c = &self.config;
-        estimate(map, it.geo.p, c.k as usize, c.max_radius, c.filter, |ph| {
+        estimate(map, it.geo.p, k as usize, c.max_radius, c.filter, |ph| {
             let wi = it.frame.to_local(ph.incoming());
             bsdf.eval(wo, wi, TransportMode::Radiance) * ph.flux()
         })
@@ -248,11 +252,11 @@ impl PhotonIntegrator {
         let wo = it.frame.to_local(it.wo);
         if bsdf.has_smooth_part() {
             l += super::path::sample_one_light_unweighted(scene, &it, &bsdf, wo, rng, stats);
-            l += self.reflected(&self.caustic, &it, &bsdf, wo);
+            l += self.reflected(&self.caustic, self.config.k, &it, &bsdf, wo);
             l += if self.config.final_gather > 0 {
                 self.final_gather(scene, &it, &bsdf, wo, rng, stats)
             } else {
-                self.reflected(&self.global, &it, &bsdf, wo)
+                self.reflected(&self.global, self.config.k, &it, &bsdf, wo)
             };
         }
         if depth < self.config.max_depth {
@@ -306,7 +310,7 @@ impl PhotonIntegrator {
             let bsdf = scene.materials[it.material as usize].bsdf(it.geo.uv);
             let wo = it.frame.to_local(it.wo);
             if bsdf.has_smooth_part() {
-                l += beta * self.reflected(&self.global, &it, &bsdf, wo);
+                l += beta * self.reflected(&self.global, self.config.gather_k, &it, &bsdf, wo);
             }
             let Some((wi, weight)) = pick_specular(&bsdf, wo, rng.uniform()) else {
                 break;
