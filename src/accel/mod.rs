@@ -154,6 +154,28 @@ mod tests {
     }
 
     #[test]
+    fn negative_zero_direction_components_still_hit() {
+        // −0.0 (e.g. the negation of a directional light's direction (0, −0.4, −1)) has the
+        // reciprocal −∞: the wide slab test must order that axis's slabs as negative.
+        let shapes = vec![
+            Shape::Sphere(Sphere {
+                center: Vec3A::new(0.0, 0.5, 0.0),
+                radius: 0.5,
+            }),
+            Shape::Sphere(Sphere {
+                center: Vec3A::new(3.0, 0.5, 0.0),
+                radius: 0.5,
+            }),
+        ];
+        let accel = Accel::build(&shapes);
+        for dx in [0.0f32, -0.0] {
+            let ray = Ray::new(Vec3A::new(0.0, 0.0, -1.5), Vec3A::new(dx, 0.3713907, 0.92847675));
+            assert!(accel.intersect(&shapes, &ray, f32::INFINITY).is_some(), "d.x = {dx:?}");
+            assert!(accel.occluded(&shapes, &ray, f32::INFINITY), "d.x = {dx:?}");
+        }
+    }
+
+    #[test]
     fn degenerate_inputs_build() {
         // No primitives, one primitive, and many with the same centroid.
         let none: Vec<Shape> = Vec::new();

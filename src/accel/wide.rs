@@ -86,7 +86,9 @@ impl WideRay {
         Self {
             o: ray.o.to_array(),
             inv: inv.to_array(),
-            neg: [ray.d.x < 0.0, ray.d.y < 0.0, ray.d.z < 0.0],
+            // The sign bit, not `d < 0`: a component of −0.0 has the reciprocal −∞, so its
+            // slabs must be taken in the negative order too (else every box is missed).
+            neg: [inv.x < 0.0, inv.y < 0.0, inv.z < 0.0],
         }
     }
 }
