@@ -5,7 +5,7 @@
 //! `Le·|cos θ| / (pdf_pos · pdf_dir)`; averaged over samples it equals the light's power, the
 //! value [`super::Light::power`] gives.
 
-use super::{AreaLight, ConstantEnvironment, DirectionalLight, PointLight, SpotLight};
+use super::{AreaLight, ConstantEnvironment, DirectionalLight, EnvMap, PointLight, SpotLight};
 use crate::math::{Frame, Vec2, Vec3A, PI};
 use crate::sampling::square_to_uniform_sphere;
 use crate::sampling::{square_to_cone, square_to_cone_pdf, square_to_cosine_hemisphere, square_to_disk_concentric};
@@ -153,6 +153,27 @@ impl ConstantEnvironment {
     }
 }
 
+impl EnvMap {
+    /// A direction of arrival importance-sampled from the image (as for light sampling), then
+    /// a parallel ray through the disk that covers the scene sphere.
+    pub fn sample_le(&self, sphere: &SceneSphere, u_dir: Vec2, u_pos: Vec2) -> Option<EmissionSample> {
+        let ls = self.sample_li(u_dir)?;
+        if ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li.is_black() {
+            return None;
+        }
+        let dir = -ls.wi;
+        let (origin, pdf_pos) = disk_origin(sphere, dir, u_pos);
+        Some(EmissionSample {
+            origin,
+            dir,
+            le: ls.li,
+            pdf_pos,
+            pdf_dir: ls.pdf,
+            cos: 1.0,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::Light;
@@ -181,11 +202,35 @@ mod tests {
         }
         let m = s / n as f64;
         let se = ((s2 / n as f64 - m * m).max(0.0) / n as f64).sqrt();
-        let p = light.power(shapes, sphere.radius).0.x as f64;
+        let p = match light {
+            // `EnvMap::power` averages the pixels, but `le` interpolates them bilinearly: the
+            // emitted flux is π R² ∫ le dω, here by uniform sampling of the sphere.
+            Light::EnvMap(e) => {
+                let mut r = Rng::new(4, 4);
+                let k = 400_000;
+                let sum: f64 = (0..k)
+                    .map(|_| e.le(square_to_uniform_sphere(r.uniform2())).0.x as f64)
+                    .sum();
+                sum / k as f64 * 4.0 * std::f64::consts::PI * (PI * sphere.radius * sphere.radius) as f64
+            }
+            _ => light.power(shapes, sphere.radius).0.x as f64,
+        };
         assert!(
             (m - p).abs() < 5.0 * se + 1e-4 * p,
             "{light:?}: {m} ± {se} vs power {p}"
         );
+    }
+
+    /// An 8 × 4 environment image, bright in one pixel and dim elsewhere.
+    fn envmap() -> EnvMap {
+        let mut pixels = vec![[0.1f32, 0.1, 0.1]; 32];
+        pixels[10] = [3.0, 3.0, 3.0];
+        let image = crate::image::Image {
+            width: 8,
+            height: 4,
+            pixels,
+        };
+        EnvMap::new(std::sync::Arc::new(image), 1.0, crate::math::Transform::IDENTITY).unwrap()
     }
 
     #[test]
@@ -228,6 +273,7 @@ mod tests {
             Light::Environment(ConstantEnvironment {
                 radiance: Spectrum::splat(0.2),
             }),
+            Light::EnvMap(envmap()),
         ] {
             check_power(&light, &shapes);
         }

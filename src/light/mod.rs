@@ -82,8 +82,7 @@ impl Light {
 
     /// Samples light leaving the source (for photons): `u_pos` places the origin, `u_dir`
     /// picks the direction, `uc` the side of a two-sided emitter. Lights at infinity shoot
-    /// through a disk covering `sphere`. `None` for image environments (not supported for
-    /// photons yet) and for samples that carry nothing.
+    /// through a disk covering `sphere`. `None` for samples that carry nothing.
     pub fn sample_le(
         &self,
         shapes: &[Shape],
@@ -98,7 +97,7 @@ impl Light {
             Light::Area(l) => l.sample_le(&shapes[l.prim as usize], u_pos, u_dir, uc),
             Light::Directional(l) => l.sample_le(sphere, u_pos),
             Light::Environment(l) => l.sample_le(sphere, u_dir, u_pos),
-            Light::EnvMap(_) => None,
+            Light::EnvMap(l) => l.sample_le(sphere, u_dir, u_pos),
         }
     }
 
