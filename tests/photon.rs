@@ -217,10 +217,12 @@ fn glass_sphere_focuses_a_point_light_only_photons_can_find() {
         POINT_LIGHT,
         "type = \"photon\"\nphotons = 20000\ncaustic_photons = 400000\nk = 50\nmax_radius = 0.05\nfinal_gather = 4",
     );
+    // Measured: focus 2.28, open floor 0.105 (path: 0.105 too); caustic-map irradiance at the
+    // focus 472 against 0.40 unoccluded; path's focus 0.0015.
     let f = render_scene(&photon, 4, 2, 1);
     let (focus, open) = (window(&f, FOCUS.0, FOCUS.1), window(&f, OPEN.0, OPEN.1));
     eprintln!("photon: focus {focus}, open floor {open}");
-    assert!(focus > 3.0 * open, "photon: focus {focus} vs open floor {open}");
+    assert!(focus > 10.0 * open, "photon: focus {focus} vs open floor {open}");
     // The caustic map alone: irradiance at the focus against the unoccluded floor there.
     let cfg = match &photon.integrator {
         IntegratorConfig::Photon(c) => c.clone(),
@@ -239,7 +241,7 @@ fn glass_sphere_focuses_a_point_light_only_photons_can_find() {
     .x;
     let e_open = 9.0 * 4.0 / 20f32.powf(1.5);
     eprintln!("caustic irradiance at the focus {e_focus}, unoccluded {e_open}");
-    assert!(e_focus > 3.0 * e_open, "{e_focus} vs {e_open}");
+    assert!(e_focus > 100.0 * e_open, "{e_focus} vs {e_open}");
     // The path tracer cannot sample point light → glass → floor: the focus stays dark.
     let path = glass_sphere(POINT_LIGHT, "type = \"path\"");
     let f = render_scene(&path, 16, 2, 1);
