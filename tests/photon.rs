@@ -336,6 +336,21 @@ fn photon_and_sppm_images_do_not_depend_on_the_thread_count() {
             render_scene(&s, 2, 2, 4).pixels(),
             "{integrator}: the seed matters"
         );
+        // A progressive render that reaches its spp (passes) is the one-shot render: the photon
+        // maps are built once from the same seed, SPPM runs the same passes.
+        let opts = lancer::render::RenderOptions::new(3, 2, 3);
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let progressive = lancer::render::render_progressive(&s, &opts, 1e9, &never, &|_| {}).unwrap();
+        assert_eq!(progressive.spp, 3);
+        // (Equal up to the order of the film's sums, as in tests/determinism.rs.)
+        let whole = render_scene(&s, 3, 2, 3);
+        for (a, b) in whole.pixels().iter().zip(progressive.film.pixels()) {
+            let (a, b) = (a.0, b.0);
+            assert!(
+                (a - b).abs().max_element() <= 1e-5 * a.max_element().max(1.0),
+                "{integrator}: progressive"
+            );
+        }
     }
 }
 
