@@ -385,3 +385,28 @@ fn cornell_box_mean_matches_path_tracing() {
         );
     }
 }
+
+#[test]
+fn sppm_stops_between_passes_on_cancel_and_time_limit() {
+    let s = glass_sphere(SPHERE_LIGHT, "type = \"sppm\"\nphotons = 2000");
+    let opts = lancer::render::RenderOptions::new(1 << 20, 2, 0);
+    let cancel = std::sync::atomic::AtomicBool::new(true);
+    let out = lancer::render::render_progressive(&s, &opts, 1e9, &cancel, &|_| {}).unwrap();
+    assert!(
+        out.interrupted && out.spp == 1,
+        "stopped after the first pass: {} passes",
+        out.spp
+    );
+    let out = lancer::render::render(&s, &opts, &cancel, &|_| {}).unwrap();
+    assert!(out.interrupted && out.spp == 1, "render(): {} passes", out.spp);
+    let t = std::time::Instant::now();
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let out = lancer::render::render_progressive(&s, &opts, 0.3, &never, &|_| {}).unwrap();
+    assert!(
+        out.spp > 1 && out.spp < 1 << 20 && !out.interrupted,
+        "{} passes",
+        out.spp
+    );
+    assert!(t.elapsed().as_secs_f64() < 3.0, "the time limit is respected");
+    assert!(out.film.mean().0.x > 0.0);
+}
