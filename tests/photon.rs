@@ -410,3 +410,49 @@ fn sppm_stops_between_passes_on_cancel_and_time_limit() {
     assert!(t.elapsed().as_secs_f64() < 3.0, "the time limit is respected");
     assert!(out.film.mean().0.x > 0.0);
 }
+
+#[test]
+fn mixed_and_glossy_materials_match_path_tracing() {
+    // Smooth plastic (a delta coating over a diffuse base), a rough metal and a Phong lobe: the
+    // photon mappers split them into delta and non-delta parts differently from the path
+    // tracer, and must still agree with it on the image mean.
+    let src = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/caustic-cornell.toml")).unwrap();
+    let src = src
+        .replace(
+            "[materials.mirror]\ntype = \"mirror\"",
+            "[materials.mirror]\ntype = \"plastic\"\ndiffuse = [0.2, 0.4, 0.7]",
+        )
+        .replace(
+            "[materials.glass]\ntype = \"dielectric\"\nior = 1.5",
+            "[materials.glass]\ntype = \"conductor\"\npreset = \"Cu\"\nalpha = 0.3",
+        )
+        .replace(
+            "[materials.white]\ntype = \"diffuse\"\nreflectance = [0.725, 0.71, 0.68]",
+            "[materials.white]\ntype = \"phong\"\ndiffuse = [0.5, 0.5, 0.5]\nspecular = 0.2\nexponent = 20",
+        );
+    assert!(src.contains("plastic") && src.contains("\"Cu\"") && src.contains("phong"));
+    let start = src.find("[integrator]").unwrap();
+    let end = start + src[start..].find("\n\n").unwrap();
+    let with = |integrator: &str| {
+        let mut s = scene(&format!("{}[integrator]\n{integrator}{}", &src[..start], &src[end..]));
+        s.set_resolution(32, 32);
+        s
+    };
+    let path = with("type = \"path\"\nmax_depth = 8");
+    let means: Vec<f64> = (0..8)
+        .map(|seed| render_scene(&path, 64, 2, seed).mean().0.x as f64)
+        .collect();
+    let (want, se) = mean_and_se(&means);
+    for integrator in [
+        "type = \"photon\"\nphotons = 100000\nfinal_gather = 16\nmax_depth = 8",
+        "type = \"sppm\"\nphotons = 20000\nmax_depth = 8",
+    ] {
+        let got = render_scene(&with(integrator), 32, 2, 1).mean().0.x as f64;
+        eprintln!("{integrator}: {got} vs path {want} ± {se}");
+        // Measured: +0.45 % (photon), +0.21 % (SPPM). Allowed: 1.5 % plus 3σ.
+        assert!(
+            (got - want).abs() < 0.015 * want + 3.0 * se,
+            "{integrator}: {got} vs path {want} ± {se}"
+        );
+    }
+}
