@@ -115,7 +115,7 @@ impl AreaLight {
 /// A point on the disk of radius R perpendicular to `dir`, behind the scene sphere: the
 /// origin of a parallel ray that crosses the scene, with density 1/(πR²).
 fn disk_origin(sphere: &SceneSphere, dir: Vec3A, u: Vec2) -> (Vec3A, f32) {
-    let d = square_to_disk_concentric(u) * sphere.radius;
+    let d = square_to_disk_concentric(u);
     let f = Frame::from_normal(dir);
     let origin = sphere.center + sphere.radius * (f.s * d.x + f.t * d.y) - dir * sphere.radius;
     (origin, 1.0 / (PI * sphere.radius * sphere.radius))
@@ -191,14 +191,29 @@ mod tests {
         let mut rng = Rng::new(3, 9);
         let n = 200_000;
         let (mut s, mut s2) = (0.0f64, 0.0f64);
+        let mut disk2 = 0.0f64;
         for _ in 0..n {
             let (a, b, c) = (rng.uniform2(), rng.uniform2(), rng.uniform());
             if let Some(e) = light.sample_le(shapes, &sphere, a, b, c) {
                 assert!((e.dir.length() - 1.0).abs() < 1e-4);
+                if matches!(light, Light::Directional(_) | Light::Environment(_) | Light::EnvMap(_)) {
+                    // From the disk of radius R at distance R before the centre, across it.
+                    let v = e.origin - sphere.center;
+                    let along = v.dot(e.dir);
+                    assert!((along + sphere.radius).abs() < 1e-4, "{along}");
+                    let off2 = (v - along * e.dir).length_squared();
+                    assert!(off2 <= sphere.radius * sphere.radius * (1.0 + 1e-5), "{off2}");
+                    disk2 += off2 as f64;
+                }
                 let w = e.weight().0.x as f64;
                 s += w;
                 s2 += w * w;
             }
+        }
+        if disk2 > 0.0 {
+            // Uniform over the disk: E[r²] = R²/2.
+            let r2 = (sphere.radius * sphere.radius) as f64;
+            assert!((disk2 / n as f64 - r2 / 2.0).abs() < 0.01 * r2, "{}", disk2 / n as f64);
         }
         let m = s / n as f64;
         let se = ((s2 / n as f64 - m * m).max(0.0) / n as f64).sqrt();
