@@ -2,7 +2,7 @@
 # Renders the three caustic scenes with `path`, `photon` (the scene's own settings) and `sppm`
 # for the same wall-clock time each (T seconds, default 10; 2 x T for the Cornell box) into
 # docs/caustic-*-{path,photon,sppm}.png, at 192 pixels wide. Run from the repository root after
-# `cargo build --release`:   sh bench/photon/equal-time.sh
+# `cargo build --release`:   sh bench/photon/equal-time.sh [SCENE...]   (default: all three)
 set -e
 T=${T:-10}
 bin=target/release/lancer
@@ -15,7 +15,7 @@ variant() {
         skip && /^$/ { skip = 0 }
         !skip { print }' "scenes/$1.toml"
 }
-for scene in caustic-sphere caustic-ring caustic-cornell; do
+for scene in ${@:-caustic-sphere caustic-ring caustic-cornell}; do
     case $scene in
         caustic-sphere) r=0.04; size="--width 192 --height 144"; t=$T ;;
         caustic-ring) r=0.02; size="--width 192 --height 144"; t=$T ;;
