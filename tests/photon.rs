@@ -460,10 +460,11 @@ fn mixed_and_glossy_materials_match_path_tracing() {
 #[test]
 fn directional_and_spot_lights_match_path_tracing() {
     // Photons from a directional light (through the disk over the scene's bounding sphere) and
-    // a spot light, on a bounded floor with a box and a sphere: image means against path.
+    // a spot light, then from a constant sky, on a bounded floor with a box and a sphere:
+    // image means against path.
     // With a diffuse sphere they must agree; with a glass one the photon mappers also find the
     // caustics of these delta lights, which the path tracer cannot: they are brighter.
-    let with = |integrator: &str, sphere: &str| {
+    let with = |integrator: &str, sphere: &str, lights: &str| {
         let mut s = scene(&format!(
             r#"
 [camera]
@@ -498,26 +499,21 @@ type = "sphere"
 center = [0.6, 0.45, 0.2]
 radius = 0.45
 material = "{sphere}"
-[[lights]]
-type = "directional"
-direction = [0.4, -1.0, -0.3]
-irradiance = 1.5
-[[lights]]
-type = "spot"
-position = [1.5, 2.0, 1.5]
-direction = [-1.0, -1.2, -1.0]
-intensity = 6.0
-cutoff_angle = 35.0
-falloff_start = 25.0
+{lights}
 "#
         ));
         s.set_resolution(32, 24);
         s
     };
     // Measured, diffuse sphere: photon −0.29 %, SPPM −0.40 % (−4.3 % with the directional light
-    // alone before its photon disk was fixed); glass sphere: photon +0.72 %, SPPM +0.59 %.
-    for sphere in ["white", "glass"] {
-        let path = with("type = \"path\"\nmax_depth = 8", sphere);
+    // alone before its photon disk was fixed); glass sphere: photon +0.72 %, SPPM +0.59 %; the
+    // sky: photon +0.21 %, SPPM +0.34 %.
+    let lights = "[[lights]]\ntype = \"directional\"\ndirection = [0.4, -1.0, -0.3]\nirradiance = 1.5\n\
+        [[lights]]\ntype = \"spot\"\nposition = [1.5, 2.0, 1.5]\ndirection = [-1.0, -1.2, -1.0]\nintensity = 6.0\n\
+        cutoff_angle = 35.0\nfalloff_start = 25.0";
+    let sky = "[[lights]]\ntype = \"constant\"\nradiance = 0.3";
+    for (sphere, lights) in [("white", lights), ("glass", lights), ("white", sky)] {
+        let path = with("type = \"path\"\nmax_depth = 8", sphere, lights);
         let means: Vec<f64> = (0..8)
             .map(|seed| render_scene(&path, 64, 2, seed).mean().0.x as f64)
             .collect();
@@ -526,8 +522,8 @@ falloff_start = 25.0
             "type = \"photon\"\nphotons = 100000\nfinal_gather = 16\nmax_radius = 0.1",
             "type = \"sppm\"\nphotons = 20000\ninitial_radius = 0.1",
         ] {
-            let got = render_scene(&with(integrator, sphere), 32, 2, 1).mean().0.x as f64;
-            eprintln!("{sphere} {integrator}: {got} vs path {want} ± {se}");
+            let got = render_scene(&with(integrator, sphere, lights), 32, 2, 1).mean().0.x as f64;
+            eprintln!("{sphere} {lights}: {integrator}: {got} vs path {want} ± {se}");
             if sphere == "white" {
                 assert!(
                     (got - want).abs() < 0.01 * want + 3.0 * se,
