@@ -458,9 +458,9 @@ fn mixed_and_glossy_materials_match_path_tracing() {
 }
 
 #[test]
-fn directional_and_spot_lights_match_path_tracing() {
+fn every_delta_and_infinite_light_matches_path_tracing() {
     // Photons from a directional light (through the disk over the scene's bounding sphere) and
-    // a spot light, then from a constant sky, on a bounded floor with a box and a sphere:
+    // a spot light, then from a constant sky, then a point light, on a bounded floor with a box and a sphere:
     // image means against path.
     // With a diffuse sphere they must agree; with a glass one the photon mappers also find the
     // caustics of these delta lights, which the path tracer cannot: they are brighter.
@@ -507,12 +507,13 @@ material = "{sphere}"
     };
     // Measured, diffuse sphere: photon −0.29 %, SPPM −0.40 % (−4.3 % with the directional light
     // alone before its photon disk was fixed); glass sphere: photon +0.72 %, SPPM +0.59 %; the
-    // sky: photon +0.21 %, SPPM +0.34 %.
+    // sky: photon +0.21 %, SPPM +0.34 %; a point light: photon −0.15 %, SPPM −0.27 %.
     let lights = "[[lights]]\ntype = \"directional\"\ndirection = [0.4, -1.0, -0.3]\nirradiance = 1.5\n\
         [[lights]]\ntype = \"spot\"\nposition = [1.5, 2.0, 1.5]\ndirection = [-1.0, -1.2, -1.0]\nintensity = 6.0\n\
         cutoff_angle = 35.0\nfalloff_start = 25.0";
     let sky = "[[lights]]\ntype = \"constant\"\nradiance = 0.3";
-    for (sphere, lights) in [("white", lights), ("glass", lights), ("white", sky)] {
+    let point = "[[lights]]\ntype = \"point\"\nposition = [0.5, 2.0, 1.0]\nintensity = 3.0";
+    for (sphere, lights) in [("white", lights), ("glass", lights), ("white", sky), ("white", point)] {
         let path = with("type = \"path\"\nmax_depth = 8", sphere, lights);
         let means: Vec<f64> = (0..8)
             .map(|seed| render_scene(&path, 64, 2, seed).mean().0.x as f64)
