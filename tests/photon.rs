@@ -539,3 +539,85 @@ material = "{sphere}"
         }
     }
 }
+
+#[test]
+fn environment_map_photons_match_path_tracing() {
+    // A dim sky with a bright patch (a 32 × 16 EXR) over a floor, a sphere and a box. Its soft
+    // shadows make single renders noisy (0.7 %), and renders of one seed share the camera-side
+    // noise, so each integrator is averaged over 6 seeds. Measured: path 0.34217 ± 0.00059,
+    // photon 0.34216 ± 0.00089, SPPM 0.34206 ± 0.00092.
+    let dir = std::env::temp_dir().join(format!("lancer-photon-env-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut map = lancer::film::Film::new(32, 16);
+    for y in 0..16 {
+        for x in 0..32 {
+            let v = if (4..7).contains(&y) && (10..14).contains(&x) {
+                8.0
+            } else {
+                0.2
+            };
+            map.add_sample(x, y, lancer::spectrum::Spectrum::splat(v), 1.0);
+        }
+    }
+    let file = dir.join("sky.exr");
+    lancer::film::write_exr(&map, &file).unwrap();
+    let with = |integrator: &str| {
+        scene(&format!(
+            r#"
+[camera]
+type = "perspective"
+origin = [0.0, 5.0, 1.0]
+target = [0.0, 0.0, 0.0]
+fov = 45
+[film]
+width = 32
+height = 24
+[integrator]
+{integrator}
+[materials.w]
+type = "diffuse"
+reflectance = 0.6
+[materials.red]
+type = "diffuse"
+reflectance = [0.7, 0.2, 0.2]
+[[shapes]]
+type = "rectangle"
+material = "w"
+to_world = [{{ scale = 2.5 }}, {{ rotate = {{ axis = [1.0, 0.0, 0.0], angle = -90.0 }} }}]
+[[shapes]]
+type = "sphere"
+center = [0.6, 0.45, 0.2]
+radius = 0.45
+material = "w"
+[[shapes]]
+type = "cube"
+material = "red"
+to_world = [{{ scale = 0.4 }}, {{ translate = [-0.7, 0.4, -0.3] }}]
+[[lights]]
+type = "envmap"
+file = {:?}
+"#,
+            file.to_str().unwrap()
+        ))
+    };
+    let estimate = |integrator: &str, spp: u32| {
+        let s = with(integrator);
+        let means: Vec<f64> = (0..6)
+            .map(|seed| render_scene(&s, spp, 2, seed).mean().0.x as f64)
+            .collect();
+        mean_and_se(&means)
+    };
+    let (want, se) = estimate("type = \"path\"\nmax_depth = 8", 32);
+    for integrator in [
+        "type = \"photon\"\nphotons = 50000\nfinal_gather = 8\nmax_radius = 0.1",
+        "type = \"sppm\"\nphotons = 20000\ninitial_radius = 0.1",
+    ] {
+        let (got, se_got) = estimate(integrator, 32);
+        let tol = 0.005 * want + 3.0 * (se * se + se_got * se_got).sqrt();
+        eprintln!("{integrator}: {got} ± {se_got} vs path {want} ± {se}");
+        assert!(
+            (got - want).abs() < tol,
+            "{integrator}: {got} ± {se_got} vs path {want} ± {se}"
+        );
+    }
+}
