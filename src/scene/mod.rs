@@ -11,6 +11,7 @@ mod load;
 mod load_implicit;
 mod material_desc;
 mod parse;
+mod photon_desc;
 pub mod values;
 
 pub use error::{SceneError, SpanError};
