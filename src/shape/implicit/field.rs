@@ -41,7 +41,7 @@ fn box_distance(b: &Aabb, p: Vec3A) -> (f32, Vec3A) {
 
 impl Field {
     /// F at a point.
-    #[inline]
+    #[inline(always)]
     pub fn value(&self, p: Vec3A) -> f32 {
         match self {
             Field::Expression(prog) => prog.value(p),

@@ -62,6 +62,10 @@ pub fn newton(
     tol: f32,
     mut trace: impl FnMut(f32),
 ) -> (f32, f32, u32) {
+    if b - a <= tol {
+        // Already bracketed to the tolerance (Lipschitz marching's last steps often are).
+        return (0.5 * (a + b), 0.5 * (b - a), 0);
+    }
     let neg_a = fa < 0.0;
     let mut t = if fb != fa {
         a - fa * (b - a) / (fb - fa)

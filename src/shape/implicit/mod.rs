@@ -252,9 +252,9 @@ impl Marcher<'_> {
                         return ControlFlow::Continue(());
                     }
                     let mut fb = self.f(tn);
-                    if relax > 1.0 && bounded && tn - t > safe.max(tol_t) && (fa.abs() + fb.abs()) * inv_l < tn - t {
+                    if relax > 1.01 && bounded && tn - t > safe.max(tol_t) && (fa.abs() + fb.abs()) * inv_l < tn - t {
                         // The balls do not cover the step: take the safe one instead.
-                        relax = 1.0;
+                        relax = 1.0 + 0.5 * (relax - 1.0);
                         tn = (t + safe.max(tol_t)).min(tb);
                         fb = self.f(tn);
                     }

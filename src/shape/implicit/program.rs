@@ -109,7 +109,7 @@ impl Program {
 
     /// F at a point (the f32 fast path; equal to `eval::<f32>` up to the fused operations'
     /// rounding).
-    #[inline]
+    #[inline(always)]
     pub fn value(&self, p: Vec3A) -> f32 {
         const M: usize = MAX_STACK - 1;
         let mut st = [0.0f32; MAX_STACK];
