@@ -66,18 +66,22 @@ camera {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Lights. lancer's lights fall off as 1/d^2. In POV, `fade_power 2` with `fade_distance 0` gives
-// exactly d^-2 (Attenuate_Light: if fade_distance is ~0 it uses pow(d, -fade_power)).
+// Lights. lancer's lights fall off as 1/d^2. POV-Ray 3.7 scales a light by
+// 2 / (1 + (d / fade_distance)^fade_power), and not at all when fade_distance is 0, so with
+// FadeD = 0.001 and fade_power 2 it is 2 FadeD^2 / d^2 within (FadeD/d)^2 < 1e-5 here, and each
+// colour divides the 2 FadeD^2 out again. (Before 2026-12-12 this file used fade_distance 0,
+// i.e. no falloff: brighter than lancer, timings unaffected.)
 // The colours carry lancer's 1/pi of the Lambertian BRDF:
 //   point light: intensity 0.6 W/sr                     -> rgb 0.6/pi
 //   area light:  radiance L = [17,12,4] times area A = 0.5*0.4 -> rgb L*A/pi
 //                (POV divides an area light's colour among its n*m sub-lights)
 
 // Point light, lancer position [-0.3, 0.6, 0.6]. One shadow ray per shading point, as in lancer.
+#declare FadeD = 0.001;
 light_source {
   <-0.3, 0.6, -0.6>
-  rgb 0.6 / pi
-  fade_distance 0 fade_power 2
+  rgb 0.6 / pi / (2 * FadeD * FadeD)
+  fade_distance FadeD fade_power 2
 }
 
 // Area light: the emitting rectangle 0.5 (x) by 0.4 (z) at y = 0.99, facing down.
@@ -106,11 +110,11 @@ light_source {
 #end
 light_source {
   <0, 0.99, 0>
-  rgb <17, 12, 4> * (0.5 * 0.4) / pi
+  rgb <17, 12, 4> * (0.5 * 0.4) / pi / (2 * FadeD * FadeD)
   area_light <0.5 * AreaScale, 0, 0>, <0, 0, 0.4 * AreaScale>, AREA_N, AREA_N
   jitter
   spotlight point_at <0, -1, 0> radius 90 falloff 90 tightness 1
-  fade_distance 0 fade_power 2
+  fade_distance FadeD fade_power 2
 }
 
 // ---------------------------------------------------------------------------------------------
