@@ -232,6 +232,57 @@ fn a_large_fixed_step_misses_a_thin_feature_that_a_small_one_finds() {
     assert!((t - 3.095).abs() < 1e-4, "{t}");
 }
 
+/// Second-order steps (from the Hessian bound) and plain Lipschitz steps find the same first
+/// root of a thin smooth shell, whose two sheets are 0.014 apart, from every direction.
+#[test]
+fn second_order_steps_never_skip_the_first_root() {
+    let f = field("(x^2 + y^2 + z^2 - 0.5)^2 - 0.0001");
+    let march = |second_order: bool| {
+        ImplicitSurface::new(
+            f.clone(),
+            unit_box(),
+            ImplicitSettings {
+                second_order,
+                tolerance: 1e-6,
+                ..Default::default()
+            },
+        )
+    };
+    let (a, b) = (march(true), march(false));
+    let outer = 0.51f32.sqrt();
+    let mut rng = lancer::sampling::Rng::new(6, 6);
+    for _ in 0..2000 {
+        let o = lancer::sampling::square_to_uniform_sphere(rng.uniform2()) * 3.0;
+        let target = lancer::sampling::square_to_uniform_sphere(rng.uniform2()) * 0.3;
+        let ray = Ray::new(o, (target - o).normalize());
+        let (ha, hb) = (
+            a.march(&ray, f32::INFINITY, false).hit,
+            b.march(&ray, f32::INFINITY, false).hit,
+        );
+        let sphere = Sphere {
+            center: Vec3A::ZERO,
+            radius: outer,
+        }
+        .intersect(&ray, f32::INFINITY)
+        .map(|h| h.0);
+        match (ha, hb, sphere) {
+            (Some((ta, _)), Some((tb, _)), Some(ts)) => {
+                assert!((ta - ts).abs() < 1e-4 && (tb - ts).abs() < 1e-4, "{ta} {tb} vs {ts}");
+            }
+            (None, None, None) => {}
+            other => panic!("disagree: {other:?}"),
+        }
+    }
+    // And the second-order march needs fewer evaluations on the same rays.
+    let rays = lancer::bench::implicit::camera_rays(32);
+    let evals = |s: &ImplicitSurface| {
+        rays.iter()
+            .map(|r| s.march(r, f32::INFINITY, false).evals as u64)
+            .sum::<u64>()
+    };
+    assert!(evals(&a) < evals(&b), "{} vs {}", evals(&a), evals(&b));
+}
+
 #[test]
 fn automatic_bounds_hold_everywhere_they_are_used() {
     let mut rng = lancer::sampling::Rng::new(4, 4);

@@ -100,15 +100,16 @@ pub fn surfaces() -> Vec<(&'static str, Field, Aabb)> {
     ]
 }
 
-/// The march and refinement methods compared.
-pub fn methods() -> Vec<(MarchMethod, Refinement)> {
+/// The march and refinement methods compared, with whether second-order steps are allowed.
+pub fn methods() -> Vec<(MarchMethod, Refinement, bool)> {
     vec![
-        (MarchMethod::FixedStep { step: 0.01 }, Refinement::None),
-        (MarchMethod::FixedStep { step: 0.01 }, Refinement::Bisection),
-        (MarchMethod::FixedStep { step: 0.01 }, Refinement::Newton),
-        (MarchMethod::Lipschitz, Refinement::None),
-        (MarchMethod::Lipschitz, Refinement::Bisection),
-        (MarchMethod::Lipschitz, Refinement::Newton),
+        (MarchMethod::FixedStep { step: 0.01 }, Refinement::None, false),
+        (MarchMethod::FixedStep { step: 0.01 }, Refinement::Bisection, false),
+        (MarchMethod::FixedStep { step: 0.01 }, Refinement::Newton, false),
+        (MarchMethod::Lipschitz, Refinement::None, false),
+        (MarchMethod::Lipschitz, Refinement::Bisection, false),
+        (MarchMethod::Lipschitz, Refinement::Newton, false),
+        (MarchMethod::Lipschitz, Refinement::Newton, true),
     ]
 }
 
@@ -180,12 +181,13 @@ pub fn run(pool: &rayon::ThreadPool, size: u32, repeats: u32) -> Vec<ImplicitRep
         mean_abs_error: err / hits.max(1) as f64,
     });
     for (name, field, bounds) in surfaces() {
-        for (march, refine) in methods() {
+        for (march, refine, second_order) in methods() {
             let settings = ImplicitSettings {
                 march,
                 lipschitz: None,
                 refine,
                 tolerance: 1e-4,
+                second_order,
                 ..ImplicitSettings::default()
             };
             let s = Arc::new(ImplicitSurface::new(field.clone(), bounds, settings));
@@ -212,6 +214,7 @@ pub fn run(pool: &rayon::ThreadPool, size: u32, repeats: u32) -> Vec<ImplicitRep
                 surface: name.into(),
                 march: match march {
                     MarchMethod::FixedStep { step } => format!("fixed_step {step}"),
+                    MarchMethod::Lipschitz if second_order => "lipschitz + second order (per-cell L, M)".into(),
                     MarchMethod::Lipschitz => "lipschitz (per-cell L)".into(),
                 },
                 refine: format!("{refine:?}").to_lowercase(),
@@ -272,7 +275,7 @@ mod tests {
             .count();
         let (name, field, bounds) = surfaces().remove(0);
         assert_eq!(name, "sphere");
-        for (march, refine) in methods() {
+        for (march, refine, second_order) in methods() {
             let s = ImplicitSurface::new(
                 field.clone(),
                 bounds,
@@ -280,6 +283,7 @@ mod tests {
                     march,
                     refine,
                     tolerance: 1e-4,
+                    second_order,
                     ..Default::default()
                 },
             );

@@ -133,7 +133,9 @@ pub struct ImplicitDesc {
     pub refine: Option<RefineKind>,
     /// Gradient source (default `analytic`).
     pub gradient: Option<GradientKind>,
-    /// Accuracy of hit points in world units (default 1e-4).
+    /// Second-order steps from a bound on ‖∇²F‖ where lancer has one (default true).
+    pub second_order: Option<bool>,
+    /// Accuracy of hit points in world units (default 1e-5 × the box diagonal).
     pub tolerance: Option<Spanned<Positive>>,
     /// The CSG tree of `field = "sdf"` (parsed by [`parse_sdf`]).
     #[serde(skip)]

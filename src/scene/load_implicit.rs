@@ -209,6 +209,7 @@ pub(super) fn build_implicit(
             Some(GradientKind::Analytic) | None => GradientMethod::Analytic,
         },
         tolerance,
+        second_order: d.second_order.unwrap_or(true),
     };
     let surface = Arc::new(ImplicitSurface::new(field, bounds, settings));
     let t = (*to_world != Transform::IDENTITY).then_some(*to_world);

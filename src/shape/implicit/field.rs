@@ -114,6 +114,15 @@ impl Field {
         }
     }
 
+    /// A guaranteed upper bound of ‖∇²F‖ over a box, for the marcher's quadratic steps; infinite
+    /// where none is known (only expressions bound their Hessian so far).
+    pub fn hessian_bound(&self, b: &Aabb) -> f32 {
+        match self {
+            Field::Expression(prog) => prog.hessian_bound(b) as f32,
+            _ => f32::INFINITY,
+        }
+    }
+
     /// The name used in scene files.
     pub fn kind(&self) -> &'static str {
         match self {

@@ -28,6 +28,8 @@ pub struct CellGrid {
     inv_cell: Vec3A,
     /// Per cell (x fastest): the bound of ‖∇F‖, or [`EMPTY`].
     pub lipschitz: Vec<f32>,
+    /// Per cell: the bound of ‖∇²F‖ (infinite where unknown or unbounded).
+    pub hessian: Vec<f32>,
     /// Per cell: the Chebyshev distance in cells to the nearest cell that may hold surface (0 for
     /// those, capped at 255), so a walk in an empty cell at distance k skips the (2k − 1)³ block
     /// of empty cells around it in one step (Cohen & Sheffer 1994, "proximity clouds").
@@ -77,7 +79,7 @@ impl CellGrid {
         let res = [0, 1, 2].map(|i| ((longest as f32 * ext[i] / m).ceil() as u32).clamp(1, longest));
         let cell = ext / Vec3A::new(res[0] as f32, res[1] as f32, res[2] as f32);
         let n = (res[0] * res[1] * res[2]) as usize;
-        let lipschitz: Vec<f32> = (0..n)
+        let bounds_per_cell: Vec<(f32, f32)> = (0..n)
             .into_par_iter()
             .map(|i| {
                 let i = i as u32;
@@ -90,12 +92,13 @@ impl CellGrid {
                 let b = Aabb::from_points(lo, lo + cell);
                 let (flo, fhi) = field.range(&b);
                 if flo > 0.0 || fhi < 0.0 {
-                    EMPTY
+                    (EMPTY, f32::INFINITY)
                 } else {
-                    field.gradient_bound(&b)
+                    (field.gradient_bound(&b), field.hessian_bound(&b))
                 }
             })
             .collect();
+        let (lipschitz, hessian): (Vec<f32>, Vec<f32>) = bounds_per_cell.into_iter().unzip();
         let skip = chebyshev_distances(&lipschitz, res);
         CellGrid {
             bounds,
@@ -103,6 +106,7 @@ impl CellGrid {
             cell,
             inv_cell: cell.recip(),
             lipschitz,
+            hessian,
             skip,
         }
     }
@@ -138,7 +142,7 @@ impl CellGrid {
         (finite, self.lipschitz.iter().filter(|l| !l.is_finite()).count())
     }
 
-    /// Calls `visit(t_enter, t_exit, bound)` for every non-empty cell the ray crosses within
+    /// Calls `visit(t_enter, t_exit, gradient bound, Hessian bound)` for every non-empty cell the ray crosses within
     /// [t0, t1], front to back, until it breaks. The per-axis state lives in scalars (not arrays
     /// indexed by the axis), which keeps the loop in registers.
     #[inline]
@@ -147,7 +151,7 @@ impl CellGrid {
         ray: &Ray,
         t0: f32,
         t1: f32,
-        mut visit: impl FnMut(f32, f32, f32) -> ControlFlow<R>,
+        mut visit: impl FnMut(f32, f32, f32, f32) -> ControlFlow<R>,
     ) -> Option<R> {
         let res = [self.res[0] as i32, self.res[1] as i32, self.res[2] as i32];
         let (rx, rxy) = (res[0], res[0] * res[1]);
@@ -222,7 +226,7 @@ impl CellGrid {
                     t_exit = t;
                 }
                 if l != EMPTY {
-                    if let ControlFlow::Break(r) = visit(t, t_exit, l) {
+                    if let ControlFlow::Break(r) = visit(t, t_exit, l, self.hessian[c]) {
                         return Some(r);
                     }
                 }
@@ -294,7 +298,7 @@ mod tests {
                 continue;
             };
             let (mut last, mut covered) = (t0, 0.0);
-            g.walk::<()>(&ray, t0, t1, |a, e, _| {
+            g.walk::<()>(&ray, t0, t1, |a, e, _, _| {
                 assert!((a - last).abs() < 1e-5, "cells are contiguous");
                 assert!(e >= a);
                 covered += e - a;
@@ -328,7 +332,7 @@ mod tests {
                 continue;
             };
             let mut walked = Vec::new();
-            g.walk::<()>(&ray, t0, t1, |_, _, l| {
+            g.walk::<()>(&ray, t0, t1, |_, _, l, _| {
                 walked.push(l as usize);
                 ControlFlow::Continue(())
             });

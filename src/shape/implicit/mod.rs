@@ -12,6 +12,7 @@
 pub mod expr;
 pub mod field;
 pub mod grid;
+pub mod hessian;
 pub mod march;
 pub mod metaballs;
 pub mod phantom;
@@ -35,6 +36,26 @@ pub const MAX_EVALS: u32 = 1 << 16;
 
 /// Over-relaxation factor of Lipschitz steps (Keinert et al. 2014 use 1.2–1.9).
 pub const RELAXATION: f32 = 1.8;
+
+/// The longest s for which the second-order lower bound |F(t + s)| ≥ |F| + sign(F)·F′·s − ½·M·s²
+/// (M ≥ |F″| along the segment) stays positive: no root lies closer. Exact for quadratics; on a
+/// ray leaving a surface (sign(F)·F′ > 0) it spans the whole chord where |F|/L would crawl.
+#[inline]
+pub fn quadratic_step(f: f32, df: f32, m: f32) -> f32 {
+    let a = if f < 0.0 { -df } else { df };
+    let s = if m > 0.0 {
+        (a + (a * a + 2.0 * m * f.abs()).sqrt()) / m
+    } else if a < 0.0 {
+        f.abs() / -a
+    } else {
+        f32::INFINITY
+    };
+    if s.is_nan() {
+        0.0
+    } else {
+        s
+    }
+}
 
 /// How the march advances along the ray.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -82,6 +103,8 @@ pub struct ImplicitSettings {
     pub gradient: GradientMethod,
     /// Accuracy of hit points in world units.
     pub tolerance: f32,
+    /// Lipschitz marching also takes second-order steps where a Hessian bound is known.
+    pub second_order: bool,
 }
 
 impl Default for ImplicitSettings {
@@ -92,6 +115,7 @@ impl Default for ImplicitSettings {
             refine: Refinement::Newton,
             gradient: GradientMethod::Analytic,
             tolerance: 1e-4,
+            second_order: true,
         }
     }
 }
@@ -213,7 +237,9 @@ impl Marcher<'_> {
         }
     }
 
-    /// Lipschitz steps through the non-empty cells, over-relaxed after Keinert et al. 2014
+    /// Lipschitz steps through the non-empty cells. Where the cell also bounds ‖∇²F‖ (and gradients
+    /// are analytic), each step is the longer of |F|/L and the [`quadratic_step`], both safe.
+    /// Otherwise the steps are over-relaxed after Keinert et al. 2014
     /// ("Enhanced sphere tracing"): try ω·|F|/L with ω = [`RELAXATION`]; the segment skipped is
     /// root-free when the two balls |F(tᵢ)|/L and |F(tᵢ₊₁)|/L cover it, otherwise fall back to the
     /// safe step |F|/L and stop relaxing for this ray. A sign change is only trusted on a
@@ -225,9 +251,11 @@ impl Marcher<'_> {
         let tol_t = s.settings.tolerance / dl;
         let user = s.settings.lipschitz;
         let mut cache: Option<(f32, f32)> = None;
+        let mut cache_g: Option<(f32, f32, f32)> = None;
         let mut relax = RELAXATION;
+        let second_order = s.settings.second_order && s.settings.gradient == GradientMethod::Analytic;
         s.grid
-            .walk(ray, t0, t1, |ta, tb, cell_l| {
+            .walk(ray, t0, t1, |ta, tb, cell_l, cell_h| {
                 // A user bound caps lancer's own (both are upper bounds: the smaller is the better).
                 let l = match user {
                     Some(u) => u.min(cell_l),
@@ -240,6 +268,42 @@ impl Marcher<'_> {
                 };
                 let bounded = l.is_finite() && l > 0.0;
                 let fallback = ((tb - ta) / 32.0).max(tol_t);
+                // Second-order steps where the cell bounds ‖∇²F‖ (per unit t: M‖d‖²).
+                let m = cell_h * dl * dl;
+                if second_order && m.is_finite() {
+                    let (mut t, mut fa, mut ga) = match cache_g {
+                        Some((tc, fc, gc)) if tc == ta => (tc, fc, gc),
+                        _ => {
+                            let (f, g) = self.fd(ta);
+                            (ta, f, g)
+                        }
+                    };
+                    loop {
+                        let lipschitz = if bounded && fa.is_finite() {
+                            fa.abs() * inv_l
+                        } else {
+                            fallback
+                        };
+                        let tn = (t + lipschitz.max(quadratic_step(fa, ga, m)).max(tol_t)).min(tb);
+                        if tn <= t {
+                            cache_g = None;
+                            return ControlFlow::Continue(());
+                        }
+                        let (fb, gb) = self.fd(tn);
+                        self.witness(fa, fb, tn - t);
+                        if crosses(fa, fb) {
+                            return ControlFlow::Break(Some((t, fa, tn, fb)));
+                        }
+                        if self.evals > MAX_EVALS {
+                            return ControlFlow::Break(None);
+                        }
+                        if tn >= tb {
+                            cache_g = Some((tn, fb, gb));
+                            return ControlFlow::Continue(());
+                        }
+                        (t, fa, ga) = (tn, fb, gb);
+                    }
+                }
                 loop {
                     let safe = if bounded && fa.is_finite() {
                         fa.abs() * inv_l

@@ -9,6 +9,8 @@ use crate::math::{Aabb, Vec3A};
 
 /// Deepest evaluation stack a program may need (checked at compile time).
 pub const MAX_STACK: usize = 32;
+/// Stack of the fast path (programs that need more use the generic evaluator).
+const FAST_STACK: usize = 16;
 /// Longest program accepted.
 pub const MAX_OPS: usize = 4096;
 
@@ -44,6 +46,7 @@ enum FastOp {
 pub struct Program {
     ops: Vec<Op>,
     fast: Vec<FastOp>,
+    depth: usize,
 }
 
 impl Program {
@@ -63,7 +66,7 @@ impl Program {
             ));
         }
         let fast = fast_ops(&ops);
-        Ok(Program { ops, fast })
+        Ok(Program { ops, fast, depth })
     }
 
     /// Number of operations (the cost of one evaluation).
@@ -107,26 +110,50 @@ impl Program {
         st[0]
     }
 
-    /// F at a point (the f32 fast path; equal to `eval::<f32>` up to the fused operations'
-    /// rounding).
+    /// F at a point (the fast path; equal to `eval::<f32>` up to the fused operations' rounding).
     #[inline(always)]
     pub fn value(&self, p: Vec3A) -> f32 {
-        const M: usize = MAX_STACK - 1;
-        let mut st = [0.0f32; MAX_STACK];
-        let v = [p.x, p.y, p.z];
+        if self.depth <= FAST_STACK {
+            self.fast([p.x, p.y, p.z])
+        } else {
+            self.eval(p.x, p.y, p.z)
+        }
+    }
+
+    /// F and its exact gradient at a point (forward-mode differentiation).
+    #[inline(always)]
+    pub fn value_grad(&self, p: Vec3A) -> (f32, Vec3A) {
+        let v = [
+            Dual::var(p.x, Vec3A::X),
+            Dual::var(p.y, Vec3A::Y),
+            Dual::var(p.z, Vec3A::Z),
+        ];
+        let d = if self.depth <= FAST_STACK {
+            self.fast(v)
+        } else {
+            self.eval(v[0], v[1], v[2])
+        };
+        (d.v, d.g)
+    }
+
+    /// The register-form evaluation in any number type, on a stack of [`FAST_STACK`] slots.
+    #[inline(always)]
+    fn fast<T: Real>(&self, v: [T; 3]) -> T {
+        const M: usize = FAST_STACK - 1;
+        let mut st = [T::cst(0.0); FAST_STACK];
         for op in &self.fast {
             match *op {
-                FastOp::Num(d, c) => st[d as usize & M] = c,
+                FastOp::Num(d, c) => st[d as usize & M] = T::cst(c as f64),
                 FastOp::Var(d, i) => st[d as usize & M] = v[i as usize % 3],
                 FastOp::VarSq(d, i) => {
                     let x = v[i as usize % 3];
                     st[d as usize & M] = x * x;
                 }
                 FastOp::Neg(d) => st[d as usize & M] = -st[d as usize & M],
-                FastOp::Sq(d) => st[d as usize & M] *= st[d as usize & M],
-                FastOp::Powi(d, n) => st[d as usize & M] = Real::powi(st[d as usize & M], n),
-                FastOp::AddC(d, c) => st[d as usize & M] += c,
-                FastOp::MulC(d, c) => st[d as usize & M] *= c,
+                FastOp::Sq(d) => st[d as usize & M] = st[d as usize & M] * st[d as usize & M],
+                FastOp::Powi(d, n) => st[d as usize & M] = st[d as usize & M].powi(n),
+                FastOp::AddC(d, c) => st[d as usize & M] = st[d as usize & M].add_const(c),
+                FastOp::MulC(d, c) => st[d as usize & M] = st[d as usize & M].mul_const(c),
                 FastOp::Call1(d, f) => st[d as usize & M] = apply1(f, st[d as usize & M]),
                 FastOp::Call2(d, f) => st[d as usize & M] = apply2(f, st[d as usize & M], st[(d as usize + 1) & M]),
             }
@@ -134,21 +161,17 @@ impl Program {
         st[0]
     }
 
-    /// F and its exact gradient at a point (forward-mode differentiation).
-    #[inline]
-    pub fn value_grad(&self, p: Vec3A) -> (f32, Vec3A) {
-        let d = self.eval(
-            Dual::var(p.x, Vec3A::X),
-            Dual::var(p.y, Vec3A::Y),
-            Dual::var(p.z, Vec3A::Z),
-        );
-        (d.v, d.g)
-    }
-
     /// A guaranteed range of F over a box.
     pub fn range(&self, b: &Aabb) -> Interval {
         let iv = |i: usize| Interval::new(b.min[i] as f64, b.max[i] as f64);
         self.eval(iv(0), iv(1), iv(2))
+    }
+
+    /// A guaranteed upper bound of the spectral norm of ∇²F over a box (infinite across kinks and
+    /// where the interval Hessian is unbounded).
+    pub fn hessian_bound(&self, b: &Aabb) -> f64 {
+        let iv = |i: usize| super::hessian::IntervalHessian::var(b.min[i] as f64, b.max[i] as f64, i);
+        self.eval(iv(0), iv(1), iv(2)).hessian_bound()
     }
 
     /// A guaranteed upper bound of ‖∇F‖ over a box (infinite where the interval gradient is

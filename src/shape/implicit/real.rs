@@ -39,6 +39,16 @@ pub trait Real:
     fn powi(self, n: i32) -> Self;
     /// xʸ for a real y (x > 0).
     fn powf(self, y: Self) -> Self;
+    /// x + c for a constant c.
+    #[inline(always)]
+    fn add_const(self, c: f32) -> Self {
+        self + Self::cst(c as f64)
+    }
+    /// x · c for a constant c.
+    #[inline(always)]
+    fn mul_const(self, c: f32) -> Self {
+        self * Self::cst(c as f64)
+    }
 }
 
 impl Real for f32 {
