@@ -250,8 +250,8 @@ impl Marcher<'_> {
         let dl = ray.d.length();
         let tol_t = s.settings.tolerance / dl;
         let user = s.settings.lipschitz;
-        let mut cache: Option<(f32, f32)> = None;
-        let mut cache_g: Option<(f32, f32, f32)> = None;
+        // The last sample of the previous cell: t, F and, when known, F′.
+        let mut cache: Option<(f32, f32, Option<f32>)> = None;
         let mut relax = RELAXATION;
         let second_order = s.settings.second_order && s.settings.gradient == GradientMethod::Analytic;
         s.grid
@@ -262,48 +262,49 @@ impl Marcher<'_> {
                     None => cell_l,
                 } * dl;
                 let inv_l = 1.0 / l;
-                let (mut t, mut fa) = match cache {
-                    Some((tc, fc)) if tc == ta => (tc, fc),
-                    _ => (ta, self.f(ta)),
-                };
                 let bounded = l.is_finite() && l > 0.0;
                 let fallback = ((tb - ta) / 32.0).max(tol_t);
-                // Second-order steps where the cell bounds ‖∇²F‖ (per unit t: M‖d‖²).
+                // Where the cell bounds ‖∇²F‖ (per unit t: M‖d‖²), the first step from the cell's
+                // entry is the longer of |F|/L and the second-order step; the rest are first-order
+                // (near the surface both are short, and F alone is cheaper than F and F′).
                 let m = cell_h * dl * dl;
-                if second_order && m.is_finite() {
-                    let (mut t, mut fa, mut ga) = match cache_g {
-                        Some((tc, fc, gc)) if tc == ta => (tc, fc, gc),
-                        _ => {
-                            let (f, g) = self.fd(ta);
-                            (ta, f, g)
-                        }
+                let (mut t, mut fa) = if second_order && m.is_finite() {
+                    let (fa, ga) = match cache {
+                        Some((tc, fc, Some(gc))) if tc == ta => (fc, gc),
+                        _ => self.fd(ta),
                     };
-                    loop {
-                        let lipschitz = if bounded && fa.is_finite() {
-                            fa.abs() * inv_l
-                        } else {
-                            fallback
-                        };
-                        let tn = (t + lipschitz.max(quadratic_step(fa, ga, m)).max(tol_t)).min(tb);
-                        if tn <= t {
-                            cache_g = None;
-                            return ControlFlow::Continue(());
-                        }
-                        let (fb, gb) = self.fd(tn);
-                        self.witness(fa, fb, tn - t);
-                        if crosses(fa, fb) {
-                            return ControlFlow::Break(Some((t, fa, tn, fb)));
-                        }
-                        if self.evals > MAX_EVALS {
-                            return ControlFlow::Break(None);
-                        }
-                        if tn >= tb {
-                            cache_g = Some((tn, fb, gb));
-                            return ControlFlow::Continue(());
-                        }
-                        (t, fa, ga) = (tn, fb, gb);
+                    let lipschitz = if bounded && fa.is_finite() {
+                        fa.abs() * inv_l
+                    } else {
+                        fallback
+                    };
+                    let tn = (ta + lipschitz.max(quadratic_step(fa, ga, m)).max(tol_t)).min(tb);
+                    if tn <= ta {
+                        cache = None;
+                        return ControlFlow::Continue(());
                     }
-                }
+                    // At the cell's exit F′ is wanted too: the next cell starts from it.
+                    let (fb, gb) = if tn >= tb {
+                        let (f, g) = self.fd(tn);
+                        (f, Some(g))
+                    } else {
+                        (self.f(tn), None)
+                    };
+                    self.witness(fa, fb, tn - ta);
+                    if crosses(fa, fb) {
+                        return ControlFlow::Break(Some((ta, fa, tn, fb)));
+                    }
+                    if tn >= tb {
+                        cache = Some((tn, fb, gb));
+                        return ControlFlow::Continue(());
+                    }
+                    (tn, fb)
+                } else {
+                    match cache {
+                        Some((tc, fc, _)) if tc == ta => (tc, fc),
+                        _ => (ta, self.f(ta)),
+                    }
+                };
                 loop {
                     let safe = if bounded && fa.is_finite() {
                         fa.abs() * inv_l
@@ -330,7 +331,7 @@ impl Marcher<'_> {
                         return ControlFlow::Break(None);
                     }
                     if tn >= tb {
-                        cache = Some((tn, fb));
+                        cache = Some((tn, fb, None));
                         return ControlFlow::Continue(());
                     }
                     (t, fa) = (tn, fb);
