@@ -174,7 +174,8 @@ impl CellGrid {
             let mut idx = [0i32; 3];
             let mut t_next = [f32::INFINITY; 3];
             for a in 0..3 {
-                let i = (p[a].floor() as i32).clamp(0, res[a] - 1);
+                // Truncation is floor here: p ≥ 0 up to rounding, and the clamp absorbs the rest (and NaN → 0).
+                let i = (p[a] as i32).clamp(0, res[a] - 1);
                 idx[a] = i;
                 let next = if step[a] > 0 { i + 1 } else { i };
                 if step[a] != 0 {
