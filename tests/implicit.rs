@@ -111,6 +111,51 @@ fn implicit_sphere_hits_agree_with_the_analytic_sphere() {
     assert!(worst <= 1e-5 + 4e-7 * 4.0, "worst |Δt| = {worst}");
 }
 
+/// An implicit sphere under a non-uniform `to_world` (rays marched in object space) hits where
+/// the ellipsoid written directly as an expression does, with the same normals.
+#[test]
+fn transformed_implicit_shapes_match_their_world_space_equation() {
+    let placed = scene(&format!(
+        "{HEAD}\n[[shapes]]\ntype = \"implicit\"\nfunction = \"x^2 + y^2 + z^2 - 1\"\nbounds = {{ min = [-1.1, -1.1, -1.1], max = [1.1, 1.1, 1.1] }}\ntolerance = 1e-6\nto_world = [{{ scale = [2.0, 0.5, 1.0] }}, {{ rotate = {{ axis = [0, 0, 1], angle = 30 }} }}, {{ translate = [0.2, 0.1, 0.0] }}]\n"
+    ));
+    // The same ellipsoid in world coordinates: rotate the point back by −30° about z.
+    let (c, s_) = (30f32.to_radians().cos(), 30f32.to_radians().sin());
+    let f = format!(
+        "(({c} * (x - 0.2) + {s_} * (y - 0.1)) / 2)^2 + ((-{s_} * (x - 0.2) + {c} * (y - 0.1)) / 0.5)^2 + z^2 - 1"
+    );
+    let direct = scene(&format!(
+        "{HEAD}\n[[shapes]]\ntype = \"implicit\"\nfunction = \"{f}\"\nbounds = {{ min = [-2.5, -2.5, -1.2], max = [2.5, 2.5, 1.2] }}\ntolerance = 1e-6\n"
+    ));
+    let (Shape::Implicit(a), Shape::Implicit(b)) = (&placed.shapes[1], &direct.shapes[1]) else {
+        panic!()
+    };
+    let mut rng = lancer::sampling::Rng::new(2, 9);
+    let mut hits = 0;
+    for i in 0..2000 {
+        let o = lancer::sampling::square_to_uniform_sphere(rng.uniform2()) * 4.0;
+        let target = Vec3A::new(rng.uniform() * 3.0 - 1.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+        let ray = Ray::new(o, (target - o).normalize());
+        match (a.intersect(&ray, f32::INFINITY), b.intersect(&ray, f32::INFINITY)) {
+            (Some(ha), Some(hb)) => {
+                hits += 1;
+                assert!((ha.t - hb.t).abs() < 2e-4, "ray {i}: {} vs {}", ha.t, hb.t);
+                let (ga, gb) = (a.geometry(&ray, &ha), b.geometry(&ray, &hb));
+                assert!(ga.n.dot(gb.n) > 0.9999, "ray {i}: normals {} vs {}", ga.n, gb.n);
+            }
+            (None, None) => {}
+            (x, y) => {
+                // Only grazing rays may disagree.
+                let t = x.or(y).unwrap().t;
+                let n = b
+                    .geometry(&ray, &b.intersect(&ray, f32::INFINITY).unwrap_or(x.or(y).unwrap()))
+                    .n;
+                assert!(n.dot(ray.d).abs() < 0.05, "ray {i} disagrees at t = {t}");
+            }
+        }
+    }
+    assert!(hits > 800, "{hits}");
+}
+
 /// Classifies what the rays of a pixel see in the analytic scene, at a 5 × 5 grid of points: a
 /// pixel is an edge when they disagree (sphere silhouette, shadow boundary, terminator).
 fn edge_pixels(s: &lancer::scene::Scene) -> Vec<bool> {
