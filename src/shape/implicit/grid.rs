@@ -9,10 +9,23 @@
 use super::field::Field;
 use crate::math::{Aabb, Ray, Vec3A};
 use rayon::prelude::*;
-use std::ops::ControlFlow;
 
 /// Marks a cell where F has no root.
 pub const EMPTY: f32 = -1.0;
+
+/// What a cell's visitor tells the walk.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Visit<R> {
+    /// Go on to the next non-empty cell.
+    Next,
+    /// Stop the walk with this result.
+    Stop(R),
+    /// The ray is root-free up to this t (beyond the cell): resume the walk there.
+    Resume(f32),
+}
+
+/// Cells per side of a block, the coarser level whose looser bounds allow steps across cells.
+pub const BLOCK: u32 = 4;
 
 /// Cells per axis along the longest side by default.
 pub const DEFAULT_RESOLUTION: u32 = 32;
@@ -30,6 +43,10 @@ pub struct CellGrid {
     pub lipschitz: Vec<f32>,
     /// Per cell: the bound of ‖∇²F‖ (infinite where unknown or unbounded).
     pub hessian: Vec<f32>,
+    /// Blocks of [`BLOCK`]³ cells per axis.
+    pub block_res: [u32; 3],
+    /// Per block (x fastest): bounds of ‖∇F‖ and ‖∇²F‖ over the block's box.
+    pub block_bounds: Vec<(f32, f32)>,
     /// Per cell: the Chebyshev distance in cells to the nearest cell that may hold surface (0 for
     /// those, capped at 255), so a walk in an empty cell at distance k skips the (2k − 1)³ block
     /// of empty cells around it in one step (Cohen & Sheffer 1994, "proximity clouds").
@@ -100,6 +117,23 @@ impl CellGrid {
             .collect();
         let (lipschitz, hessian): (Vec<f32>, Vec<f32>) = bounds_per_cell.into_iter().unzip();
         let skip = chebyshev_distances(&lipschitz, res);
+        let block_res = res.map(|r| r.div_ceil(BLOCK));
+        let nb = (block_res[0] * block_res[1] * block_res[2]) as usize;
+        let block_size = cell * BLOCK as f32;
+        let block_bounds = (0..nb)
+            .into_par_iter()
+            .map(|i| {
+                let i = i as u32;
+                let idx = Vec3A::new(
+                    (i % block_res[0]) as f32,
+                    ((i / block_res[0]) % block_res[1]) as f32,
+                    (i / (block_res[0] * block_res[1])) as f32,
+                );
+                let lo = bounds.min + idx * block_size;
+                let b = Aabb::from_points(lo, (lo + block_size).min(bounds.max));
+                (field.gradient_bound(&b), field.hessian_bound(&b))
+            })
+            .collect();
         CellGrid {
             bounds,
             res,
@@ -107,6 +141,8 @@ impl CellGrid {
             inv_cell: cell.recip(),
             lipschitz,
             hessian,
+            block_res,
+            block_bounds,
             skip,
         }
     }
@@ -124,6 +160,18 @@ impl CellGrid {
             }
         }
         b
+    }
+
+    /// The block holding point `p` (clamped into the grid): its box and its bounds of ‖∇F‖ and
+    /// ‖∇²F‖.
+    #[inline]
+    pub fn block_at(&self, p: Vec3A) -> (Aabb, f32, f32) {
+        let size = self.cell * BLOCK as f32;
+        let q = (p - self.bounds.min) / size;
+        let i = [0, 1, 2].map(|a| (q[a] as i32).clamp(0, self.block_res[a] as i32 - 1) as u32);
+        let lo = self.bounds.min + Vec3A::new(i[0] as f32, i[1] as f32, i[2] as f32) * size;
+        let (l, h) = self.block_bounds[(i[0] + self.block_res[0] * (i[1] + self.block_res[1] * i[2])) as usize];
+        (Aabb::from_points(lo, (lo + size).min(self.bounds.max)), l, h)
     }
 
     /// Cells that may hold surface.
@@ -151,7 +199,7 @@ impl CellGrid {
         ray: &Ray,
         t0: f32,
         t1: f32,
-        mut visit: impl FnMut(f32, f32, f32, f32) -> ControlFlow<R>,
+        mut visit: impl FnMut(f32, f32, f32, f32) -> Visit<R>,
     ) -> Option<R> {
         let res = [self.res[0] as i32, self.res[1] as i32, self.res[2] as i32];
         let (rx, rxy) = (res[0], res[0] * res[1]);
@@ -227,8 +275,18 @@ impl CellGrid {
                     t_exit = t;
                 }
                 if l != EMPTY {
-                    if let ControlFlow::Break(r) = visit(t, t_exit, l, self.hessian[c]) {
-                        return Some(r);
+                    match visit(t, t_exit, l, self.hessian[c]) {
+                        Visit::Next => {}
+                        Visit::Stop(r) => return Some(r),
+                        Visit::Resume(tr) => {
+                            if tr >= t1 {
+                                return None;
+                            }
+                            if tr > t_exit {
+                                t = tr;
+                                break;
+                            }
+                        }
                     }
                 }
                 if t_exit >= t1 {
@@ -304,7 +362,7 @@ mod tests {
                 assert!(e >= a);
                 covered += e - a;
                 last = e;
-                ControlFlow::Continue(())
+                Visit::Next
             });
             assert!((covered - (t1 - t0)).abs() < 1e-4, "{covered} vs {}", t1 - t0);
         }
@@ -335,7 +393,7 @@ mod tests {
             let mut walked = Vec::new();
             g.walk::<()>(&ray, t0, t1, |_, _, l, _| {
                 walked.push(l as usize);
-                ControlFlow::Continue(())
+                Visit::Next
             });
             let mut sampled: Vec<usize> = Vec::new();
             let n = 20_000;

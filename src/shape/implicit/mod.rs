@@ -25,9 +25,8 @@ pub use field::Field;
 
 use super::{Geometry, ShapeHit};
 use crate::math::{gamma, Aabb, Ray, Transform, Vec2, Vec3A, PI};
-use grid::CellGrid;
+use grid::{CellGrid, Visit};
 use march::{bisect, crosses, newton};
-use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::Arc;
 
@@ -278,10 +277,35 @@ impl Marcher<'_> {
                     } else {
                         fallback
                     };
-                    let tn = (ta + lipschitz.max(quadratic_step(fa, ga, m)).max(tol_t)).min(tb);
+                    let cell_step = lipschitz.max(quadratic_step(fa, ga, m)).max(tol_t);
+                    // The block's looser bounds may allow a step past this cell, up to the block's
+                    // exit (all of the segment then lies in the block they hold for).
+                    if ta + cell_step >= tb {
+                        let (bb, bl, bh) = s.grid.block_at(ray.at(0.5 * (ta + tb)));
+                        let lb = match user {
+                            Some(u) => u.min(bl),
+                            None => bl,
+                        } * dl;
+                        let mb = bh * dl * dl;
+                        if let (true, Some((_, t_exit))) = (mb.is_finite(), bb.intersect(ray, t1)) {
+                            let room = (t_exit - ta) * (1.0 - 1e-5);
+                            let sb = (fa.abs() / lb).max(quadratic_step(fa, ga, mb)).min(room);
+                            if ta + sb > tb {
+                                let tn = ta + sb;
+                                let (fb, gb) = self.fd(tn);
+                                self.witness(fa, fb, sb);
+                                if crosses(fa, fb) {
+                                    return Visit::Stop(Some((ta, fa, tn, fb)));
+                                }
+                                cache = Some((tn, fb, Some(gb)));
+                                return Visit::Resume(tn);
+                            }
+                        }
+                    }
+                    let tn = (ta + cell_step).min(tb);
                     if tn <= ta {
                         cache = None;
-                        return ControlFlow::Continue(());
+                        return Visit::Next;
                     }
                     // At the cell's exit F′ is wanted too: the next cell starts from it.
                     let (fb, gb) = if tn >= tb {
@@ -292,11 +316,11 @@ impl Marcher<'_> {
                     };
                     self.witness(fa, fb, tn - ta);
                     if crosses(fa, fb) {
-                        return ControlFlow::Break(Some((ta, fa, tn, fb)));
+                        return Visit::Stop(Some((ta, fa, tn, fb)));
                     }
                     if tn >= tb {
                         cache = Some((tn, fb, gb));
-                        return ControlFlow::Continue(());
+                        return Visit::Next;
                     }
                     (tn, fb)
                 } else {
@@ -314,7 +338,7 @@ impl Marcher<'_> {
                     let mut tn = (t + (relax * safe).max(tol_t)).min(tb);
                     if tn <= t {
                         cache = None;
-                        return ControlFlow::Continue(());
+                        return Visit::Next;
                     }
                     let mut fb = self.f(tn);
                     if relax > 1.01 && bounded && tn - t > safe.max(tol_t) && (fa.abs() + fb.abs()) * inv_l < tn - t {
@@ -325,14 +349,14 @@ impl Marcher<'_> {
                     }
                     self.witness(fa, fb, tn - t);
                     if crosses(fa, fb) {
-                        return ControlFlow::Break(Some((t, fa, tn, fb)));
+                        return Visit::Stop(Some((t, fa, tn, fb)));
                     }
                     if self.evals > MAX_EVALS {
-                        return ControlFlow::Break(None);
+                        return Visit::Stop(None);
                     }
                     if tn >= tb {
                         cache = Some((tn, fb, None));
-                        return ControlFlow::Continue(());
+                        return Visit::Next;
                     }
                     (t, fa) = (tn, fb);
                 }
