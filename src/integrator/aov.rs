@@ -60,7 +60,7 @@ impl Integrator for Aov {
         let it = scene.interaction(ray, &hit);
         match self {
             Aov::Normals => Spectrum((it.geo.ns + crate::math::Vec3A::ONE) * 0.5),
-            Aov::Albedo => scene.materials[it.material as usize].bsdf(it.geo.uv).albedo(),
+            Aov::Albedo => scene.bsdf(&it).albedo(),
             Aov::Normal => Spectrum(it.geo.ns),
             Aov::Depth => Spectrum::splat(hit.t * ray.d.length()),
         }

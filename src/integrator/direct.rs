@@ -27,7 +27,7 @@ impl Integrator for Direct {
         };
         let it = scene.interaction(ray, &hit);
         let mut l = scene.emitted(&it);
-        let bsdf = scene.materials[it.material as usize].bsdf(it.geo.uv);
+        let bsdf = scene.bsdf(&it);
         let wo = it.frame.to_local(it.wo);
         if !bsdf.has_smooth_part() {
             return l;

@@ -150,7 +150,7 @@ impl Integrator for PathTracer {
             if self.max_depth.is_some_and(|m| depth >= m) {
                 break;
             }
-            let bsdf = scene.materials[it.material as usize].bsdf(it.geo.uv);
+            let bsdf = scene.bsdf(&it);
             let wo = it.frame.to_local(it.wo);
             if bsdf.has_smooth_part() {
                 l += beta * sample_one_light(scene, &it, &bsdf, wo, rng, stats);

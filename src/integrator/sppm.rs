@@ -197,7 +197,7 @@ fn camera_path(
         };
         let it = scene.interaction(&ray, &hit);
         l += beta * scene.emitted(&it);
-        let bsdf = scene.materials[it.material as usize].bsdf(it.geo.uv);
+        let bsdf = scene.bsdf(&it);
         let wo = it.frame.to_local(it.wo);
         let smooth = bsdf.has_smooth_part();
         if smooth {

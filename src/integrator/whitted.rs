@@ -49,7 +49,7 @@ impl Whitted {
         let it = scene.interaction(ray, &hit);
         // Emission seen directly (camera rays and specular chains).
         let mut l = scene.emitted(&it);
-        let bsdf = scene.materials[it.material as usize].bsdf(it.geo.uv);
+        let bsdf = scene.bsdf(&it);
         let wo = it.frame.to_local(it.wo);
         if bsdf.has_smooth_part() {
             l += self.direct(scene, &it, &bsdf, rng, stats);

@@ -149,6 +149,12 @@ impl Scene {
         }
     }
 
+    /// The BSDF at a hit: its material evaluated at the hit's uv (textures resolved).
+    #[inline]
+    pub fn bsdf(&self, it: &Interaction) -> crate::material::Bsdf {
+        self.materials[it.material as usize].bsdf(it.geo.uv)
+    }
+
     /// Radiance the surface at `it` emits towards `it.wo` (zero unless it is an area light,
     /// and on the back of a one-sided emitter).
     #[inline]

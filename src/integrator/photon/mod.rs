@@ -248,7 +248,7 @@ impl PhotonIntegrator {
         };
         let it = scene.interaction(ray, &hit);
         let mut l = scene.emitted(&it);
-        let bsdf = scene.materials[it.material as usize].bsdf(it.geo.uv);
+        let bsdf = scene.bsdf(&it);
         let wo = it.frame.to_local(it.wo);
         if bsdf.has_smooth_part() {
             l += super::path::sample_one_light_unweighted(scene, &it, &bsdf, wo, rng, stats);
@@ -307,7 +307,7 @@ impl PhotonIntegrator {
                 break;
             };
             let it = scene.interaction(&ray, &hit);
-            let bsdf = scene.materials[it.material as usize].bsdf(it.geo.uv);
+            let bsdf = scene.bsdf(&it);
             let wo = it.frame.to_local(it.wo);
             if bsdf.has_smooth_part() {
                 l += beta * self.reflected(&self.global, self.config.gather_k, &it, &bsdf, wo);

@@ -128,7 +128,7 @@ fn trace_one(
             break;
         };
         let it = scene.interaction(&ray, &hit);
-        let bsdf = scene.materials[it.material as usize].bsdf(it.geo.uv);
+        let bsdf = scene.bsdf(&it);
         if bsdf.has_smooth_part() {
             let ph = Photon::new(it.geo.p, it.wo, beta, depth, depth > 0 && specular_only);
             if keep(&ph) {
