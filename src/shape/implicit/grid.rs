@@ -53,6 +53,15 @@ pub struct CellGrid {
     skip: Vec<u8>,
 }
 
+/// The box of element `i` (x fastest) of a grid of `res` elements of edge `size` from
+/// `bounds.min`, clipped to `bounds` (the last blocks of a block grid may stick out).
+fn box_of(i: usize, res: [u32; 3], bounds: Aabb, size: Vec3A) -> Aabb {
+    let (rx, ry) = (res[0] as usize, res[1] as usize);
+    let idx = Vec3A::new((i % rx) as f32, ((i / rx) % ry) as f32, (i / (rx * ry)) as f32);
+    let lo = bounds.min + idx * size;
+    Aabb::from_points(lo, (lo + size).min(bounds.max))
+}
+
 /// Chebyshev (L∞) distance transform of the non-empty cells, separable: along x, then the
 /// running result along y and z with d(i) = min over j of max(|i − j|, d_prev(j)).
 fn chebyshev_distances(lipschitz: &[f32], res: [u32; 3]) -> Vec<u8> {
@@ -99,14 +108,7 @@ impl CellGrid {
         let bounds_per_cell: Vec<(f32, f32)> = (0..n)
             .into_par_iter()
             .map(|i| {
-                let i = i as u32;
-                let idx = Vec3A::new(
-                    (i % res[0]) as f32,
-                    ((i / res[0]) % res[1]) as f32,
-                    (i / (res[0] * res[1])) as f32,
-                );
-                let lo = bounds.min + idx * cell;
-                let b = Aabb::from_points(lo, lo + cell);
+                let b = box_of(i, res, bounds, cell);
                 let (flo, fhi) = field.range(&b);
                 if flo > 0.0 || fhi < 0.0 {
                     (EMPTY, f32::INFINITY)
@@ -123,14 +125,7 @@ impl CellGrid {
         let block_bounds = (0..nb)
             .into_par_iter()
             .map(|i| {
-                let i = i as u32;
-                let idx = Vec3A::new(
-                    (i % block_res[0]) as f32,
-                    ((i / block_res[0]) % block_res[1]) as f32,
-                    (i / (block_res[0] * block_res[1])) as f32,
-                );
-                let lo = bounds.min + idx * block_size;
-                let b = Aabb::from_points(lo, (lo + block_size).min(bounds.max));
+                let b = box_of(i, block_res, bounds, block_size);
                 (field.gradient_bound(&b), field.hessian_bound(&b))
             })
             .collect();
@@ -151,12 +146,9 @@ impl CellGrid {
     /// to it before walking.
     pub fn surface_bounds(&self) -> Aabb {
         let mut b = Aabb::EMPTY;
-        let (rx, ry) = (self.res[0] as usize, self.res[1] as usize);
         for (i, &l) in self.lipschitz.iter().enumerate() {
             if l != EMPTY {
-                let idx = Vec3A::new((i % rx) as f32, ((i / rx) % ry) as f32, (i / (rx * ry)) as f32);
-                let lo = self.bounds.min + idx * self.cell;
-                b = b.union(&Aabb::from_points(lo, lo + self.cell));
+                b = b.union(&box_of(i, self.res, self.bounds, self.cell));
             }
         }
         b
