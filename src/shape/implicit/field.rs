@@ -114,12 +114,19 @@ impl Field {
         }
     }
 
-    /// A guaranteed upper bound of ‖∇²F‖ over a box, for the marcher's quadratic steps; infinite
-    /// where none is known (only expressions bound their Hessian so far).
-    pub fn hessian_bound(&self, b: &Aabb) -> f32 {
+    /// A guaranteed range [k_lo, k_hi] of the curvature uᵀ∇²F u along unit directions over a
+    /// box, for the marcher's second-order steps (rounded outwards to f32); (−∞, ∞) where none is
+    /// known (only expressions bound their Hessian so far).
+    pub fn curvature(&self, b: &Aabb) -> (f32, f32) {
         match self {
-            Field::Expression(prog) => prog.hessian_bound(b) as f32,
-            _ => f32::INFINITY,
+            Field::Expression(prog) => {
+                let (lo, hi) = prog.curvature(b);
+                let (l, h) = (lo as f32, hi as f32);
+                let l = if (l as f64) > lo { l.next_down() } else { l };
+                let h = if (h as f64) < hi { h.next_up() } else { h };
+                (l, h)
+            }
+            _ => (f32::NEG_INFINITY, f32::INFINITY),
         }
     }
 

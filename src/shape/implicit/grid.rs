@@ -41,12 +41,13 @@ pub struct CellGrid {
     inv_cell: Vec3A,
     /// Per cell (x fastest): the bound of ‖∇F‖, or [`EMPTY`].
     pub lipschitz: Vec<f32>,
-    /// Per cell: the bound of ‖∇²F‖ (infinite where unknown or unbounded).
-    pub hessian: Vec<f32>,
+    /// Per cell: the range [k_lo, k_hi] of the curvature uᵀ∇²F u over unit directions ((−∞, ∞)
+    /// where unknown or unbounded).
+    pub curvature: Vec<(f32, f32)>,
     /// Blocks of [`BLOCK`]³ cells per axis.
     pub block_res: [u32; 3],
-    /// Per block (x fastest): bounds of ‖∇F‖ and ‖∇²F‖ over the block's box.
-    pub block_bounds: Vec<(f32, f32)>,
+    /// Per block (x fastest): the bound of ‖∇F‖ and the curvature range over the block's box.
+    pub block_bounds: Vec<(f32, (f32, f32))>,
     /// Per cell: the Chebyshev distance in cells to the nearest cell that may hold surface (0 for
     /// those, capped at 255), so a walk in an empty cell at distance k skips the (2k − 1)³ block
     /// of empty cells around it in one step (Cohen & Sheffer 1994, "proximity clouds").
@@ -105,19 +106,19 @@ impl CellGrid {
         let res = [0, 1, 2].map(|i| ((longest as f32 * ext[i] / m).ceil() as u32).clamp(1, longest));
         let cell = ext / Vec3A::new(res[0] as f32, res[1] as f32, res[2] as f32);
         let n = (res[0] * res[1] * res[2]) as usize;
-        let bounds_per_cell: Vec<(f32, f32)> = (0..n)
+        let bounds_per_cell: Vec<(f32, (f32, f32))> = (0..n)
             .into_par_iter()
             .map(|i| {
                 let b = box_of(i, res, bounds, cell);
                 let (flo, fhi) = field.range(&b);
                 if flo > 0.0 || fhi < 0.0 {
-                    (EMPTY, f32::INFINITY)
+                    (EMPTY, (f32::NEG_INFINITY, f32::INFINITY))
                 } else {
-                    (field.gradient_bound(&b), field.hessian_bound(&b))
+                    (field.gradient_bound(&b), field.curvature(&b))
                 }
             })
             .collect();
-        let (lipschitz, hessian): (Vec<f32>, Vec<f32>) = bounds_per_cell.into_iter().unzip();
+        let (lipschitz, curvature): (Vec<f32>, Vec<(f32, f32)>) = bounds_per_cell.into_iter().unzip();
         let skip = chebyshev_distances(&lipschitz, res);
         let block_res = res.map(|r| r.div_ceil(BLOCK));
         let nb = (block_res[0] * block_res[1] * block_res[2]) as usize;
@@ -126,7 +127,7 @@ impl CellGrid {
             .into_par_iter()
             .map(|i| {
                 let b = box_of(i, block_res, bounds, block_size);
-                (field.gradient_bound(&b), field.hessian_bound(&b))
+                (field.gradient_bound(&b), field.curvature(&b))
             })
             .collect();
         CellGrid {
@@ -135,7 +136,7 @@ impl CellGrid {
             cell,
             inv_cell: cell.recip(),
             lipschitz,
-            hessian,
+            curvature,
             block_res,
             block_bounds,
             skip,
@@ -154,16 +155,21 @@ impl CellGrid {
         b
     }
 
-    /// The block holding point `p` (clamped into the grid): its box and its bounds of ‖∇F‖ and
-    /// ‖∇²F‖.
+    /// The block holding point `p` (clamped into the grid): its box, its bound of ‖∇F‖ and its
+    /// curvature range.
     #[inline]
-    pub fn block_at(&self, p: Vec3A) -> (Aabb, f32, f32) {
+    pub fn block_at(&self, p: Vec3A) -> (Aabb, f32, (f32, f32)) {
         let size = self.cell * BLOCK as f32;
         let q = (p - self.bounds.min) / size;
         let i = [0, 1, 2].map(|a| (q[a] as i32).clamp(0, self.block_res[a] as i32 - 1) as u32);
         let lo = self.bounds.min + Vec3A::new(i[0] as f32, i[1] as f32, i[2] as f32) * size;
         let (l, h) = self.block_bounds[(i[0] + self.block_res[0] * (i[1] + self.block_res[1] * i[2])) as usize];
         (Aabb::from_points(lo, (lo + size).min(self.bounds.max)), l, h)
+    }
+
+    /// The shortest edge of a cell.
+    pub fn min_cell(&self) -> f32 {
+        self.cell.min_element()
     }
 
     /// Cells that may hold surface.
@@ -182,7 +188,7 @@ impl CellGrid {
         (finite, self.lipschitz.iter().filter(|l| !l.is_finite()).count())
     }
 
-    /// Calls `visit(t_enter, t_exit, gradient bound, Hessian bound)` for every non-empty cell the ray crosses within
+    /// Calls `visit(t_enter, t_exit, gradient bound, curvature range)` for every non-empty cell the ray crosses within
     /// [t0, t1], front to back, until it breaks. The per-axis state lives in scalars (not arrays
     /// indexed by the axis), which keeps the loop in registers.
     #[inline]
@@ -191,7 +197,7 @@ impl CellGrid {
         ray: &Ray,
         t0: f32,
         t1: f32,
-        mut visit: impl FnMut(f32, f32, f32, f32) -> Visit<R>,
+        mut visit: impl FnMut(f32, f32, f32, (f32, f32)) -> Visit<R>,
     ) -> Option<R> {
         let res = [self.res[0] as i32, self.res[1] as i32, self.res[2] as i32];
         let (rx, rxy) = (res[0], res[0] * res[1]);
@@ -267,7 +273,7 @@ impl CellGrid {
                     t_exit = t;
                 }
                 if l != EMPTY {
-                    match visit(t, t_exit, l, self.hessian[c]) {
+                    match visit(t, t_exit, l, self.curvature[c]) {
                         Visit::Next => {}
                         Visit::Stop(r) => return Some(r),
                         Visit::Resume(tr) => {

@@ -57,6 +57,29 @@ impl IntervalHessian {
         }
     }
 
+    /// A guaranteed range [k_lo, k_hi] of the curvature uᵀ∇²F u along every unit direction u,
+    /// for every point of the box: Gershgorin's discs of the interval Hessian,
+    /// λ ≥ min_i (lo H_ii − Σ_{j≠i} |H_ij|) and λ ≤ max_i (hi H_ii + Σ_{j≠i} |H_ij|), clipped to
+    /// ± [`hessian_bound`](Self::hessian_bound). k_lo ≥ 0 proves F convex over the box, which
+    /// lets the marcher bound F along a ray from below by a convex parabola (exact for quadrics);
+    /// (−∞, ∞) when unbounded.
+    pub fn curvature(&self) -> (f64, f64) {
+        let m = self.hessian_bound();
+        let off = |i: usize| (0..3).filter(|&j| j != i).map(|j| self.h[IJ[i][j]].mag()).sum::<f64>();
+        let lo = (0..3)
+            .map(|i| self.h[IJ[i][i]].lo - off(i))
+            .fold(f64::INFINITY, f64::min);
+        let hi = (0..3)
+            .map(|i| self.h[IJ[i][i]].hi + off(i))
+            .fold(f64::NEG_INFINITY, f64::max);
+        if lo.is_nan() || hi.is_nan() || !m.is_finite() {
+            return (f64::NEG_INFINITY, f64::INFINITY);
+        }
+        // Widened by a relative 1e-12, as the norm bound is, for the rounding of the sums.
+        let widen = 1e-12 * (lo.abs().max(hi.abs()));
+        ((lo - widen).max(-m), (hi + widen).min(m))
+    }
+
     /// f(self) for a scalar function with f(v), f′(v), f″(v) given as ranges:
     /// ∇f = f′·∇a, ∇²f = f″·∇a∇aᵀ + f′·∇²a.
     fn chain(self, f: Interval, d1: Interval, d2: Interval) -> Self {
@@ -268,5 +291,37 @@ mod tests {
             IntervalHessian::var(0.5, 1.0, 2),
         );
         assert!((b.hessian_bound() - 2.0).abs() < 1e-9, "{}", b.hessian_bound());
+        let (lo, hi) = b.curvature();
+        assert!((lo - 2.0).abs() < 1e-9 && (hi - 2.0).abs() < 1e-9, "{lo} {hi}");
+    }
+
+    /// Directional second differences uᵀ∇²F u along random unit directions lie in the curvature
+    /// range, and a saddle x² − y² has the range [−2, 2] (not convex).
+    #[test]
+    fn curvature_ranges_contain_directional_second_derivatives() {
+        let mut rng = crate::sampling::Rng::new(5, 9);
+        let e = |p: [f64; 3]| f(p[0] as f32, p[1] as f32, p[2] as f32) as f64;
+        for _ in 0..100 {
+            let lo = [0, 1, 2].map(|_| rng.uniform() as f64 * 2.0 - 1.0);
+            let w = [0, 1, 2].map(|_| 0.05 + rng.uniform() as f64 * 0.5);
+            let b = f(
+                IntervalHessian::var(lo[0], lo[0] + w[0], 0),
+                IntervalHessian::var(lo[1], lo[1] + w[1], 1),
+                IntervalHessian::var(lo[2], lo[2] + w[2], 2),
+            );
+            let (klo, khi) = b.curvature();
+            assert!(klo <= khi && khi <= b.hessian_bound() && -klo <= b.hessian_bound());
+            for _ in 0..20 {
+                let p = [0, 1, 2].map(|i| lo[i] + w[i] * (0.1 + 0.8 * rng.uniform() as f64));
+                let u = crate::sampling::square_to_uniform_sphere(crate::math::Vec2::new(rng.uniform(), rng.uniform()));
+                let h = 1e-2;
+                let at = |s: f64| e([0, 1, 2].map(|i| p[i] + s * u[i] as f64));
+                let k = (at(h) - 2.0 * at(0.0) + at(-h)) / (h * h);
+                assert!(klo - 0.05 <= k && k <= khi + 0.05, "{k} ∉ [{klo}, {khi}]");
+            }
+        }
+        let saddle = IntervalHessian::var(-1.0, 1.0, 0).powi(2) - IntervalHessian::var(0.0, 1.0, 1).powi(2);
+        let (lo, hi) = saddle.curvature();
+        assert!((lo + 2.0).abs() < 1e-9 && (hi - 2.0).abs() < 1e-9, "{lo} {hi}");
     }
 }

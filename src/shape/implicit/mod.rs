@@ -14,6 +14,7 @@ pub mod field;
 pub mod grid;
 pub mod hessian;
 pub mod march;
+mod marcher;
 pub mod metaballs;
 pub mod phantom;
 pub mod program;
@@ -25,8 +26,10 @@ pub use field::Field;
 
 use super::{Geometry, ShapeHit};
 use crate::math::{gamma, Aabb, Ray, Transform, Vec2, Vec3A, PI};
-use grid::{CellGrid, Visit};
-use march::{bisect, crosses, newton};
+use grid::CellGrid;
+use march::{bisect, newton};
+pub use marcher::curvature_step;
+use marcher::Marcher;
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::Arc;
 
@@ -35,26 +38,6 @@ pub const MAX_EVALS: u32 = 1 << 16;
 
 /// Over-relaxation factor of Lipschitz steps (Keinert et al. 2014 use 1.2–1.9).
 pub const RELAXATION: f32 = 1.8;
-
-/// The longest s for which the second-order lower bound |F(t + s)| ≥ |F| + sign(F)·F′·s − ½·M·s²
-/// (M ≥ |F″| along the segment) stays positive: no root lies closer. Exact for quadratics; on a
-/// ray leaving a surface (sign(F)·F′ > 0) it spans the whole chord where |F|/L would crawl.
-#[inline]
-pub fn quadratic_step(f: f32, df: f32, m: f32) -> f32 {
-    let a = if f < 0.0 { -df } else { df };
-    let s = if m > 0.0 {
-        (a + (a * a + 2.0 * m * f.abs()).sqrt()) / m
-    } else if a < 0.0 {
-        f.abs() / -a
-    } else {
-        f32::INFINITY
-    };
-    if s.is_nan() {
-        0.0
-    } else {
-        s
-    }
-}
 
 /// How the march advances along the ray.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -136,6 +119,10 @@ pub struct ImplicitSurface {
     pub build_seconds: f64,
     /// The box around the cells that may hold surface (rays are clipped to it).
     march_bounds: Aabb,
+    /// The curvature range of F over `march_bounds` ((−∞, ∞) when unknown).
+    box_curvature: (f32, f32),
+    /// The bound of ‖∇F‖ over `march_bounds`: the user's, capping lancer's largest per-cell one.
+    box_lipschitz: f32,
     fd_step: f32,
     max_seen: AtomicU32,
     capped: AtomicU64,
@@ -162,209 +149,6 @@ pub struct MarchResult {
     pub evals: u32,
 }
 
-struct Marcher<'a> {
-    s: &'a ImplicitSurface,
-    ray: &'a Ray,
-    /// 1/‖d‖: converts differences in t into distances.
-    inv_dl: f32,
-    /// Shortest step (in t) whose difference quotient counts as a gradient witness: shorter ones
-    /// are dominated by the rounding of F.
-    min_witness_dt: f32,
-    evals: u32,
-    seen: f32,
-}
-
-impl Marcher<'_> {
-    #[inline]
-    fn f(&mut self, t: f32) -> f32 {
-        self.evals += 1;
-        self.s.field.value(self.ray.at(t))
-    }
-
-    /// F and dF/dt.
-    #[inline]
-    fn fd(&mut self, t: f32) -> (f32, f32) {
-        match self.s.settings.gradient {
-            GradientMethod::Analytic => {
-                self.evals += 1;
-                let (v, g) = self.s.field.value_grad(self.ray.at(t));
-                (v, g.dot(self.ray.d))
-            }
-            GradientMethod::FiniteDifference => {
-                let h = self.s.fd_step / self.ray.d.length();
-                let v = self.f(t);
-                let d = (self.f(t + h) - self.f(t - h)) / (2.0 * h);
-                (v, d)
-            }
-        }
-    }
-
-    /// A lower bound of max‖∇F‖ from two samples dt apart (by the mean value theorem), taken
-    /// only over steps long enough for rounding not to matter.
-    #[inline]
-    fn witness(&mut self, fa: f32, fb: f32, dt: f32) {
-        if dt < self.min_witness_dt {
-            return;
-        }
-        // Compared by multiplication: the division runs only when the witness grows.
-        let df = (fb - fa).abs() * self.inv_dl;
-        if df > self.seen * dt {
-            let g = df / dt;
-            if g.is_finite() {
-                self.seen = g;
-            }
-        }
-    }
-
-    fn bracket_fixed(&mut self, t0: f32, t1: f32, step: f32) -> Option<(f32, f32, f32, f32)> {
-        let dt = step / self.ray.d.length();
-        let (mut t, mut fa) = (t0, self.f(t0));
-        loop {
-            let tn = (t + dt).min(t1);
-            if tn <= t {
-                return None;
-            }
-            let fb = self.f(tn);
-            self.witness(fa, fb, tn - t);
-            if crosses(fa, fb) {
-                return Some((t, fa, tn, fb));
-            }
-            if tn >= t1 || self.evals > MAX_EVALS {
-                return None;
-            }
-            (t, fa) = (tn, fb);
-        }
-    }
-
-    /// Lipschitz steps through the non-empty cells. Where the cell also bounds ‖∇²F‖ (and gradients
-    /// are analytic), each step is the longer of |F|/L and the [`quadratic_step`], both safe.
-    /// Otherwise the steps are over-relaxed after Keinert et al. 2014
-    /// ("Enhanced sphere tracing"): try ω·|F|/L with ω = [`RELAXATION`]; the segment skipped is
-    /// root-free when the two balls |F(tᵢ)|/L and |F(tᵢ₊₁)|/L cover it, otherwise fall back to the
-    /// safe step |F|/L and stop relaxing for this ray. A sign change is only trusted on a
-    /// covered step, so the first root is never skipped when L is a true bound.
-    fn bracket_lipschitz(&mut self, t0: f32, t1: f32) -> Option<(f32, f32, f32, f32)> {
-        let s = self.s;
-        let ray = self.ray;
-        let dl = ray.d.length();
-        let tol_t = s.settings.tolerance / dl;
-        let user = s.settings.lipschitz;
-        // The last sample of the previous cell: t, F and, when known, F′.
-        let mut cache: Option<(f32, f32, Option<f32>)> = None;
-        let mut relax = RELAXATION;
-        let second_order = s.settings.second_order && s.settings.gradient == GradientMethod::Analytic;
-        s.grid
-            .walk(ray, t0, t1, |ta, tb, cell_l, cell_h| {
-                // A user bound caps lancer's own (both are upper bounds: the smaller is the better).
-                let l = match user {
-                    Some(u) => u.min(cell_l),
-                    None => cell_l,
-                } * dl;
-                let inv_l = 1.0 / l;
-                let bounded = l.is_finite() && l > 0.0;
-                let fallback = ((tb - ta) / 32.0).max(tol_t);
-                // Where the cell bounds ‖∇²F‖ (per unit t: M‖d‖²), the first step from the cell's
-                // entry is the longer of |F|/L and the second-order step; the rest are first-order
-                // (near the surface both are short, and F alone is cheaper than F and F′).
-                let m = cell_h * dl * dl;
-                let (mut t, mut fa) = if second_order && m.is_finite() {
-                    let (fa, ga) = match cache {
-                        Some((tc, fc, Some(gc))) if tc == ta => (fc, gc),
-                        _ => self.fd(ta),
-                    };
-                    let lipschitz = if bounded && fa.is_finite() {
-                        fa.abs() * inv_l
-                    } else {
-                        fallback
-                    };
-                    let cell_step = lipschitz.max(quadratic_step(fa, ga, m)).max(tol_t);
-                    // The block's looser bounds may allow a step past this cell, up to the block's
-                    // exit (all of the segment then lies in the block they hold for).
-                    if ta + cell_step >= tb {
-                        let (bb, bl, bh) = s.grid.block_at(ray.at(0.5 * (ta + tb)));
-                        let lb = match user {
-                            Some(u) => u.min(bl),
-                            None => bl,
-                        } * dl;
-                        let mb = bh * dl * dl;
-                        if let (true, Some((_, t_exit))) = (mb.is_finite(), bb.intersect(ray, t1)) {
-                            let room = (t_exit - ta) * (1.0 - 1e-5);
-                            let sb = (fa.abs() / lb).max(quadratic_step(fa, ga, mb)).min(room);
-                            if ta + sb > tb {
-                                let tn = ta + sb;
-                                let (fb, gb) = self.fd(tn);
-                                self.witness(fa, fb, sb);
-                                if crosses(fa, fb) {
-                                    return Visit::Stop(Some((ta, fa, tn, fb)));
-                                }
-                                cache = Some((tn, fb, Some(gb)));
-                                return Visit::Resume(tn);
-                            }
-                        }
-                    }
-                    let tn = (ta + cell_step).min(tb);
-                    if tn <= ta {
-                        cache = None;
-                        return Visit::Next;
-                    }
-                    // At the cell's exit F′ is wanted too: the next cell starts from it.
-                    let (fb, gb) = if tn >= tb {
-                        let (f, g) = self.fd(tn);
-                        (f, Some(g))
-                    } else {
-                        (self.f(tn), None)
-                    };
-                    self.witness(fa, fb, tn - ta);
-                    if crosses(fa, fb) {
-                        return Visit::Stop(Some((ta, fa, tn, fb)));
-                    }
-                    if tn >= tb {
-                        cache = Some((tn, fb, gb));
-                        return Visit::Next;
-                    }
-                    (tn, fb)
-                } else {
-                    match cache {
-                        Some((tc, fc, _)) if tc == ta => (tc, fc),
-                        _ => (ta, self.f(ta)),
-                    }
-                };
-                loop {
-                    let safe = if bounded && fa.is_finite() {
-                        fa.abs() * inv_l
-                    } else {
-                        fallback
-                    };
-                    let mut tn = (t + (relax * safe).max(tol_t)).min(tb);
-                    if tn <= t {
-                        cache = None;
-                        return Visit::Next;
-                    }
-                    let mut fb = self.f(tn);
-                    if relax > 1.01 && bounded && tn - t > safe.max(tol_t) && (fa.abs() + fb.abs()) * inv_l < tn - t {
-                        // The balls do not cover the step: take the safe one instead.
-                        relax = 1.0 + 0.5 * (relax - 1.0);
-                        tn = (t + safe.max(tol_t)).min(tb);
-                        fb = self.f(tn);
-                    }
-                    self.witness(fa, fb, tn - t);
-                    if crosses(fa, fb) {
-                        return Visit::Stop(Some((t, fa, tn, fb)));
-                    }
-                    if self.evals > MAX_EVALS {
-                        return Visit::Stop(None);
-                    }
-                    if tn >= tb {
-                        cache = Some((tn, fb, None));
-                        return Visit::Next;
-                    }
-                    (t, fa) = (tn, fb);
-                }
-            })
-            .flatten()
-    }
-}
-
 impl ImplicitSurface {
     /// Bounds the field over a grid of cells and prepares the marcher.
     pub fn new(field: Field, bounds: Aabb, settings: ImplicitSettings) -> ImplicitSurface {
@@ -380,8 +164,19 @@ impl ImplicitSurface {
         } else {
             Aabb::from_points((tight.min - pad).max(bounds.min), (tight.max + pad).min(bounds.max))
         };
+        let (box_curvature, box_lipschitz) = if march_bounds.is_empty() {
+            ((f32::NEG_INFINITY, f32::INFINITY), f32::INFINITY)
+        } else {
+            let l = field.gradient_bound(&march_bounds);
+            (
+                field.curvature(&march_bounds),
+                settings.lipschitz.map_or(l, |u| u.min(l)),
+            )
+        };
         ImplicitSurface {
             march_bounds,
+            box_curvature,
+            box_lipschitz,
             field,
             bounds,
             grid,

@@ -136,26 +136,41 @@ impl Program {
         (d.v, d.g)
     }
 
-    /// The register-form evaluation in any number type, on a stack of [`FAST_STACK`] slots.
+    /// The register-form evaluation in any number type, on the smallest stack of 4, 8 or
+    /// [`FAST_STACK`] slots that the program needs (the stack is initialised on every call, which
+    /// for a short program in dual numbers costs more than the program).
     #[inline(always)]
     fn fast<T: Real>(&self, v: [T; 3]) -> T {
-        const M: usize = FAST_STACK - 1;
-        let mut st = [T::cst(0.0); FAST_STACK];
+        if self.depth <= 4 {
+            self.fast_n::<T, 4>(v)
+        } else if self.depth <= 8 {
+            self.fast_n::<T, 8>(v)
+        } else {
+            self.fast_n::<T, FAST_STACK>(v)
+        }
+    }
+
+    /// [`fast`](Self::fast) on a stack of `N` slots (a power of two ≥ the program's depth: slot
+    /// indices are masked with N − 1, which keeps the loop free of bounds checks).
+    #[inline(always)]
+    fn fast_n<T: Real, const N: usize>(&self, v: [T; 3]) -> T {
+        let m = N - 1;
+        let mut st = [T::cst(0.0); N];
         for op in &self.fast {
             match *op {
-                FastOp::Num(d, c) => st[d as usize & M] = T::cst(c as f64),
-                FastOp::Var(d, i) => st[d as usize & M] = v[i as usize % 3],
+                FastOp::Num(d, c) => st[d as usize & m] = T::cst(c as f64),
+                FastOp::Var(d, i) => st[d as usize & m] = v[i as usize % 3],
                 FastOp::VarSq(d, i) => {
                     let x = v[i as usize % 3];
-                    st[d as usize & M] = x * x;
+                    st[d as usize & m] = x * x;
                 }
-                FastOp::Neg(d) => st[d as usize & M] = -st[d as usize & M],
-                FastOp::Sq(d) => st[d as usize & M] = st[d as usize & M] * st[d as usize & M],
-                FastOp::Powi(d, n) => st[d as usize & M] = st[d as usize & M].powi(n),
-                FastOp::AddC(d, c) => st[d as usize & M] = st[d as usize & M].add_const(c),
-                FastOp::MulC(d, c) => st[d as usize & M] = st[d as usize & M].mul_const(c),
-                FastOp::Call1(d, f) => st[d as usize & M] = apply1(f, st[d as usize & M]),
-                FastOp::Call2(d, f) => st[d as usize & M] = apply2(f, st[d as usize & M], st[(d as usize + 1) & M]),
+                FastOp::Neg(d) => st[d as usize & m] = -st[d as usize & m],
+                FastOp::Sq(d) => st[d as usize & m] = st[d as usize & m] * st[d as usize & m],
+                FastOp::Powi(d, n) => st[d as usize & m] = st[d as usize & m].powi(n),
+                FastOp::AddC(d, c) => st[d as usize & m] = st[d as usize & m].add_const(c),
+                FastOp::MulC(d, c) => st[d as usize & m] = st[d as usize & m].mul_const(c),
+                FastOp::Call1(d, f) => st[d as usize & m] = apply1(f, st[d as usize & m]),
+                FastOp::Call2(d, f) => st[d as usize & m] = apply2(f, st[d as usize & m], st[(d as usize + 1) & m]),
             }
         }
         st[0]
@@ -167,11 +182,12 @@ impl Program {
         self.eval(iv(0), iv(1), iv(2))
     }
 
-    /// A guaranteed upper bound of the spectral norm of ∇²F over a box (infinite across kinks and
-    /// where the interval Hessian is unbounded).
-    pub fn hessian_bound(&self, b: &Aabb) -> f64 {
+    /// A guaranteed range of the curvature uᵀ∇²F u (unit u) over a box
+    /// ([`IntervalHessian::curvature`](super::hessian::IntervalHessian::curvature); (−∞, ∞)
+    /// across kinks and where the interval Hessian is unbounded).
+    pub fn curvature(&self, b: &Aabb) -> (f64, f64) {
         let iv = |i: usize| super::hessian::IntervalHessian::var(b.min[i] as f64, b.max[i] as f64, i);
-        self.eval(iv(0), iv(1), iv(2)).hessian_bound()
+        self.eval(iv(0), iv(1), iv(2)).curvature()
     }
 
     /// A guaranteed upper bound of ‖∇F‖ over a box (infinite where the interval gradient is
