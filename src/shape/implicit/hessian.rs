@@ -240,19 +240,25 @@ mod tests {
             + z.powi(3)
     }
 
+    /// A random box (corner, edges) in [−1, 1]³ and F's ranges over it.
+    fn random_box(rng: &mut crate::sampling::Rng) -> ([f64; 3], [f64; 3], IntervalHessian) {
+        let lo = [0, 1, 2].map(|_| rng.uniform() as f64 * 2.0 - 1.0);
+        let w = [0, 1, 2].map(|_| 0.05 + rng.uniform() as f64 * 0.5);
+        let b = f(
+            IntervalHessian::var(lo[0], lo[0] + w[0], 0),
+            IntervalHessian::var(lo[1], lo[1] + w[1], 1),
+            IntervalHessian::var(lo[2], lo[2] + w[2], 2),
+        );
+        (lo, w, b)
+    }
+
     /// Central second differences of F stay inside the Hessian ranges over random boxes.
     #[test]
     fn hessian_ranges_contain_sampled_second_derivatives() {
         let mut rng = crate::sampling::Rng::new(21, 3);
         let e = |x: f64, y: f64, z: f64| f(x as f32, y as f32, z as f32) as f64;
         for _ in 0..100 {
-            let lo = [0, 1, 2].map(|_| rng.uniform() as f64 * 2.0 - 1.0);
-            let w = [0, 1, 2].map(|_| 0.05 + rng.uniform() as f64 * 0.5);
-            let b = f(
-                IntervalHessian::var(lo[0], lo[0] + w[0], 0),
-                IntervalHessian::var(lo[1], lo[1] + w[1], 1),
-                IntervalHessian::var(lo[2], lo[2] + w[2], 2),
-            );
+            let (lo, w, b) = random_box(&mut rng);
             let m = b.hessian_bound();
             for _ in 0..20 {
                 let p = [0, 1, 2].map(|i| lo[i] + w[i] * (0.1 + 0.8 * rng.uniform() as f64));
@@ -302,13 +308,7 @@ mod tests {
         let mut rng = crate::sampling::Rng::new(5, 9);
         let e = |p: [f64; 3]| f(p[0] as f32, p[1] as f32, p[2] as f32) as f64;
         for _ in 0..100 {
-            let lo = [0, 1, 2].map(|_| rng.uniform() as f64 * 2.0 - 1.0);
-            let w = [0, 1, 2].map(|_| 0.05 + rng.uniform() as f64 * 0.5);
-            let b = f(
-                IntervalHessian::var(lo[0], lo[0] + w[0], 0),
-                IntervalHessian::var(lo[1], lo[1] + w[1], 1),
-                IntervalHessian::var(lo[2], lo[2] + w[2], 2),
-            );
+            let (lo, w, b) = random_box(&mut rng);
             let (klo, khi) = b.curvature();
             assert!(klo <= khi && khi <= b.hessian_bound() && -klo <= b.hessian_bound());
             for _ in 0..20 {
