@@ -379,10 +379,11 @@ mod tests {
         assert_eq!(curvature_step(1.0, 1.0, f32::NEG_INFINITY, f32::INFINITY), 0.0);
     }
 
-    fn sphere(tolerance: f32) -> ImplicitSurface {
+    fn sphere(tolerance: f32, lipschitz: Option<f32>) -> ImplicitSurface {
         let e = expr::parse("x^2 + y^2 + z^2 - 1", &HashMap::new()).unwrap();
         let settings = ImplicitSettings {
             tolerance,
+            lipschitz,
             ..ImplicitSettings::default()
         };
         ImplicitSurface::new(
@@ -396,7 +397,7 @@ mod tests {
     /// and one that hits takes a handful.
     #[test]
     fn the_convex_prelude_settles_sphere_rays_in_few_evaluations() {
-        let s = sphere(1e-5);
+        let s = sphere(1e-5, None);
         let miss = s.march(&Ray::new(Vec3A::new(-3.0, 1.05, 0.0), Vec3A::X), f32::INFINITY, false);
         assert_eq!((miss.hit, miss.evals), (None, 1));
         let leave = s.march(
@@ -412,11 +413,17 @@ mod tests {
     }
 
     /// Grazing rays: hit or miss as the analytic sphere says, except within 1e-4 of tangency
-    /// (the march's tolerance), at impact parameters spread around the silhouette.
+    /// (the march's tolerance), at impact parameters spread around the silhouette; also with a
+    /// user bound far too low (0.5 against the true 4.2), which the long steps must not trust.
     #[test]
     fn grazing_rays_hit_and_miss_like_the_analytic_sphere() {
-        let s = sphere(1e-5);
-        let mut rng = Rng::new(11, 12);
+        for (i, s) in [sphere(1e-5, None), sphere(1e-5, Some(0.5))].iter().enumerate() {
+            grazing_rays_on(s, 11 + i as u64);
+        }
+    }
+
+    fn grazing_rays_on(s: &ImplicitSurface, seed: u64) {
+        let mut rng = Rng::new(seed, 12);
         for _ in 0..20_000 {
             let b = 0.99 + 0.02 * rng.uniform();
             if (b - 1.0).abs() < 1e-4 {

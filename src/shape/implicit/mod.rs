@@ -121,7 +121,8 @@ pub struct ImplicitSurface {
     march_bounds: Aabb,
     /// The curvature range of F over `march_bounds` ((−∞, ∞) when unknown).
     box_curvature: (f32, f32),
-    /// The bound of ‖∇F‖ over `march_bounds`: the user's, capping lancer's largest per-cell one.
+    /// lancer's own bound of ‖∇F‖ over `march_bounds` (a user's `lipschitz` is not trusted for
+    /// the prelude's long steps, which may cross the whole box).
     box_lipschitz: f32,
     fd_step: f32,
     max_seen: AtomicU32,
@@ -167,11 +168,7 @@ impl ImplicitSurface {
         let (box_curvature, box_lipschitz) = if march_bounds.is_empty() {
             ((f32::NEG_INFINITY, f32::INFINITY), f32::INFINITY)
         } else {
-            let l = field.gradient_bound(&march_bounds);
-            (
-                field.curvature(&march_bounds),
-                settings.lipschitz.map_or(l, |u| u.min(l)),
-            )
+            (field.curvature(&march_bounds), field.gradient_bound(&march_bounds))
         };
         ImplicitSurface {
             march_bounds,
