@@ -214,7 +214,7 @@ pub fn run(pool: &rayon::ThreadPool, size: u32, repeats: u32) -> Vec<ImplicitRep
                 surface: name.into(),
                 march: match march {
                     MarchMethod::FixedStep { step } => format!("fixed_step {step}"),
-                    MarchMethod::Lipschitz if second_order => "lipschitz + second order (per-cell L, M)".into(),
+                    MarchMethod::Lipschitz if second_order => "lipschitz + second order (per-cell L, curvature)".into(),
                     MarchMethod::Lipschitz => "lipschitz (per-cell L)".into(),
                 },
                 refine: format!("{refine:?}").to_lowercase(),

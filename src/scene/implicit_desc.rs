@@ -133,7 +133,7 @@ pub struct ImplicitDesc {
     pub refine: Option<RefineKind>,
     /// Gradient source (default `analytic`).
     pub gradient: Option<GradientKind>,
-    /// Second-order steps from a bound on ‖∇²F‖ where lancer has one (default true).
+    /// Second-order steps from a range of the curvature of F where lancer has one (default true).
     pub second_order: Option<bool>,
     /// Accuracy of hit points in world units (default 1e-5 × the box diagonal).
     pub tolerance: Option<Spanned<Positive>>,

@@ -1,9 +1,9 @@
 //! Second-order interval arithmetic: a range of F, of its gradient and of its Hessian over a
 //! box, by forward-mode differentiation to second order (Griewank & Walther, ch. 13). The
-//! Hessian bound M ≥ max ‖∇²F‖ gives the marcher a quadratic lower bound along a ray,
-//! |F(t + s)| ≥ |F(t)| + sign(F)·F′(t)·s − ½·M‖d‖²·s², whose first root is a safe step that is
-//! exact for quadratics and far longer than |F|/L where F is smooth (the rays leaving a surface,
-//! above all).
+//! curvature range [k_lo, k_hi] ∋ uᵀ∇²F u (Gershgorin's discs, within ± the norm bound) gives the
+//! marcher a parabola bounding F along a ray, F(t + s) ≥ F(t) + F′(t)·s + ½·k_lo‖d‖²·s² where
+//! F > 0, whose first root is a safe step that is exact for quadrics and far longer than |F|/L
+//! where F is smooth (the rays leaving a surface, above all); see `marcher::curvature_step`.
 
 // The Hessian loops index the packed triangle by (i, j), as the formulas read.
 #![allow(clippy::needless_range_loop)]

@@ -85,7 +85,7 @@ pub struct ImplicitSettings {
     pub gradient: GradientMethod,
     /// Accuracy of hit points in world units.
     pub tolerance: f32,
-    /// Lipschitz marching also takes second-order steps where a Hessian bound is known.
+    /// Lipschitz marching also takes second-order steps where a curvature range is known.
     pub second_order: bool,
 }
 
