@@ -365,20 +365,29 @@ fn cornell_box_mean_matches_path_tracing() {
         s.set_resolution(32, 32);
         s
     };
+    // Measured: +0.44 % (gather), +0.38 % (direct map), −0.18 % (SPPM); the density estimates'
+    // blur at the box's corners is their bias.
+    means_match_path_tracing(
+        with,
+        &[
+            "type = \"photon\"\nphotons = 100000\nfinal_gather = 16\nmax_depth = 8",
+            "type = \"photon\"\nphotons = 200000\nfinal_gather = 0\nk = 100\nmax_depth = 8",
+            "type = \"sppm\"\nphotons = 20000\nmax_depth = 8",
+        ],
+    );
+}
+
+/// The image mean (red) of each integrator, 32 spp, within 1.5 % plus 3σ of the path tracer's
+/// (depth 8; the mean and its standard error over 8 seeds of 64 spp).
+fn means_match_path_tracing(with: impl Fn(&str) -> Scene, integrators: &[&str]) {
     let path = with("type = \"path\"\nmax_depth = 8");
     let means: Vec<f64> = (0..8)
         .map(|seed| render_scene(&path, 64, 2, seed).mean().0.x as f64)
         .collect();
     let (want, se) = mean_and_se(&means);
-    for integrator in [
-        "type = \"photon\"\nphotons = 100000\nfinal_gather = 16\nmax_depth = 8",
-        "type = \"photon\"\nphotons = 200000\nfinal_gather = 0\nk = 100\nmax_depth = 8",
-        "type = \"sppm\"\nphotons = 20000\nmax_depth = 8",
-    ] {
+    for integrator in integrators {
         let got = render_scene(&with(integrator), 32, 2, 1).mean().0.x as f64;
         eprintln!("{integrator}: {got} vs path {want} ± {se}");
-        // Measured: +0.44 % (gather), +0.38 % (direct map), −0.18 % (SPPM); the density
-        // estimates' blur at the box's corners is their bias. Allowed: 1.5 % plus 3σ.
         assert!(
             (got - want).abs() < 0.015 * want + 3.0 * se,
             "{integrator}: {got} vs path {want} ± {se}"
@@ -438,23 +447,14 @@ fn mixed_and_glossy_materials_match_path_tracing() {
         s.set_resolution(32, 32);
         s
     };
-    let path = with("type = \"path\"\nmax_depth = 8");
-    let means: Vec<f64> = (0..8)
-        .map(|seed| render_scene(&path, 64, 2, seed).mean().0.x as f64)
-        .collect();
-    let (want, se) = mean_and_se(&means);
-    for integrator in [
-        "type = \"photon\"\nphotons = 100000\nfinal_gather = 16\nmax_depth = 8",
-        "type = \"sppm\"\nphotons = 20000\nmax_depth = 8",
-    ] {
-        let got = render_scene(&with(integrator), 32, 2, 1).mean().0.x as f64;
-        eprintln!("{integrator}: {got} vs path {want} ± {se}");
-        // Measured: +0.45 % (photon), +0.21 % (SPPM). Allowed: 1.5 % plus 3σ.
-        assert!(
-            (got - want).abs() < 0.015 * want + 3.0 * se,
-            "{integrator}: {got} vs path {want} ± {se}"
-        );
-    }
+    // Measured: +0.45 % (photon), +0.21 % (SPPM).
+    means_match_path_tracing(
+        with,
+        &[
+            "type = \"photon\"\nphotons = 100000\nfinal_gather = 16\nmax_depth = 8",
+            "type = \"sppm\"\nphotons = 20000\nmax_depth = 8",
+        ],
+    );
 }
 
 #[test]
