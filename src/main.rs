@@ -114,6 +114,11 @@ struct BenchArgs {
     /// Timed repetitions of each ray set (the best is reported).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=100))]
     repeats: u32,
+    /// Moves and scales the mesh uniformly so that its bounding box is centred on the origin with
+    /// its longest side 2, the generated sphere's size: the fixed camera of the coherent ray set
+    /// (at z = 3, 40° wide) then sees a scan of any size, as it sees the sphere.
+    #[arg(long)]
+    fit: bool,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -430,6 +435,10 @@ fn run_bench(args: BenchArgs) -> Result<i32> {
     if mesh.indices.is_empty() {
         bail!("the mesh has no triangles");
     }
+    let mut mesh = mesh;
+    if args.fit {
+        fit_to_unit_cube(&mut mesh.positions);
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0) as usize)
         .build()
@@ -442,6 +451,24 @@ fn run_bench(args: BenchArgs) -> Result<i32> {
         Backend::Embree => bench_embree(&pool, mesh, args.repeats as usize)?,
     }
     Ok(0)
+}
+
+/// `bench-trace --fit`: maps the points' bounding box to one centred on the origin whose longest
+/// side is 2 (the same uniform scale on every axis).
+fn fit_to_unit_cube(points: &mut [[f32; 3]]) {
+    let (lo, hi) = points
+        .iter()
+        .fold(([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]), |(lo, hi), p| {
+            ([0, 1, 2].map(|a| lo[a].min(p[a])), [0, 1, 2].map(|a| hi[a].max(p[a])))
+        });
+    let longest = (0..3).map(|a| hi[a] - lo[a]).fold(0.0f32, f32::max);
+    if longest <= 0.0 || !longest.is_finite() {
+        return;
+    }
+    let (scale, centre) = (2.0 / longest, [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a])));
+    for p in points {
+        *p = [0, 1, 2].map(|a| (p[a] - centre[a]) * scale);
+    }
 }
 
 /// Why `--backend embree` cannot run in a build without the `embree` feature.
@@ -493,5 +520,20 @@ fn parse_seconds(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
         _ => Err(format!("expected a positive number of seconds, found `{s}`")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fit_to_unit_cube;
+
+    #[test]
+    fn fit_centres_the_box_and_scales_its_longest_side_to_2() {
+        let mut p = vec![[1.0, 0.0, 0.0], [3.0, 1.0, 0.5], [2.0, 0.5, 0.25]];
+        fit_to_unit_cube(&mut p);
+        assert_eq!(p, vec![[-1.0, -0.5, -0.25], [1.0, 0.5, 0.25], [0.0, 0.0, 0.0]]);
+        let mut flat = vec![[5.0, 5.0, 5.0]; 2];
+        fit_to_unit_cube(&mut flat);
+        assert_eq!(flat, vec![[5.0, 5.0, 5.0]; 2], "a point stays where it is");
     }
 }
