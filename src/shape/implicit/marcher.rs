@@ -166,7 +166,8 @@ impl Marcher<'_> {
             }
             let tn = t + step;
             let (fb, gb) = self.fd(tn);
-            self.witness(fa, fb, step);
+            // No gradient witness here: these steps cross empty cells too, while the warnings
+            // compare witnesses with the bound over the cells that may hold surface.
             if crosses(fa, fb) {
                 return Ok(Some((t, fa, tn, fb)));
             }
