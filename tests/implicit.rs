@@ -471,3 +471,33 @@ fn bad_implicit_shapes_give_located_errors() {
         assert!(msg.contains("bad.toml:"), "the error names the file and line: {msg}");
     }
 }
+
+/// F and λ·F have the same zero set: the unit sphere scaled by 1e-30 and by 1e30 (whose ‖∇F‖²
+/// underflows or overflows in f32) renders as the unscaled one, normals and shadows included.
+#[test]
+fn a_scaled_field_renders_like_the_unscaled_one() {
+    let render = |scale: &str| {
+        let shape = IMPLICIT
+            .replace("MAT", "white")
+            .replace(
+                "\"x^2 + y^2 + z^2 - 1\"",
+                &format!("\"(x^2 + y^2 + z^2 - 1) * {scale}\""),
+            )
+            .replace("lipschitz = 4.2\n", "");
+        render_scene(&scene(&format!("{HEAD}{shape}")), 4, 2, 0).pixels()
+    };
+    let base = render("1");
+    for scale in ["1e-30", "1e30"] {
+        let px = render(scale);
+        let differ = base
+            .iter()
+            .zip(&px)
+            .filter(|(a, b)| (a.0 - b.0).abs().max_element() > 0.01 * a.0.max_element().max(0.01))
+            .count();
+        eprintln!(
+            "scale {scale}: {differ} of {} pixels differ by more than 1 %",
+            base.len()
+        );
+        assert!(differ <= base.len() / 200, "scale {scale}: {differ} pixels differ");
+    }
+}

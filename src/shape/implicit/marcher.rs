@@ -17,9 +17,13 @@ pub type Bracket = (f32, f32, f32, f32);
 /// s = 2φ / (−φ′ + √(φ′² − 2cφ)), and ∞ where the parabola never reaches 0 (a convex bound on a
 /// ray that leaves the surface or passes it by). Exact for quadrics (c_lo = c_hi = F″); with
 /// c_lo = −M, c_hi = M (M ≥ ‖∇²F‖‖d‖²) it is the plain second-order step. 0 for NaN input.
+///
+/// Computed in f64: the formula is homogeneous in F, so a field scaled by 1e±30 has the same
+/// steps, while in f32 its φ′² would underflow (or overflow) and the step come out too long.
 #[inline]
 pub fn curvature_step(f: f32, df: f32, c_lo: f32, c_hi: f32) -> f32 {
     let (phi, dphi, c) = if f >= 0.0 { (f, df, c_lo) } else { (-f, -df, -c_hi) };
+    let (phi, dphi, c) = (phi as f64, dphi as f64, c as f64);
     if phi.is_nan() || phi <= 0.0 {
         return 0.0;
     }
@@ -33,7 +37,7 @@ pub fn curvature_step(f: f32, df: f32, c_lo: f32, c_hi: f32) -> f32 {
         }
     } else if dphi >= 0.0 {
         // Convex (or linear) bound on a ray moving away: the parabola only grows.
-        f32::INFINITY
+        f64::INFINITY
     } else if c == 0.0 {
         phi / -dphi
     } else {
@@ -41,7 +45,7 @@ pub fn curvature_step(f: f32, df: f32, c_lo: f32, c_hi: f32) -> f32 {
         // proving a grazing ray's short chord root-free.
         let disc = dphi * dphi - 2.0 * c * (1.0 - 1e-5) * phi;
         if disc < 0.0 {
-            f32::INFINITY
+            f64::INFINITY
         } else {
             2.0 * phi / (disc.sqrt() - dphi)
         }
@@ -49,7 +53,13 @@ pub fn curvature_step(f: f32, df: f32, c_lo: f32, c_hi: f32) -> f32 {
     if s.is_nan() {
         0.0
     } else {
-        s
+        // Rounded down to f32, so the step never grows past the f64 root.
+        let r = s as f32;
+        if r as f64 > s {
+            r.next_down()
+        } else {
+            r
+        }
     }
 }
 
@@ -373,6 +383,19 @@ mod tests {
                     !crate::shape::implicit::march::crosses(f(0.0), f(t)) || (t - s).abs() < 1e-3 * s.max(1.0),
                     "p {p} q {q} r {r} w {w} [{lo}, {hi}]: sign change at {t} before the step {s}"
                 );
+            }
+        }
+        // Homogeneous in F: a field scaled by 1e±30 has the same steps (in f32, φ′² would
+        // underflow or overflow).
+        for (f, df, lo, hi) in [
+            (0.3f32, -1.0f32, 1.0f32, 1.0f32),
+            (0.3, 0.5, -1.0, 3.0),
+            (-0.2, -0.7, -2.0, 2.0),
+        ] {
+            let s = curvature_step(f, df, lo, hi);
+            for k in [1e-30f32, 1e30] {
+                let sk = curvature_step(f * k, df * k, lo * k, hi * k);
+                assert!((sk - s).abs() <= 1e-5 * s, "scale {k}: {sk} against {s}");
             }
         }
         assert_eq!(curvature_step(f32::NAN, 1.0, -1.0, 1.0), 0.0);

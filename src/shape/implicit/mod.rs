@@ -407,13 +407,17 @@ impl Implicit {
         let local_ray = self.local_ray(ray);
         let p = local_ray.at(hit.t);
         let g = s.gradient(p);
-        let len = g.length();
-        s.note_gradient(len);
-        let n = if len > 0.0 && len.is_finite() {
-            g / len
+        // Normalised after dividing by the largest component: for a field scaled by 1e±30, g·g
+        // would underflow to 0 or overflow to ∞ in f32 and lose the normal.
+        let m = g.abs().max_element();
+        let (n, len) = if m > 0.0 && m.is_finite() {
+            let u = g / m;
+            let l = u.length();
+            (u / l, m * l)
         } else {
-            -local_ray.d.normalize()
+            (-local_ray.d.normalize(), m)
         };
+        s.note_gradient(len);
         let err = (hit.uv.x + s.settings.tolerance) * self.err_scale;
         let c = (p - s.bounds.center()).normalize_or(Vec3A::Z);
         let phi = c.z.atan2(c.x);
