@@ -501,3 +501,64 @@ fn a_scaled_field_renders_like_the_unscaled_one() {
         assert!(differ <= base.len() / 200, "scale {scale}: {differ} pixels differ");
     }
 }
+
+/// Signed-distance CSG marched with the tangent bound where a cell is proved convex (second
+/// order, the default) finds the same first hit as plain sphere tracing, from rays outside and
+/// rays leaving the surface, on the README's carved cube and smooth union; and rays leaving it
+/// take far fewer evaluations.
+#[test]
+fn convex_sdf_cells_march_like_sphere_tracing() {
+    let carved = r#"sdf = { type = "difference", children = [
+        { type = "intersection", children = [
+            { type = "rounded_box", size = [1.0, 1.0, 1.0], radius = 0.05 },
+            { type = "sphere", radius = 0.66 } ] },
+        { type = "cylinder", radius = 0.27, height = 1.4 },
+        { type = "cylinder", radius = 0.27, height = 1.4, to_world = [{ rotate = { axis = [1.0, 0.0, 0.0], angle = 90.0 } }] } ] }"#;
+    let blend = r#"sdf = { type = "smooth_union", radius = 0.1, children = [
+        { type = "sphere", radius = 0.6 },
+        { type = "box", size = [0.5, 0.5, 0.5], to_world = [{ translate = [0.5, 0.0, 0.0] }] } ] }"#;
+    for sdf in [carved, blend] {
+        let surface = |second_order: bool| {
+            let s = scene(&format!(
+                "{HEAD}\n[[shapes]]\ntype = \"implicit\"\nfield = \"sdf\"\nbounds = {{ min = [-1.2, -1.2, -1.2], max = [1.2, 1.2, 1.2] }}\ntolerance = 1e-6\nsecond_order = {second_order}\nmaterial = \"white\"\n{sdf}\n"
+            ));
+            let Shape::Implicit(imp) = &s.shapes[1] else {
+                panic!("the second shape is implicit")
+            };
+            imp.surface.clone()
+        };
+        let (fast, plain) = (surface(true), surface(false));
+        let mut rng = lancer::sampling::Rng::new(9, 9);
+        let (mut evals_fast, mut evals_plain, mut hits) = (0u64, 0u64, 0);
+        for i in 0..3000 {
+            let o = lancer::sampling::square_to_uniform_sphere(rng.uniform2()) * 3.0;
+            let target = lancer::sampling::square_to_uniform_sphere(rng.uniform2()) * 0.6;
+            let ray = Ray::new(o, (target - o).normalize());
+            let (a, b) = (
+                fast.march(&ray, f32::INFINITY, false),
+                plain.march(&ray, f32::INFINITY, false),
+            );
+            match (a.hit, b.hit) {
+                (Some((ta, _)), Some((tb, _))) => {
+                    assert!((ta - tb).abs() < 1e-4, "ray {i}: {ta} vs {tb}");
+                    hits += 1;
+                    // A ray leaving the hit point (offset by the tolerance), away from the camera.
+                    let p = ray.at(ta) - ray.d * 1e-5;
+                    let out = Ray::new(p, -ray.d);
+                    let (a, b) = (
+                        fast.march(&out, f32::INFINITY, true),
+                        plain.march(&out, f32::INFINITY, true),
+                    );
+                    assert_eq!(a.hit.is_some(), b.hit.is_some(), "ray {i} leaving");
+                    evals_fast += a.evals as u64;
+                    evals_plain += b.evals as u64;
+                }
+                (None, None) => {}
+                other => panic!("ray {i}: {other:?}"),
+            }
+        }
+        eprintln!("{hits} hits; rays leaving: {evals_fast} evaluations against {evals_plain}");
+        assert!(hits > 1000);
+        assert!(evals_fast * 3 < evals_plain * 2, "{evals_fast} against {evals_plain}");
+    }
+}

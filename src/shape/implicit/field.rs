@@ -116,9 +116,14 @@ impl Field {
 
     /// A guaranteed range [k_lo, k_hi] of the curvature uᵀ∇²F u along unit directions over a
     /// box, for the marcher's second-order steps (rounded outwards to f32); (−∞, ∞) where none is
-    /// known (only expressions bound their Hessian so far).
+    /// known. Expressions bound their interval Hessian; signed distances proved convex over the
+    /// box ([`SdfNode::convex_over`](super::sdf::SdfNode::convex_over)) give [0, ∞) (convexity
+    /// holds across their creases too, where the Hessian does not exist); a clip box, itself a
+    /// convex distance, keeps a convex field convex.
     pub fn curvature(&self, b: &Aabb) -> (f32, f32) {
         match self {
+            Field::Sdf(n) if n.convex_over(b.center(), 0.5 * b.extent().length()) => (0.0, f32::INFINITY),
+            Field::Clipped(f, _) if f.curvature(b).0 >= 0.0 => (0.0, f32::INFINITY),
             Field::Expression(prog) => {
                 let (lo, hi) = prog.curvature(b);
                 let (l, h) = (lo as f32, hi as f32);

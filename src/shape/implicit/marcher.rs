@@ -229,7 +229,7 @@ impl Marcher<'_> {
                 // cell's entry is the longer of |F|/L and the second-order step; the rest are
                 // first-order (near the surface both are short, and F alone is cheaper than F, F′).
                 let (c_lo, c_hi) = (cell_k.0 * dl2, cell_k.1 * dl2);
-                let (mut t, mut fa) = if second_order && c_lo.is_finite() && c_hi.is_finite() {
+                let (mut t, mut fa) = if second_order && (c_lo.is_finite() || c_hi.is_finite()) {
                     let (fa, ga) = match cache {
                         Some((tc, fc, Some(gc))) if tc == ta => (fc, gc),
                         _ => self.fd(ta),
@@ -249,7 +249,7 @@ impl Marcher<'_> {
                             None => bl,
                         } * dl;
                         let (b_lo, b_hi) = (bk.0 * dl2, bk.1 * dl2);
-                        let finite = b_lo.is_finite() && b_hi.is_finite();
+                        let finite = b_lo.is_finite() || b_hi.is_finite();
                         if let (true, Some((_, t_exit))) = (finite, bb.intersect(ray, t1)) {
                             let room = (t_exit - ta) * (1.0 - 1e-5);
                             let sb = (fa.abs() / lb).max(curvature_step(fa, ga, b_lo, b_hi)).min(room);

@@ -203,6 +203,55 @@ impl SdfNode {
     }
 }
 
+impl SdfNode {
+    /// True when the node's field is proved convex over the ball (`centre`, `radius`) (world
+    /// units): the signed distance of a convex set is convex (sphere, box, rounded box, capped
+    /// cylinder, capsule; not the torus), a rigid motion with uniform scale keeps it so, and so
+    /// does an intersection (a max of convex functions). Elsewhere in the tree the ball must lie
+    /// where one child decides the value: each node is 1-Lipschitz, so over the ball a child
+    /// ranges within its value at the centre ± the radius, and a union (or smooth union, with a
+    /// margin of the blend radius and the n·k/4 the folded blends may subtract) whose other
+    /// children stay above one child's range equals that child there; a difference is convex
+    /// where no subtracted child can reach the max. The marcher then bounds F along a ray from
+    /// below by its tangent, F(t + s) ≥ F(t) + F′(t)·s.
+    pub fn convex_over(&self, centre: Vec3A, radius: f32) -> bool {
+        match &self.xf {
+            None => self.convex_local(centre, radius),
+            Some(xf) => self.convex_local(xf.to_local.transform_point3a(centre), radius / xf.scale),
+        }
+    }
+
+    fn convex_local(&self, c: Vec3A, r: f32) -> bool {
+        // Each child's range over the ball, padded for the rounding of its evaluation.
+        let r = r * (1.0 + 1e-5) + 1e-6;
+        let d = |n: &SdfNode| n.eval(c).0;
+        match &self.kind {
+            SdfKind::Prim(p) => !matches!(p, SdfPrim::Torus { .. }),
+            SdfKind::Union(ch) => sole_minimum(ch, c, r, 0.0),
+            SdfKind::SmoothUnion(k, ch) => sole_minimum(ch, c, r, k * (1.0 + 0.25 * ch.len() as f32)),
+            SdfKind::Intersection(ch) => {
+                let lo_max = ch.iter().map(|n| d(n) - r).fold(f32::NEG_INFINITY, f32::max);
+                ch.iter().filter(|n| d(n) + r >= lo_max).all(|n| n.convex_over(c, r))
+            }
+            SdfKind::Difference(ch) => {
+                // max(a, −b, …) is a alone where every −b stays below a's range.
+                let lo_a = d(&ch[0]) - r;
+                ch[1..].iter().all(|n| -d(n) + r < lo_a) && ch[0].convex_over(c, r)
+            }
+        }
+    }
+}
+
+/// A union over a ball is convex when one child stays at least `margin` below every other one
+/// over the whole ball (so it alone is the value there) and is convex there itself.
+fn sole_minimum(ch: &[SdfNode], c: Vec3A, r: f32, margin: f32) -> bool {
+    let d: Vec<f32> = ch.iter().map(|n| n.eval(c).0).collect();
+    let Some((w, &dw)) = d.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)) else {
+        return false;
+    };
+    d.iter().enumerate().all(|(i, &di)| i == w || di - r >= dw + r + margin) && ch[w].convex_over(c, r)
+}
+
 fn fold(c: &[SdfNode], p: Vec3A, op: impl Fn((f32, Vec3A), (f32, Vec3A)) -> (f32, Vec3A)) -> (f32, Vec3A) {
     let first = c[0].eval(p);
     c[1..].iter().fold(first, |a, n| op(a, n.eval(p)))
@@ -289,6 +338,84 @@ mod tests {
                 }
             }
         }
+    }
+
+    fn at(x: f32, y: f32, z: f32, node: SdfNode) -> SdfNode {
+        SdfNode {
+            xf: Some(SdfTransform {
+                to_local: Affine3A::from_translation(glam::Vec3::new(-x, -y, -z)),
+                rot: Mat3A::IDENTITY,
+                scale: 1.0,
+            }),
+            kind: SdfKind::Union(vec![node]),
+        }
+    }
+
+    /// Where `convex_over` says so, F is convex on the ball: the midpoint of every sampled chord
+    /// lies below the chord (F(½(a + b)) ≤ ½(F(a) + F(b))); and the cases it must tell apart.
+    #[test]
+    fn convexity_is_proved_only_where_it_holds() {
+        let sphere = |r| prim(SdfPrim::Sphere { r });
+        let cube = prim(SdfPrim::Box {
+            half: Vec3A::splat(0.5),
+            r: 0.05,
+        });
+        let union = SdfNode {
+            xf: None,
+            kind: SdfKind::Union(vec![at(-0.6, 0.0, 0.0, sphere(0.4)), at(0.6, 0.0, 0.0, sphere(0.4))]),
+        };
+        let blend = SdfNode {
+            xf: None,
+            kind: SdfKind::SmoothUnion(
+                0.2,
+                vec![at(-0.6, 0.0, 0.0, sphere(0.4)), at(0.6, 0.0, 0.0, sphere(0.4))],
+            ),
+        };
+        let carved = SdfNode {
+            xf: None,
+            kind: SdfKind::Difference(vec![cube.clone(), at(0.5, 0.5, 0.5, sphere(0.3))]),
+        };
+        let torus = prim(SdfPrim::Torus { major: 0.6, minor: 0.2 });
+        assert!(sphere(0.5).convex_over(Vec3A::ZERO, 10.0));
+        assert!(!torus.convex_over(Vec3A::new(0.6, 0.0, 0.0), 0.01));
+        assert!(union.convex_over(Vec3A::new(-0.9, 0.0, 0.0), 0.1));
+        assert!(!union.convex_over(Vec3A::ZERO, 0.1), "both spheres may be nearest");
+        assert!(blend.convex_over(Vec3A::new(-1.0, 0.0, 0.0), 0.05));
+        assert!(
+            !blend.convex_over(Vec3A::new(0.0, 0.3, 0.0), 0.05),
+            "the blend is not convex"
+        );
+        assert!(carved.convex_over(Vec3A::new(-0.5, -0.5, 0.0), 0.1));
+        assert!(
+            !carved.convex_over(Vec3A::new(0.3, 0.3, 0.5), 0.1),
+            "near the carved hole"
+        );
+        let mut rng = crate::sampling::Rng::new(4, 4);
+        let mut proved = 0;
+        for node in [&union, &blend, &carved, &cube] {
+            for _ in 0..400 {
+                let c = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.4 - Vec3A::splat(1.2);
+                let r = 0.02 + 0.2 * rng.uniform();
+                if !node.convex_over(c, r) {
+                    continue;
+                }
+                proved += 1;
+                for _ in 0..20 {
+                    let mut pt = || {
+                        let u = crate::sampling::square_to_uniform_sphere(rng.uniform2());
+                        c + u * r * rng.uniform()
+                    };
+                    let (a, b) = (pt(), pt());
+                    let mid = node.eval(0.5 * (a + b)).0;
+                    let chord = 0.5 * (node.eval(a).0 + node.eval(b).0);
+                    assert!(
+                        mid <= chord + 1e-5,
+                        "{node:?} over ({c}, {r}): not convex between {a} and {b}"
+                    );
+                }
+            }
+        }
+        assert!(proved > 300, "only {proved} balls proved convex");
     }
 
     #[test]
