@@ -300,6 +300,14 @@ impl ImplicitSurface {
                 None => "lipschitz with per-cell bounds".to_string(),
             },
         };
+        let march = if matches!(self.settings.march, MarchMethod::Lipschitz)
+            && self.settings.second_order
+            && self.box_curvature.0 >= 0.0
+        {
+            format!("{march} (F is convex over the box: rays first step across it with the box's bounds)")
+        } else {
+            march
+        };
         format!(
             "{field}{clip}, bounds {:?} to {:?}; grid {}×{}×{}, {} of {} cells hold surface{}; max ‖∇F‖ ≤ {:.4} in those cells (interval bound, built in {:.3} s); march {march}, refine {}, gradient {}, tolerance {:e}",
             self.bounds.min.to_array(),
