@@ -1,9 +1,11 @@
 //! Binned SAH construction of [`Bvh`] (Wald 2007), parallel over subtrees with rayon.
 //!
 //! At every node the primitives' centroids are binned into 16 slabs along each axis, the
-//! surface area heuristic cost(split) = ½ + (A_L·N_L + A_R·N_R)/A is evaluated at the 15 bin
-//! boundaries of all three axes, and the node becomes a leaf when that is no cheaper than
-//! intersecting its N primitives (cost N) and N is small. Subtrees with many primitives are
+//! surface area heuristic cost(split) = 1 + (A_L·C(N_L) + A_R·C(N_R))/A is evaluated at the 15
+//! bin boundaries of all three axes, and the node becomes a leaf when that is no cheaper than
+//! intersecting its N primitives (cost C(N)) and N is small. C(N) = ⌈N/B⌉ counts the SIMD
+//! blocks of B primitives that are tested at once (B = 4 for triangle leaves, as in Embree's
+//! builders; B = 1 for primitives tested one by one). Subtrees with many primitives are
 //! built in parallel and spliced together; depth is capped so traversal stacks cannot overflow.
 
 use super::bvh::Node;
@@ -35,8 +37,9 @@ impl PrimRef {
 }
 
 /// Builds the binary tree over `bounds` (empty or non-finite boxes are left out); returns
-/// the nodes and the primitive indices in leaf order.
-pub fn build(bounds: &[Aabb]) -> (Vec<Node>, Vec<u32>) {
+/// the nodes and the primitive indices in leaf order. Leaves are costed in blocks of `block`
+/// primitives.
+pub fn build(bounds: &[Aabb], block: u32) -> (Vec<Node>, Vec<u32>) {
     let mut refs: Vec<PrimRef> = bounds
         .iter()
         .enumerate()
@@ -51,9 +54,24 @@ pub fn build(bounds: &[Aabb]) -> (Vec<Node>, Vec<u32>) {
         return (Vec::new(), Vec::new());
     }
     let mut nodes = Vec::with_capacity(2 * refs.len() / MAX_LEAF.min(4) + 1);
-    build_node(&mut refs, 0, 0, &mut nodes);
+    let cost = Cost { block: block.max(1) };
+    build_node(&mut refs, 0, 0, &mut nodes, cost);
     let order = refs.iter().map(|r| r.index).collect();
     (nodes, order)
+}
+
+/// The leaf cost model: primitives are intersected `block` at a time.
+#[derive(Clone, Copy, Debug)]
+struct Cost {
+    block: u32,
+}
+
+impl Cost {
+    /// Cost of intersecting `n` primitives, in units of one block test.
+    #[inline]
+    fn leaf(self, n: u32) -> f32 {
+        n.div_ceil(self.block) as f32
+    }
 }
 
 fn surface_area(min: Vec3A, max: Vec3A) -> f32 {
@@ -63,7 +81,7 @@ fn surface_area(min: Vec3A, max: Vec3A) -> f32 {
 
 /// Appends the subtree over `refs` (whose first element is primitive `base` of the final
 /// order) to `out`; node indices are relative to `out`'s start.
-fn build_node(refs: &mut [PrimRef], base: u32, depth: u32, out: &mut Vec<Node>) {
+fn build_node(refs: &mut [PrimRef], base: u32, depth: u32, out: &mut Vec<Node>, cost: Cost) {
     let (mut bmin, mut bmax) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
     let (mut cmin, mut cmax) = (bmin, bmax);
     for r in refs.iter() {
@@ -85,9 +103,9 @@ fn build_node(refs: &mut [PrimRef], base: u32, depth: u32, out: &mut Vec<Node>) 
     if n == 1 || depth >= MAX_DEPTH {
         return leaf(out);
     }
-    let split = find_split(refs, cmin, cmax, bmin, bmax);
+    let split = find_split(refs, cmin, cmax, bmin, bmax, cost);
     let mid = match split {
-        Some((axis, bin, cost)) if cost < n as f32 || n > MAX_LEAF => {
+        Some((axis, bin, c)) if c < cost.leaf(n as u32) || n > MAX_LEAF => {
             let scale = BINS as f32 / (cmax[axis] - cmin[axis]);
             let m = partition(refs, |r| bin_of(r.centroid()[axis], cmin[axis], scale) <= bin);
             (m, axis)
@@ -109,8 +127,8 @@ fn build_node(refs: &mut [PrimRef], base: u32, depth: u32, out: &mut Vec<Node>) 
     if n > PARALLEL_BELOW {
         let (mut lv, mut rv) = (Vec::new(), Vec::new());
         rayon::join(
-            || build_node(left, base, depth + 1, &mut lv),
-            || build_node(right, base + m as u32, depth + 1, &mut rv),
+            || build_node(left, base, depth + 1, &mut lv, cost),
+            || build_node(right, base + m as u32, depth + 1, &mut rv, cost),
         );
         let l_start = out.len() as u32;
         splice(out, &lv, l_start);
@@ -118,9 +136,9 @@ fn build_node(refs: &mut [PrimRef], base: u32, depth: u32, out: &mut Vec<Node>) 
         splice(out, &rv, r_start);
         out[me].offset = r_start;
     } else {
-        build_node(left, base, depth + 1, out);
+        build_node(left, base, depth + 1, out, cost);
         out[me].offset = out.len() as u32;
-        build_node(right, base + m as u32, depth + 1, out);
+        build_node(right, base + m as u32, depth + 1, out, cost);
     }
 }
 
@@ -141,7 +159,14 @@ fn bin_of(c: f32, min: f32, scale: f32) -> usize {
 }
 
 /// The best (axis, last bin of the left side, SAH cost in units of primitive intersections).
-fn find_split(refs: &[PrimRef], cmin: Vec3A, cmax: Vec3A, bmin: Vec3A, bmax: Vec3A) -> Option<(usize, usize, f32)> {
+fn find_split(
+    refs: &[PrimRef],
+    cmin: Vec3A,
+    cmax: Vec3A,
+    bmin: Vec3A,
+    bmax: Vec3A,
+    cost: Cost,
+) -> Option<(usize, usize, f32)> {
     let area = surface_area(bmin, bmax);
     let mut best: Option<(usize, usize, f32)> = None;
     for axis in 0..3 {
@@ -167,7 +192,7 @@ fn find_split(refs: &[PrimRef], cmin: Vec3A, cmax: Vec3A, bmin: Vec3A, bmax: Vec
             rmax = rmax.max(maxs[i]);
             rc += counts[i];
             right_cost[i - 1] = if rc > 0 {
-                surface_area(rmin, rmax) * rc as f32
+                surface_area(rmin, rmax) * cost.leaf(rc)
             } else {
                 0.0
             };
@@ -180,10 +205,10 @@ fn find_split(refs: &[PrimRef], cmin: Vec3A, cmax: Vec3A, bmin: Vec3A, bmax: Vec
             if lc == 0 || lc as usize == refs.len() {
                 continue;
             }
-            let cost =
-                TRAVERSAL_COST + (surface_area(lmin, lmax) * lc as f32 + right_cost[i]) / area.max(f32::MIN_POSITIVE);
-            if best.is_none_or(|b| cost < b.2) {
-                best = Some((axis, i, cost));
+            let c = TRAVERSAL_COST
+                + (surface_area(lmin, lmax) * cost.leaf(lc) + right_cost[i]) / area.max(f32::MIN_POSITIVE);
+            if best.is_none_or(|b| c < b.2) {
+                best = Some((axis, i, c));
             }
         }
     }

@@ -8,8 +8,10 @@
 //! intersects primitive `i`, so the same code serves the scene's shapes and each mesh's
 //! triangles, monomorphised (no dynamic dispatch).
 
-use super::wide::{self, Node4, WideRay, EMPTY};
+use super::leaf::Tri4;
+use super::wide::{self, Node4, WideRay};
 use crate::math::{Aabb, Ray, Vec3A};
+use std::mem::MaybeUninit;
 
 /// One node of the binary build tree: a box and either two children or a range of primitives.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,8 +60,10 @@ impl Node {
 pub struct Bvh {
     /// Wide nodes; the root is node 0 (absent when there is no primitive).
     pub nodes: Vec<Node4>,
-    /// Primitive indices in the order leaves reference them.
+    /// Primitive indices in the order leaves reference them (emptied by [`pack`](super::leaf::pack)).
     pub order: Vec<u32>,
+    /// For triangles: the SIMD blocks the leaves reference once [`pack`](super::leaf::pack)ed (else empty).
+    pub leaves: Vec<Tri4>,
 }
 
 /// Entries of the traversal stack: each wide node visited pushes at most three more than it
@@ -67,18 +71,26 @@ pub struct Bvh {
 const STACK: usize = 192;
 
 impl Bvh {
-    /// Builds the hierarchy over primitives with the given boxes (empty boxes are skipped).
+    /// Builds the hierarchy over primitives with the given boxes (empty boxes are skipped),
+    /// for primitives tested one at a time.
     pub fn build(bounds: &[Aabb]) -> Self {
-        let (binary, order) = super::build::build(bounds);
+        Self::build_blocked(bounds, 1)
+    }
+
+    /// Builds the hierarchy for primitives tested `block` at a time (4 for triangles that
+    /// [`pack`](super::leaf::pack) gathers into blocks): the SAH costs leaves per block.
+    pub fn build_blocked(bounds: &[Aabb], block: u32) -> Self {
+        let (binary, order) = super::build::build(bounds, block);
         Bvh {
             nodes: wide::collapse(&binary),
             order,
+            leaves: Vec::new(),
         }
     }
 
-    /// Bytes used by nodes and indices.
+    /// Bytes used by nodes, indices and triangle blocks.
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.len() * std::mem::size_of::<Node4>() + self.order.len() * 4
+        self.nodes.len() * std::mem::size_of::<Node4>() + self.order.len() * 4 + std::mem::size_of_val(&self.leaves[..])
     }
 
     /// Bounds of everything (empty when there is nothing).
@@ -86,105 +98,168 @@ impl Bvh {
         wide::bounds(&self.nodes)
     }
 
-    /// Closest hit: visits boxes near-to-far, calling `hit(prim, t_max)` for the primitives of
-    /// every leaf the ray reaches; `hit` returns the new closest distance when it finds a
-    /// nearer intersection, which then shrinks the search. Returns the final t_max.
-    #[inline]
-    #[allow(clippy::needless_range_loop)] // lanes index several parallel arrays
-    pub fn closest<F: FnMut(u32, f32) -> Option<f32>>(&self, ray: &Ray, mut t_max: f32, mut hit: F) -> f32 {
+    /// Closest hit: visits boxes near-to-far, calling `leaf(first, count, t_max)` for every
+    /// leaf the ray reaches (its primitives are [`Bvh::order`]`[first..first + count]`, or
+    /// whatever the caller packed there); `leaf` returns the new closest distance when it
+    /// finds a nearer intersection, which then shrinks the search. Returns the final t_max.
+    #[inline(always)]
+    pub fn closest_leaves<F: FnMut(u32, u32, f32) -> Option<f32>>(
+        &self,
+        ray: &Ray,
+        mut t_max: f32,
+        mut leaf: F,
+    ) -> f32 {
         if self.nodes.is_empty() {
             return t_max;
         }
         let r = WideRay::new(ray);
-        let mut stack = [(0.0f32, 0u32); STACK];
+        let mut stack = [const { MaybeUninit::<(f32, u32)>::uninit() }; STACK];
         let mut sp = 0usize;
         let mut node = 0u32;
-        loop {
-            let n = &self.nodes[node as usize];
-            let t = n.intersect(&r, t_max);
-            // Leaves are tested at once; interior children that the ray enters are collected.
+        'visit: loop {
+            debug_assert!((node as usize) < self.nodes.len());
+            // SAFETY: node 0 exists (checked above) and every interior child index written by
+            // `wide::collapse` is the index of a node it pushed.
+            let n = unsafe { self.nodes.get_unchecked(node as usize) };
+            let (mask, t) = n.hits(&r, t_max);
+            let interior = n.interior_mask();
+            // Leaves are tested at once, nearest first is not needed: t_max only shrinks.
+            let mut leaves = mask & !interior;
+            while leaves != 0 {
+                let lane = leaves.trailing_zeros() as usize;
+                leaves &= leaves - 1;
+                if t[lane] <= t_max {
+                    if let Some(th) = leaf(n.child[lane], n.count[lane], t_max) {
+                        t_max = th;
+                    }
+                }
+            }
+            // Interior children the ray enters before the (possibly shrunk) t_max.
+            let mut bits = mask & interior;
             let mut near = [(0.0f32, 0u32); 4];
             let mut k = 0;
-            for lane in 0..4 {
-                if t[lane] == f32::INFINITY {
-                    continue;
-                }
-                let count = n.count[lane];
-                if count == 0 {
+            while bits != 0 {
+                let lane = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                if t[lane] <= t_max {
                     near[k] = (t[lane], n.child[lane]);
                     k += 1;
-                } else if count != EMPTY && t[lane] <= t_max {
-                    let first = n.child[lane] as usize;
-                    for &prim in &self.order[first..first + count as usize] {
-                        if let Some(th) = hit(prim, t_max) {
-                            t_max = th;
+                }
+            }
+            match k {
+                0 => {}
+                1 => {
+                    node = near[0].1;
+                    continue 'visit;
+                }
+                2 => {
+                    // The nearer goes on, the farther waits.
+                    let (a, b) = if near[0].0 <= near[1].0 {
+                        (near[0], near[1])
+                    } else {
+                        (near[1], near[0])
+                    };
+                    debug_assert!(sp < STACK);
+                    // SAFETY: sp < STACK (see `STACK`).
+                    unsafe { stack.get_unchecked_mut(sp).write(b) };
+                    sp += 1;
+                    node = a.1;
+                    continue 'visit;
+                }
+                _ => {
+                    // Farthest first onto the stack, so the nearest pending pops first.
+                    let v = &mut near[..k];
+                    for i in 1..v.len() {
+                        let mut j = i;
+                        while j > 0 && v[j - 1].0 < v[j].0 {
+                            v.swap(j - 1, j);
+                            j -= 1;
                         }
                     }
-                }
-            }
-            // Continue with the nearest child; the others wait on the stack, farthest deepest.
-            if k > 1 {
-                let v = &mut near[..k];
-                for i in 1..v.len() {
-                    let mut j = i;
-                    while j > 0 && v[j - 1].0 < v[j].0 {
-                        v.swap(j - 1, j);
-                        j -= 1;
+                    for &e in &v[..k - 1] {
+                        debug_assert!(sp < STACK);
+                        // SAFETY: sp < STACK (see `STACK`).
+                        unsafe { stack.get_unchecked_mut(sp).write(e) };
+                        sp += 1;
                     }
+                    node = v[k - 1].1;
+                    continue 'visit;
                 }
-                for &e in &v[..k - 1] {
-                    stack[sp] = e;
-                    sp += 1;
-                }
-            }
-            if k > 0 && near[k - 1].0 <= t_max {
-                node = near[k - 1].1;
-                continue;
             }
             // Pop the nearest pending node still in reach.
-            loop {
-                if sp == 0 {
-                    return t_max;
-                }
+            while sp > 0 {
                 sp -= 1;
-                if stack[sp].0 <= t_max {
-                    break;
+                // SAFETY: entries below sp were written above.
+                let (te, ne) = unsafe { stack.get_unchecked(sp).assume_init() };
+                if te <= t_max {
+                    node = ne;
+                    continue 'visit;
                 }
             }
-            node = stack[sp].1;
+            return t_max;
         }
     }
 
-    /// Any hit: true as soon as `hit(prim, t_max)` reports an intersection (shadow rays).
+    /// Closest hit, one primitive at a time: [`Bvh::closest_leaves`] calling
+    /// `hit(prim, t_max)` for each primitive of a leaf.
     #[inline]
-    #[allow(clippy::needless_range_loop)] // lanes index several parallel arrays
-    pub fn any<F: FnMut(u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, mut hit: F) -> bool {
+    pub fn closest<F: FnMut(u32, f32) -> Option<f32>>(&self, ray: &Ray, t_max: f32, mut hit: F) -> f32 {
+        let order = &self.order;
+        self.closest_leaves(ray, t_max, |first, count, mut t_max| {
+            let mut found = None;
+            for &prim in &order[first as usize..(first + count) as usize] {
+                if let Some(th) = hit(prim, t_max) {
+                    t_max = th;
+                    found = Some(th);
+                }
+            }
+            found
+        })
+    }
+
+    /// Any hit: true as soon as `leaf(first, count, t_max)` reports an intersection in a leaf
+    /// the ray reaches (shadow rays); no ordering.
+    #[inline(always)]
+    pub fn any_leaves<F: FnMut(u32, u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, mut leaf: F) -> bool {
         if self.nodes.is_empty() {
             return false;
         }
         let r = WideRay::new(ray);
-        let mut stack = [0u32; STACK];
+        let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
+        stack[0].write(0);
         let mut sp = 1usize;
         while sp > 0 {
             sp -= 1;
-            let n = &self.nodes[stack[sp] as usize];
-            let t = n.intersect(&r, t_max);
-            for lane in 0..4 {
-                if t[lane] == f32::INFINITY {
-                    continue;
-                }
-                let count = n.count[lane];
-                if count == 0 {
-                    stack[sp] = n.child[lane];
+            // SAFETY: entries below the old sp were written; node indices are valid as in
+            // `closest_leaves`.
+            let n = unsafe { self.nodes.get_unchecked(stack.get_unchecked(sp).assume_init() as usize) };
+            let (mask, _) = n.hits(&r, t_max);
+            let interior = n.interior_mask();
+            let mut bits = mask;
+            while bits != 0 {
+                let lane = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                if interior & (1 << lane) != 0 {
+                    debug_assert!(sp < STACK);
+                    // SAFETY: sp < STACK (see `STACK`).
+                    unsafe { stack.get_unchecked_mut(sp).write(n.child[lane]) };
                     sp += 1;
-                } else if count != EMPTY {
-                    let first = n.child[lane] as usize;
-                    if self.order[first..first + count as usize].iter().any(|&p| hit(p, t_max)) {
-                        return true;
-                    }
+                } else if leaf(n.child[lane], n.count[lane], t_max) {
+                    return true;
                 }
             }
         }
         false
+    }
+
+    /// Any hit, one primitive at a time: true as soon as `hit(prim, t_max)` reports one.
+    #[inline]
+    pub fn any<F: FnMut(u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, mut hit: F) -> bool {
+        let order = &self.order;
+        self.any_leaves(ray, t_max, |first, count, t_max| {
+            order[first as usize..(first + count) as usize]
+                .iter()
+                .any(|&p| hit(p, t_max))
+        })
     }
 }

@@ -1,13 +1,17 @@
 //! Ray queries over all primitives of a scene: closest hit and any hit, through a bounding
 //! volume hierarchy (binned SAH build in `build.rs`, collapsed to 4-wide nodes in `wide.rs`,
 //! traversed in `bvh.rs`) over the bounded primitives, plus a list of the unbounded ones
-//! (infinite planes).
+//! (infinite planes). Meshes pack their triangles into SIMD leaf blocks (`leaf.rs`, tested
+//! lane-wise by `tri_simd.rs`).
 
 mod build;
 mod bvh;
+pub mod leaf;
+mod tri_simd;
 mod wide;
 
 pub use bvh::{Bvh, Node};
+pub use leaf::{LeafHit, Tri4};
 pub use wide::{Node4, WideRay};
 
 use crate::math::{Aabb, Ray};

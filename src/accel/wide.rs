@@ -34,61 +34,131 @@ impl Node4 {
         }
     }
 
-    /// Entry distances of the ray into the four child boxes (∞ where it misses or where the
-    /// entry lies beyond `t_max`). Written as four-lane loops with ordered comparisons so that
-    /// they compile to packed SSE/NEON min/max; NaNs from 0·∞ on a box face compare false and
-    /// drop out, as in the scalar slab test.
+    /// The slab test of the ray against the four child boxes: a bit mask of the children
+    /// entered before `t_max` (bit i for slot i, unused slots excluded) and the entry
+    /// distances (meaningful only where the bit is set). Kay & Kajiya slabs with ordered
+    /// min/max so that NaNs from 0·∞ on a box face drop out: SSE on x86-64 (part of the
+    /// baseline, no detection needed), four-lane loops elsewhere.
     #[inline(always)]
-    pub fn intersect(&self, r: &WideRay, t_max: f32) -> [f32; 4] {
+    pub fn hits(&self, r: &WideRay, t_max: f32) -> (u32, [f32; 4]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: SSE2 is part of the x86-64 baseline; the offsets in `r` are below 24 so
+            // every load stays inside `self.min`/`self.max` (24 aligned floats at offset 0).
+            unsafe { self.hits_sse(r, t_max) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            self.hits_portable(r, t_max)
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn hits_sse(&self, r: &WideRay, t_max: f32) -> (u32, [f32; 4]) {
+        use std::arch::x86_64::*;
+        let base = self as *const Node4 as *const f32;
+        let mut t0 = _mm_setzero_ps();
+        let mut t1 = _mm_set1_ps(t_max);
+        for axis in 0..3 {
+            let o = _mm_set1_ps(r.o[axis]);
+            let inv = _mm_set1_ps(r.inv[axis]);
+            let lo = _mm_load_ps(base.add(r.near[axis] as usize));
+            let hi = _mm_load_ps(base.add(r.far[axis] as usize));
+            // (p − o)·inv, not p·inv − o·inv: the latter cancels and would lose rays
+            // through box edges (and with them watertightness).
+            let near = _mm_mul_ps(_mm_sub_ps(lo, o), inv);
+            let far = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(hi, o), inv), _mm_set1_ps(ROUND_UP));
+            // maxps/minps return their second operand when either is NaN.
+            t0 = _mm_max_ps(near, t0);
+            t1 = _mm_min_ps(far, t1);
+        }
+        let count = _mm_load_si128(self.count.as_ptr() as *const __m128i);
+        let empty = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(count, _mm_set1_epi32(-1)))) as u32;
+        let mask = _mm_movemask_ps(_mm_cmple_ps(t0, t1)) as u32 & !empty;
+        let mut t = [0.0f32; 4];
+        _mm_storeu_ps(t.as_mut_ptr(), t0);
+        (mask, t)
+    }
+
+    /// [`Node4::hits`] as plain four-lane loops (the same operations in the same order).
+    #[inline(always)]
+    #[allow(dead_code)] // the reference for the SSE version, and the path on other targets
+    pub(crate) fn hits_portable(&self, r: &WideRay, t_max: f32) -> (u32, [f32; 4]) {
         let mut t0 = [0.0f32; 4];
         let mut t1 = [t_max; 4];
+        let flat: &[f32; 24] = bytemuck_floats(self);
         for axis in 0..3 {
             let (o, inv) = (r.o[axis], r.inv[axis]);
-            let (lo, hi) = if r.neg[axis] {
-                (&self.max[axis], &self.min[axis])
-            } else {
-                (&self.min[axis], &self.max[axis])
-            };
+            let lo = &flat[r.near[axis] as usize..r.near[axis] as usize + 4];
+            let hi = &flat[r.far[axis] as usize..r.far[axis] as usize + 4];
             for lane in 0..4 {
-                // (p − o)·inv, not p·inv − o·inv: the latter cancels and would lose rays
-                // through box edges (and with them watertightness).
                 let near = (lo[lane] - o) * inv;
                 let far = (hi[lane] - o) * inv * ROUND_UP;
                 t0[lane] = if near > t0[lane] { near } else { t0[lane] };
                 t1[lane] = if far < t1[lane] { far } else { t1[lane] };
             }
         }
-        let mut out = [f32::INFINITY; 4];
+        let mut mask = 0;
         for lane in 0..4 {
-            out[lane] = if t0[lane] <= t1[lane] { t0[lane] } else { f32::INFINITY };
+            if t0[lane] <= t1[lane] && self.count[lane] != EMPTY {
+                mask |= 1 << lane;
+            }
         }
-        out
+        (mask, t0)
     }
+
+    /// Bit i set when slot i holds an interior child.
+    #[inline(always)]
+    pub fn interior_mask(&self) -> u32 {
+        (self.count[0] == 0) as u32
+            | ((self.count[1] == 0) as u32) << 1
+            | ((self.count[2] == 0) as u32) << 2
+            | ((self.count[3] == 0) as u32) << 3
+    }
+}
+
+/// The 24 box coordinates of a node as one array (min x, y, z lanes, then max).
+#[inline(always)]
+fn bytemuck_floats(n: &Node4) -> &[f32; 24] {
+    // SAFETY: `Node4` is `repr(C)` and starts with `min: [[f32; 4]; 3]` followed directly by
+    // `max: [[f32; 4]; 3]` (no padding between f32 arrays), i.e. 24 consecutive f32.
+    unsafe { &*(n as *const Node4 as *const [f32; 24]) }
 }
 
 /// 1 + 2γ(3): keeps the far slab distance conservative under rounding (pbrt-v4 §6.8.2).
 const ROUND_UP: f32 = 1.0 + 2.0 * crate::math::gamma(3);
 
-/// A ray prepared for 4-wide box tests: origin, reciprocal direction, and which slab face is
-/// near on each axis.
+/// A ray prepared for 4-wide box tests: origin, reciprocal direction, and for each axis the
+/// offsets (in floats from the node's start) of the near and far slab planes, so that the
+/// test loads them without branching (Williams et al. 2005's sign trick).
 #[derive(Clone, Copy, Debug)]
 pub struct WideRay {
     o: [f32; 3],
     inv: [f32; 3],
-    neg: [bool; 3],
+    near: [u8; 3],
+    far: [u8; 3],
 }
 
 impl WideRay {
     /// Prepares `ray` (±∞ reciprocals for zero direction components are handled by the test).
     #[inline]
     pub fn new(ray: &Ray) -> Self {
-        let inv = ray.d.recip();
-        Self {
-            o: ray.o.to_array(),
-            inv: inv.to_array(),
+        let inv = ray.d.recip().to_array();
+        let mut near = [0u8; 3];
+        let mut far = [0u8; 3];
+        for axis in 0..3 {
             // The sign bit, not `d < 0`: a component of −0.0 has the reciprocal −∞, so its
             // slabs must be taken in the negative order too (else every box is missed).
-            neg: [inv.x < 0.0, inv.y < 0.0, inv.z < 0.0],
+            let neg = inv[axis] < 0.0;
+            let (lo, hi) = (4 * axis as u8, 12 + 4 * axis as u8);
+            (near[axis], far[axis]) = if neg { (hi, lo) } else { (lo, hi) };
+        }
+        Self {
+            o: ray.o.to_array(),
+            inv,
+            near,
+            far,
         }
     }
 }

@@ -2,8 +2,8 @@
 //! instance that uses the same file (two-level BVH: the scene's hierarchy holds instances,
 //! each instance traverses its mesh's hierarchy in object space).
 
-use super::{AreaSample, Geometry, ShapeHit, Triangle, TriangleRay};
-use crate::accel::Bvh;
+use super::{AreaSample, Geometry, ShapeHit, Triangle};
+use crate::accel::{leaf, Bvh};
 use crate::math::{gamma, Aabb, Ray, Transform, Vec2, Vec3A};
 use crate::mesh::TriangleMesh;
 use crate::sampling::{square_to_triangle, Distribution1D};
@@ -14,7 +14,7 @@ use std::sync::Arc;
 pub struct MeshData {
     /// Vertices, normals, uvs and triangles (reordered into leaf order).
     pub mesh: TriangleMesh,
-    /// Hierarchy over the triangles.
+    /// Hierarchy over the triangles, its leaves packed into SIMD blocks ([`leaf::pack`]).
     pub bvh: Bvh,
     /// Seconds spent building `bvh`.
     pub build_seconds: f64,
@@ -27,7 +27,7 @@ impl MeshData {
         let bounds: Vec<Aabb> = (0..mesh.indices.len())
             .map(|i| tri_of(&mesh, i as u32).bounds())
             .collect();
-        let mut bvh = Bvh::build(&bounds);
+        let mut bvh = Bvh::build_blocked(&bounds, 4);
         let order = std::mem::take(&mut bvh.order);
         mesh.indices = order.iter().map(|&i| mesh.indices[i as usize]).collect();
         if !mesh.face_materials.is_empty() {
@@ -35,6 +35,7 @@ impl MeshData {
         }
         bvh.order = (0..order.len() as u32).collect();
         renumber_vertices(&mut mesh);
+        leaf::pack(&mut bvh, |i| tri_of(&mesh, i).p);
         Self {
             mesh,
             bvh,
@@ -51,23 +52,17 @@ impl MeshData {
     /// Closest hit in object space.
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
-        let mut best = None;
-        let r = TriangleRay::new(ray);
-        self.bvh.closest(ray, t_max, |tri, t_max| {
-            let (t, uv) = self.triangle(tri).intersect_prepared(&r, t_max)?;
-            best = Some(ShapeHit { t, uv, sub: tri });
-            Some(t)
-        });
-        best
+        leaf::closest(&self.bvh, ray, t_max).map(|h| ShapeHit {
+            t: h.t,
+            uv: h.uv,
+            sub: h.prim,
+        })
     }
 
     /// Any hit in object space.
     #[inline]
     pub fn occludes(&self, ray: &Ray, t_max: f32) -> bool {
-        let r = TriangleRay::new(ray);
-        self.bvh.any(ray, t_max, |tri, t_max| {
-            self.triangle(tri).intersect_prepared(&r, t_max).is_some()
-        })
+        leaf::any(&self.bvh, ray, t_max)
     }
 
     /// Bytes of vertex, index and hierarchy data.

@@ -48,6 +48,28 @@ impl TriangleRay {
         }
     }
 
+    /// The origin.
+    #[inline(always)]
+    pub fn origin(&self) -> Vec3A {
+        self.o
+    }
+
+    /// The axes (kx, ky, kz) of the permutation: sheared coordinate i is taken from axis
+    /// `axes()[i]` (what [`TriangleRay::permute`] does), for SIMD tests that load whole
+    /// coordinate lanes instead of permuting each vertex.
+    #[inline(always)]
+    pub fn axes(&self) -> [usize; 3] {
+        const AXES: [[usize; 3]; 6] = [[1, 2, 0], [2, 1, 0], [2, 0, 1], [0, 2, 1], [0, 1, 2], [1, 0, 2]];
+        AXES[self.perm as usize % 6]
+    }
+
+    /// The shear (d[kx]/d[kz], d[ky]/d[kz], 1/d[kz]): a vertex q (relative to the origin,
+    /// permuted) maps to (q.x − s.x·q.z, q.y − s.y·q.z, s.z·q.z).
+    #[inline(always)]
+    pub fn shear_coefficients(&self) -> Vec3A {
+        self.s
+    }
+
     /// (v[kx], v[ky], v[kz]); the branch is the same for every triangle tested against this
     /// ray, so it is predicted.
     #[inline(always)]

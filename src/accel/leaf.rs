@@ -1,0 +1,277 @@
+//! Triangle leaves pre-gathered for SIMD tests, after Embree's `Triangle4` (Wald et al. 2014,
+//! "Embree: A Kernel Framework for Efficient CPU Ray Tracing"): the vertices of four triangles
+//! of one leaf stored as structure of arrays, so that a leaf costs no index indirection and no
+//! scattered vertex loads, and four (two blocks: eight, with AVX2) triangles are tested at
+//! once with the watertight test of Woop, Benthin & Wald 2013 done lane-wise (`tri_simd.rs`).
+//!
+//! [`pack`] rewrites the leaf children of a [`Bvh`]'s wide nodes so that `child` is the index
+//! of the leaf's first [`Tri4`] block in [`Bvh::leaves`] and `count` still its number of
+//! triangles; every leaf starts a new block (its last block is padded with NaN triangles,
+//! which never hit). The primitive order is then no longer needed and is dropped.
+
+use super::tri_simd::{self, SimdRay};
+use super::Bvh;
+use crate::math::{Ray, Vec2, Vec3A};
+use crate::shape::{Triangle, TriangleRay};
+
+/// Four triangles in SIMD layout (Embree's `Triangle4`, without precomputed edges: the
+/// watertight test needs the vertices themselves).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(16))]
+pub struct Tri4 {
+    /// Vertex coordinates: `p[vertex][axis][lane]`; NaN in padding lanes.
+    pub p: [[[f32; 4]; 3]; 3],
+    /// The triangle of each lane (`u32::MAX` in padding lanes).
+    pub prim: [u32; 4],
+}
+
+impl Tri4 {
+    /// A block of padding (NaN vertices never hit).
+    pub const PADDING: Tri4 = Tri4 {
+        p: [[[f32::NAN; 4]; 3]; 3],
+        prim: [u32::MAX; 4],
+    };
+
+    /// The triangle in `lane`.
+    #[inline]
+    pub fn triangle(&self, lane: usize) -> Triangle {
+        let v = |k: usize| Vec3A::new(self.p[k][0][lane], self.p[k][1][lane], self.p[k][2][lane]);
+        Triangle { p: [v(0), v(1), v(2)] }
+    }
+
+    fn set(&mut self, lane: usize, prim: u32, p: [Vec3A; 3]) {
+        for (k, v) in p.iter().enumerate() {
+            for axis in 0..3 {
+                self.p[k][axis][lane] = v[axis];
+            }
+        }
+        self.prim[lane] = prim;
+    }
+}
+
+/// A closest hit found in the leaves: distance, barycentrics (b1, b2) and triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeafHit {
+    /// Ray parameter of the hit.
+    pub t: f32,
+    /// Barycentrics (b1, b2) as [`Triangle::intersect`] gives them.
+    pub uv: Vec2,
+    /// The triangle (the index `pack`'s `triangle` function was given).
+    pub prim: u32,
+}
+
+/// Gathers the triangles of every leaf of `bvh` into [`Tri4`] blocks in [`Bvh::leaves`] (in
+/// the order of the leaves' first primitive, so neighbouring leaves stay neighbours in
+/// memory), points the leaf children at them and drops [`Bvh::order`]. `triangle(prim)` gives
+/// the vertices of primitive `prim`.
+pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
+    use rayon::prelude::*;
+    // (first primitive, node, lane) of every leaf child.
+    let mut leaves: Vec<(u32, u32, u8)> = Vec::new();
+    for (i, n) in bvh.nodes.iter().enumerate() {
+        for lane in 0..4 {
+            if n.count[lane] != 0 && n.count[lane] != super::wide::EMPTY {
+                leaves.push((n.child[lane], i as u32, lane as u8));
+            }
+        }
+    }
+    leaves.sort_unstable();
+    // Block offsets by prefix sum, then the blocks of each leaf filled in parallel.
+    let mut starts = Vec::with_capacity(leaves.len() + 1);
+    let mut total = 0u32;
+    for &(_, node, lane) in &leaves {
+        starts.push(total);
+        total += bvh.nodes[node as usize].count[lane as usize].div_ceil(4);
+    }
+    let mut blocks = vec![Tri4::PADDING; total as usize];
+    let mut rest: &mut [Tri4] = &mut blocks;
+    let mut jobs = Vec::with_capacity(leaves.len());
+    for &(first, node, lane) in &leaves {
+        let count = bvh.nodes[node as usize].count[lane as usize];
+        let (mine, tail) = rest.split_at_mut(count.div_ceil(4) as usize);
+        rest = tail;
+        jobs.push((first, count, mine));
+    }
+    let order = &bvh.order;
+    jobs.into_par_iter()
+        .with_min_len(1024)
+        .for_each(|(first, count, mine)| {
+            for i in 0..count {
+                let prim = order[(first + i) as usize];
+                mine[i as usize / 4].set(i as usize % 4, prim, triangle(prim));
+            }
+        });
+    for (&(_, node, lane), &start) in leaves.iter().zip(&starts) {
+        bvh.nodes[node as usize].child[lane as usize] = start;
+    }
+    bvh.leaves = blocks;
+    bvh.order = Vec::new();
+}
+
+/// Closest hit with 0 < t < t_max over the triangles of a [`pack`]ed hierarchy: the same
+/// hit (t, triangle, barycentrics) as testing each triangle with
+/// [`Triangle::intersect_prepared`], except that among hits at exactly the same distance
+/// the block's lowest lane wins. Uses AVX2 (eight triangles per test) where the CPU has it,
+/// detected at run time, SSE elsewhere on x86-64, scalar tests on other targets.
+#[inline]
+pub fn closest(bvh: &Bvh, ray: &Ray, t_max: f32) -> Option<LeafHit> {
+    let blocks = &bvh.leaves[..];
+    #[cfg(target_arch = "x86_64")]
+    {
+        if tri_simd::has_avx2() {
+            // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+            return unsafe { closest_avx2(bvh, blocks, ray, t_max) };
+        }
+    }
+    closest_with::<false>(bvh, blocks, ray, t_max)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn closest_avx2(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> Option<LeafHit> {
+    closest_with::<true>(bvh, blocks, ray, t_max)
+}
+
+/// The traversal, monomorphised for the AVX2 (`WIDE`) and baseline leaf tests.
+#[inline(always)]
+fn closest_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> Option<LeafHit> {
+    let tr = TriangleRay::new(ray);
+    let sr = SimdRay::new(&tr);
+    let mut best = None;
+    bvh.closest_leaves(ray, t_max, |first, count, t_max| {
+        let n = count.div_ceil(4) as usize;
+        let leaf = &blocks[first as usize..first as usize + n];
+        let h = tri_simd::closest_in::<WIDE>(leaf, &tr, &sr, t_max)?;
+        best = Some(h);
+        Some(h.t)
+    });
+    best
+}
+
+/// True when any triangle of a [`pack`]ed hierarchy is hit with 0 < t < t_max (shadow rays);
+/// the same answer as [`Triangle::intersect_prepared`] on each triangle.
+#[inline]
+pub fn any(bvh: &Bvh, ray: &Ray, t_max: f32) -> bool {
+    let blocks = &bvh.leaves[..];
+    #[cfg(target_arch = "x86_64")]
+    {
+        if tri_simd::has_avx2() {
+            // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+            return unsafe { any_avx2(bvh, blocks, ray, t_max) };
+        }
+    }
+    any_with::<false>(bvh, blocks, ray, t_max)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn any_avx2(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> bool {
+    any_with::<true>(bvh, blocks, ray, t_max)
+}
+
+#[inline(always)]
+fn any_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> bool {
+    let tr = TriangleRay::new(ray);
+    let sr = SimdRay::new(&tr);
+    bvh.any_leaves(ray, t_max, |first, count, t_max| {
+        let n = count.div_ceil(4) as usize;
+        tri_simd::any_in::<WIDE>(&blocks[first as usize..first as usize + n], &tr, &sr, t_max)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Rng;
+
+    /// `n` random triangles around the origin (of size `size`, some degenerate ones mixed in).
+    fn soup(seed: u64, n: usize, size: f32) -> Vec<[Vec3A; 3]> {
+        let mut rng = Rng::new(seed, 1);
+        let mut v = |s: f32| Vec3A::new(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5) * s;
+        (0..n)
+            .map(|i| {
+                let c = v(4.0);
+                let a = c + v(size);
+                if i % 17 == 0 {
+                    [a, a, c + v(size)] // degenerate: never hit
+                } else {
+                    [a, c + v(size), c + v(size)]
+                }
+            })
+            .collect()
+    }
+
+    fn brute(tris: &[[Vec3A; 3]], ray: &Ray, t_max: f32) -> Option<LeafHit> {
+        let r = TriangleRay::new(ray);
+        let mut best: Option<LeafHit> = None;
+        for (i, p) in tris.iter().enumerate() {
+            let t_max = best.map_or(t_max, |b| b.t);
+            if let Some((t, uv)) = (Triangle { p: *p }).intersect_prepared(&r, t_max) {
+                best = Some(LeafHit { t, uv, prim: i as u32 });
+            }
+        }
+        best
+    }
+
+    fn packed(tris: &[[Vec3A; 3]]) -> Bvh {
+        let bounds: Vec<_> = tris.iter().map(|p| Triangle { p: *p }.bounds()).collect();
+        let mut bvh = Bvh::build_blocked(&bounds, 4);
+        pack(&mut bvh, |i| tris[i as usize]);
+        bvh
+    }
+
+    #[test]
+    fn pack_holds_every_triangle_once_and_pads_with_nan() {
+        let tris = soup(1, 1000, 0.5);
+        let bvh = packed(&tris);
+        assert!(bvh.order.is_empty());
+        let blocks = &bvh.leaves;
+        let mut seen: Vec<u32> = blocks.iter().flat_map(|b| b.prim).filter(|&p| p != u32::MAX).collect();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..1000).collect::<Vec<_>>());
+        for b in blocks {
+            for lane in 0..4 {
+                if b.prim[lane] == u32::MAX {
+                    assert!(b.p.iter().flatten().all(|a| a[lane].is_nan()));
+                } else {
+                    assert_eq!(b.triangle(lane).p, tris[b.prim[lane] as usize]);
+                }
+            }
+        }
+    }
+
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 48, rng_seed: proptest::test_runner::RngSeed::Fixed(5), ..ProptestConfig::default() })]
+        /// The packed SIMD leaves (AVX2 where the CPU has it, and the baseline path always)
+        /// give exactly the brute-force scalar hit: same t, triangle and barycentrics, and the
+        /// same any-hit answer, for random triangle soups and rays.
+        #[test]
+        fn simd_leaves_match_scalar_triangles(seed in 0u64..1000, n in 1usize..400, size in 0.2f32..3.0) {
+            let tris = soup(seed, n, size);
+            let bvh = packed(&tris);
+            let blocks = &bvh.leaves[..];
+            let mut rng = Rng::new(seed, 2);
+            for i in 0..300 {
+                let o = Vec3A::new(rng.uniform() * 10.0 - 5.0, rng.uniform() * 10.0 - 5.0, rng.uniform() * 10.0 - 5.0);
+                // Some rays aimed exactly at vertices and edge midpoints.
+                let d = if i % 3 == 0 {
+                    let t = tris[rng.next_u32() as usize % n];
+                    let target = if i % 2 == 0 { t[0] } else { 0.5 * (t[1] + t[2]) };
+                    (target - o).normalize_or_zero()
+                } else {
+                    crate::sampling::square_to_uniform_sphere(rng.uniform2())
+                };
+                prop_assume!(d != Vec3A::ZERO);
+                let ray = Ray::new(o, d);
+                let t_max = if rng.uniform() < 0.3 { rng.uniform() * 6.0 } else { f32::INFINITY };
+                let expected = brute(&tris, &ray, t_max);
+                prop_assert_eq!(closest(&bvh, &ray, t_max), expected);
+                prop_assert_eq!(closest_with::<false>(&bvh, blocks, &ray, t_max), expected);
+                prop_assert_eq!(super::any(&bvh, &ray, t_max), expected.is_some());
+                prop_assert_eq!(super::any_with::<false>(&bvh, blocks, &ray, t_max), expected.is_some());
+            }
+        }
+    }
+}
