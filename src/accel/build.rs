@@ -1,38 +1,95 @@
-//! Binned SAH construction of [`Bvh`] (Wald 2007), parallel over subtrees with rayon.
+//! Binned SAH construction of [`Bvh`](super::Bvh) (Wald 2007, "On fast Construction of
+//! SAH-based Bounding Volume Hierarchies"), parallel over subtrees with rayon.
 //!
-//! At every node the primitives' centroids are binned into 16 slabs along each axis, the
-//! surface area heuristic cost(split) = 1 + (A_L·C(N_L) + A_R·C(N_R))/A is evaluated at the 15
-//! bin boundaries of all three axes, and the node becomes a leaf when that is no cheaper than
-//! intersecting its N primitives (cost C(N)) and N is small. C(N) = ⌈N/B⌉ counts the SIMD
-//! blocks of B primitives that are tested at once (B = 4 for triangle leaves, as in Embree's
-//! builders; B = 1 for primitives tested one by one). Subtrees with many primitives are
-//! built in parallel and spliced together; depth is capped so traversal stacks cannot overflow.
+//! At every node the primitives' centroids are binned into 16 slabs along each axis (one pass
+//! over the primitives for all three axes), the surface area heuristic
+//! cost(split) = 1 + (A_L·C(N_L) + A_R·C(N_R))/A is evaluated at the 15 bin boundaries of all
+//! three axes, and the node becomes a leaf when that is no cheaper than intersecting its N
+//! primitives (cost C(N)) and N is small. C(N) = ⌈N/B⌉ counts the SIMD blocks of B primitives
+//! that are tested at once (B = 4 for triangle leaves, as in Embree's builders; B = 1 for
+//! primitives tested one by one). The partition pass also computes both children's boxes and
+//! centroid bounds, so every node costs two passes over its primitives (bin, partition).
+//! Subtrees with many primitives are built in parallel and spliced together; depth is capped
+//! so traversal stacks cannot overflow.
 
 use super::bvh::Node;
-use crate::math::{Aabb, Vec3A};
+use crate::math::{Aabb, Vec3A, Vec4};
 
 const BINS: usize = 16;
 /// Leaves never hold more than this many primitives unless they cannot be split.
 const MAX_LEAF: usize = 8;
-/// Depth cap (bounds the traversal stacks: at most three pushes per level).
+/// Depth cap (bounds the traversal stacks: at most seven pushes per level).
 const MAX_DEPTH: u32 = 60;
 /// Subtrees with more primitives than this are built in parallel.
 const PARALLEL_BELOW: usize = 16 * 1024;
-/// Cost of visiting a node relative to intersecting a primitive: 1 (measured: smaller values
-/// make one-triangle leaves and deeper trees that trace no faster and take more memory).
+/// Cost of visiting a node relative to intersecting a primitive (block): 1 (measured:
+/// smaller values make one-triangle leaves and deeper trees that trace no faster and take
+/// more memory).
 const TRAVERSAL_COST: f32 = 1.0;
 
+/// A primitive's box, 32 bytes: the primitive's index rides in the w lane of `min`.
 #[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
 struct PrimRef {
-    min: Vec3A,
-    max: Vec3A,
-    index: u32,
+    min: Vec4,
+    max: Vec4,
 }
 
 impl PrimRef {
-    #[inline]
-    fn centroid(&self) -> Vec3A {
-        0.5 * (self.min + self.max)
+    #[inline(always)]
+    fn lo(&self) -> Vec3A {
+        Vec3A::from_vec4(self.min)
+    }
+
+    #[inline(always)]
+    fn hi(&self) -> Vec3A {
+        Vec3A::from_vec4(self.max)
+    }
+
+    #[inline(always)]
+    fn index(&self) -> u32 {
+        self.min.w.to_bits()
+    }
+
+    /// Twice the centroid (the factor ½ cancels in the binning).
+    #[inline(always)]
+    fn centroid2(&self) -> Vec3A {
+        self.lo() + self.hi()
+    }
+}
+
+/// A node's box and the bounds of its primitives' (doubled) centroids.
+#[derive(Clone, Copy, Debug)]
+struct Bounds {
+    bmin: Vec3A,
+    bmax: Vec3A,
+    cmin: Vec3A,
+    cmax: Vec3A,
+}
+
+impl Bounds {
+    const EMPTY: Bounds = Bounds {
+        bmin: Vec3A::INFINITY,
+        bmax: Vec3A::NEG_INFINITY,
+        cmin: Vec3A::INFINITY,
+        cmax: Vec3A::NEG_INFINITY,
+    };
+
+    #[inline(always)]
+    fn grow(&mut self, r: &PrimRef) {
+        self.bmin = self.bmin.min(r.lo());
+        self.bmax = self.bmax.max(r.hi());
+        let c = r.centroid2();
+        self.cmin = self.cmin.min(c);
+        self.cmax = self.cmax.max(c);
+    }
+
+    fn of(refs: &[PrimRef]) -> Bounds {
+        let mut b = Bounds::EMPTY;
+        for r in refs {
+            b.grow(r);
+        }
+        b
     }
 }
 
@@ -45,9 +102,8 @@ pub fn build(bounds: &[Aabb], block: u32) -> (Vec<Node>, Vec<u32>) {
         .enumerate()
         .filter(|(_, b)| !b.is_empty() && b.min.is_finite() && b.max.is_finite())
         .map(|(i, b)| PrimRef {
-            min: b.min,
-            max: b.max,
-            index: i as u32,
+            min: b.min.extend(f32::from_bits(i as u32)),
+            max: b.max.extend(0.0),
         })
         .collect();
     if refs.is_empty() {
@@ -55,8 +111,9 @@ pub fn build(bounds: &[Aabb], block: u32) -> (Vec<Node>, Vec<u32>) {
     }
     let mut nodes = Vec::with_capacity(2 * refs.len() / MAX_LEAF.min(4) + 1);
     let cost = Cost { block: block.max(1) };
-    build_node(&mut refs, 0, 0, &mut nodes, cost);
-    let order = refs.iter().map(|r| r.index).collect();
+    let b = Bounds::of(&refs);
+    build_node(&mut refs, b, 0, 0, &mut nodes, cost);
+    let order = refs.iter().map(|r| r.index()).collect();
     (nodes, order)
 }
 
@@ -74,61 +131,57 @@ impl Cost {
     }
 }
 
-fn surface_area(min: Vec3A, max: Vec3A) -> f32 {
+fn half_area(min: Vec3A, max: Vec3A) -> f32 {
     let d = (max - min).max(Vec3A::ZERO);
-    2.0 * (d.x * d.y + d.y * d.z + d.z * d.x)
+    d.x * d.y + d.y * d.z + d.z * d.x
 }
 
-/// Appends the subtree over `refs` (whose first element is primitive `base` of the final
-/// order) to `out`; node indices are relative to `out`'s start.
-fn build_node(refs: &mut [PrimRef], base: u32, depth: u32, out: &mut Vec<Node>, cost: Cost) {
-    let (mut bmin, mut bmax) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
-    let (mut cmin, mut cmax) = (bmin, bmax);
-    for r in refs.iter() {
-        bmin = bmin.min(r.min);
-        bmax = bmax.max(r.max);
-        let c = r.centroid();
-        cmin = cmin.min(c);
-        cmax = cmax.max(c);
-    }
+/// Appends the subtree over `refs` (bounded by `b`; its first element is primitive `base` of
+/// the final order) to `out`; node indices are relative to `out`'s start.
+fn build_node(refs: &mut [PrimRef], b: Bounds, base: u32, depth: u32, out: &mut Vec<Node>, cost: Cost) {
     let n = refs.len();
     let leaf = |out: &mut Vec<Node>| {
         out.push(Node {
-            min: bmin.to_array(),
+            min: b.bmin.to_array(),
             offset: base,
-            max: bmax.to_array(),
+            max: b.bmax.to_array(),
             count: n as u32,
         });
     };
     if n == 1 || depth >= MAX_DEPTH {
         return leaf(out);
     }
-    let split = find_split(refs, cmin, cmax, bmin, bmax, cost);
-    let mid = match split {
+    let split = find_split(refs, &b, cost);
+    let (m, axis, lb, rb) = match split {
         Some((axis, bin, c)) if c < cost.leaf(n as u32) || n > MAX_LEAF => {
-            let scale = BINS as f32 / (cmax[axis] - cmin[axis]);
-            let m = partition(refs, |r| bin_of(r.centroid()[axis], cmin[axis], scale) <= bin);
-            (m, axis)
+            let scale = BINS as f32 / (b.cmax[axis] - b.cmin[axis]);
+            match partition(refs, axis, bin, b.cmin[axis], scale) {
+                // Both sides are non-empty by construction of the split; halve if not.
+                (m, lb, rb) if m > 0 && m < n => (m, axis, lb, rb),
+                _ => (n / 2, 0, Bounds::of(&refs[..n / 2]), Bounds::of(&refs[n / 2..])),
+            }
         }
         Some(_) => return leaf(out),
         None if n <= MAX_LEAF => return leaf(out),
         // All centroids coincide: halve by count.
-        None => (n / 2, 0),
+        None => {
+            let m = n / 2;
+            (m, 0, Bounds::of(&refs[..m]), Bounds::of(&refs[m..]))
+        }
     };
-    let (m, axis) = mid;
     let me = out.len();
     out.push(Node {
-        min: bmin.to_array(),
+        min: b.bmin.to_array(),
         offset: 0,
-        max: bmax.to_array(),
+        max: b.bmax.to_array(),
         count: (axis as u32) << 30,
     });
     let (left, right) = refs.split_at_mut(m);
     if n > PARALLEL_BELOW {
         let (mut lv, mut rv) = (Vec::new(), Vec::new());
         rayon::join(
-            || build_node(left, base, depth + 1, &mut lv, cost),
-            || build_node(right, base + m as u32, depth + 1, &mut rv, cost),
+            || build_node(left, lb, base, depth + 1, &mut lv, cost),
+            || build_node(right, rb, base + m as u32, depth + 1, &mut rv, cost),
         );
         let l_start = out.len() as u32;
         splice(out, &lv, l_start);
@@ -136,9 +189,9 @@ fn build_node(refs: &mut [PrimRef], base: u32, depth: u32, out: &mut Vec<Node>, 
         splice(out, &rv, r_start);
         out[me].offset = r_start;
     } else {
-        build_node(left, base, depth + 1, out, cost);
+        build_node(left, lb, base, depth + 1, out, cost);
         out[me].offset = out.len() as u32;
-        build_node(right, base + m as u32, depth + 1, out, cost);
+        build_node(right, rb, base + m as u32, depth + 1, out, cost);
     }
 }
 
@@ -153,51 +206,56 @@ fn splice(out: &mut Vec<Node>, sub: &[Node], start: u32) {
     }));
 }
 
-#[inline]
+#[inline(always)]
 fn bin_of(c: f32, min: f32, scale: f32) -> usize {
     (((c - min) * scale) as usize).min(BINS - 1)
 }
 
-/// The best (axis, last bin of the left side, SAH cost in units of primitive intersections).
-fn find_split(
-    refs: &[PrimRef],
-    cmin: Vec3A,
-    cmax: Vec3A,
-    bmin: Vec3A,
-    bmax: Vec3A,
-    cost: Cost,
-) -> Option<(usize, usize, f32)> {
-    let area = surface_area(bmin, bmax);
+/// The best (axis, last bin of the left side, SAH cost in units of block intersections).
+fn find_split(refs: &[PrimRef], b: &Bounds, cost: Cost) -> Option<(usize, usize, f32)> {
+    let extent = b.cmax - b.cmin;
+    let usable = [0, 1, 2].map(|a| extent[a] > 0.0 && (BINS as f32 / extent[a]).is_finite());
+    if !usable.iter().any(|&u| u) {
+        return None;
+    }
+    // Unusable axes get scale 0: all their primitives land in bin 0 (and are skipped below).
+    let scale = Vec3A::from_array([0, 1, 2].map(|a| if usable[a] { BINS as f32 / extent[a] } else { 0.0 }));
+    let mut counts = [[0u32; BINS]; 3];
+    let mut mins = [[Vec3A::INFINITY; BINS]; 3];
+    let mut maxs = [[Vec3A::NEG_INFINITY; BINS]; 3];
+    for r in refs {
+        let (lo, hi) = (r.lo(), r.hi());
+        // Bin coordinates of all three axes at once, lane by lane the operations of `bin_of`
+        // (which the partition uses).
+        let f = (r.centroid2() - b.cmin) * scale;
+        for axis in 0..3 {
+            let k = (f[axis] as usize).min(BINS - 1);
+            counts[axis][k] += 1;
+            mins[axis][k] = mins[axis][k].min(lo);
+            maxs[axis][k] = maxs[axis][k].max(hi);
+        }
+    }
+    let area = half_area(b.bmin, b.bmax).max(f32::MIN_POSITIVE);
     let mut best: Option<(usize, usize, f32)> = None;
     for axis in 0..3 {
-        let extent = cmax[axis] - cmin[axis];
-        if extent.is_nan() || extent <= 0.0 || !extent.is_finite() {
+        if !usable[axis] {
             continue;
         }
-        let scale = BINS as f32 / extent;
-        let mut counts = [0u32; BINS];
-        let mut mins = [Vec3A::splat(f32::INFINITY); BINS];
-        let mut maxs = [Vec3A::splat(f32::NEG_INFINITY); BINS];
-        for r in refs {
-            let b = bin_of(r.centroid()[axis], cmin[axis], scale);
-            counts[b] += 1;
-            mins[b] = mins[b].min(r.min);
-            maxs[b] = maxs[b].max(r.max);
-        }
-        // Sweep from the right: area × count of bins i+1.. for every boundary i.
+        let (counts, mins, maxs) = (&counts[axis], &mins[axis], &maxs[axis]);
+        // Sweep from the right: area × cost of bins i+1.. for every boundary i.
         let mut right_cost = [0.0f32; BINS];
-        let (mut rmin, mut rmax, mut rc) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY), 0u32);
+        let (mut rmin, mut rmax, mut rc) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0u32);
         for i in (1..BINS).rev() {
             rmin = rmin.min(mins[i]);
             rmax = rmax.max(maxs[i]);
             rc += counts[i];
             right_cost[i - 1] = if rc > 0 {
-                surface_area(rmin, rmax) * cost.leaf(rc)
+                half_area(rmin, rmax) * cost.leaf(rc)
             } else {
                 0.0
             };
         }
-        let (mut lmin, mut lmax, mut lc) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY), 0u32);
+        let (mut lmin, mut lmax, mut lc) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0u32);
         for i in 0..BINS - 1 {
             lmin = lmin.min(mins[i]);
             lmax = lmax.max(maxs[i]);
@@ -205,8 +263,7 @@ fn find_split(
             if lc == 0 || lc as usize == refs.len() {
                 continue;
             }
-            let c = TRAVERSAL_COST
-                + (surface_area(lmin, lmax) * cost.leaf(lc) + right_cost[i]) / area.max(f32::MIN_POSITIVE);
+            let c = TRAVERSAL_COST + (half_area(lmin, lmax) * cost.leaf(lc) + right_cost[i]) / area;
             if best.is_none_or(|b| c < b.2) {
                 best = Some((axis, i, c));
             }
@@ -215,16 +272,23 @@ fn find_split(
     best
 }
 
-/// Moves the elements satisfying `left` to the front; returns how many there are.
-fn partition(refs: &mut [PrimRef], left: impl Fn(&PrimRef) -> bool) -> usize {
+/// Moves the primitives whose centroid bin on `axis` is at most `bin` to the front; returns
+/// how many there are and the bounds of both sides.
+fn partition(refs: &mut [PrimRef], axis: usize, bin: usize, cmin: f32, scale: f32) -> (usize, Bounds, Bounds) {
+    let (mut lb, mut rb) = (Bounds::EMPTY, Bounds::EMPTY);
     let (mut i, mut j) = (0, refs.len());
+    // Every element is classified exactly once: either it stays left of i, or it is swapped
+    // to j and never looked at again.
     while i < j {
-        if left(&refs[i]) {
+        let r = refs[i];
+        if bin_of(r.centroid2()[axis], cmin, scale) <= bin {
+            lb.grow(&r);
             i += 1;
         } else {
+            rb.grow(&r);
             j -= 1;
             refs.swap(i, j);
         }
     }
-    i
+    (i, lb, rb)
 }

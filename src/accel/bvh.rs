@@ -1,15 +1,15 @@
 //! A bounding volume hierarchy over primitives given by their boxes: built as a binary tree by
 //! binned SAH (Wald 2007, "On fast Construction of SAH-based Bounding Volume Hierarchies",
 //! `build.rs`), whose 32-byte nodes are stored depth-first (the left child follows its parent;
-//! interior nodes store the index of the right child), then collapsed into 4-wide nodes
-//! (`wide.rs`) that traversal tests four boxes at a time, near-to-far, with a shrinking t_max.
+//! interior nodes store the index of the right child), then collapsed into 8-wide nodes
+//! (`wide.rs`) that traversal tests eight boxes at a time, near-to-far, with a shrinking t_max.
 //!
 //! The hierarchy knows nothing about what a primitive is: traversal takes a closure that
 //! intersects primitive `i`, so the same code serves the scene's shapes and each mesh's
 //! triangles, monomorphised (no dynamic dispatch).
 
 use super::leaf::Tri4;
-use super::wide::{self, Node4, WideRay};
+use super::wide::{self, Node8, NodeHits, WideRay, WIDTH};
 use crate::math::{Aabb, Ray, Vec3A};
 use std::mem::MaybeUninit;
 
@@ -55,20 +55,21 @@ impl Node {
     }
 }
 
-/// The hierarchy: 4-wide nodes, and the primitive indices in leaf order.
+/// The hierarchy: 8-wide nodes, and the primitive indices in leaf order.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Bvh {
     /// Wide nodes; the root is node 0 (absent when there is no primitive).
-    pub nodes: Vec<Node4>,
+    pub nodes: Vec<Node8>,
     /// Primitive indices in the order leaves reference them (emptied by [`pack`](super::leaf::pack)).
     pub order: Vec<u32>,
     /// For triangles: the SIMD blocks the leaves reference once [`pack`](super::leaf::pack)ed (else empty).
     pub leaves: Vec<Tri4>,
 }
 
-/// Entries of the traversal stack: each wide node visited pushes at most three more than it
-/// pops, and the binary build tree is at most 60 deep, so 3·60 + 1 entries suffice.
-const STACK: usize = 192;
+/// Entries of the traversal stack: each wide node visited pushes at most seven more than it
+/// pops, and the binary build tree (so also the wide one) is at most 60 deep, so 7·60 + 1
+/// entries suffice.
+const STACK: usize = 7 * 60 + 8;
 
 impl Bvh {
     /// Builds the hierarchy over primitives with the given boxes (empty boxes are skipped),
@@ -90,7 +91,7 @@ impl Bvh {
 
     /// Bytes used by nodes, indices and triangle blocks.
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.len() * std::mem::size_of::<Node4>() + self.order.len() * 4 + std::mem::size_of_val(&self.leaves[..])
+        self.nodes.len() * std::mem::size_of::<Node8>() + self.order.len() * 4 + std::mem::size_of_val(&self.leaves[..])
     }
 
     /// Bounds of everything (empty when there is nothing).
@@ -103,7 +104,14 @@ impl Bvh {
     /// whatever the caller packed there); `leaf` returns the new closest distance when it
     /// finds a nearer intersection, which then shrinks the search. Returns the final t_max.
     #[inline(always)]
-    pub fn closest_leaves<F: FnMut(u32, u32, f32) -> Option<f32>>(
+    pub fn closest_leaves<F: FnMut(u32, u32, f32) -> Option<f32>>(&self, ray: &Ray, t_max: f32, leaf: F) -> f32 {
+        self.closest_leaves_with::<false, F>(ray, t_max, leaf)
+    }
+
+    /// [`Bvh::closest_leaves`] with the node test chosen by `AVX2`: set it only in code
+    /// compiled for AVX2 (`#[target_feature]`), called after run-time detection.
+    #[inline(always)]
+    pub(crate) fn closest_leaves_with<const AVX2: bool, F: FnMut(u32, u32, f32) -> Option<f32>>(
         &self,
         ray: &Ray,
         mut t_max: f32,
@@ -121,8 +129,7 @@ impl Bvh {
             // SAFETY: node 0 exists (checked above) and every interior child index written by
             // `wide::collapse` is the index of a node it pushed.
             let n = unsafe { self.nodes.get_unchecked(node as usize) };
-            let (mask, t) = n.hits(&r, t_max);
-            let interior = n.interior_mask();
+            let NodeHits { mask, interior, t } = n.hits::<AVX2>(&r, t_max);
             // Leaves are tested at once, nearest first is not needed: t_max only shrinks.
             let mut leaves = mask & !interior;
             while leaves != 0 {
@@ -136,7 +143,7 @@ impl Bvh {
             }
             // Interior children the ray enters before the (possibly shrunk) t_max.
             let mut bits = mask & interior;
-            let mut near = [(0.0f32, 0u32); 4];
+            let mut near = [(0.0f32, 0u32); WIDTH];
             let mut k = 0;
             while bits != 0 {
                 let lane = bits.trailing_zeros() as usize;
@@ -220,7 +227,19 @@ impl Bvh {
     /// Any hit: true as soon as `leaf(first, count, t_max)` reports an intersection in a leaf
     /// the ray reaches (shadow rays); no ordering.
     #[inline(always)]
-    pub fn any_leaves<F: FnMut(u32, u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, mut leaf: F) -> bool {
+    pub fn any_leaves<F: FnMut(u32, u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, leaf: F) -> bool {
+        self.any_leaves_with::<false, F>(ray, t_max, leaf)
+    }
+
+    /// [`Bvh::any_leaves`] with the node test chosen by `AVX2` (as in
+    /// [`Bvh::closest_leaves_with`]).
+    #[inline(always)]
+    pub(crate) fn any_leaves_with<const AVX2: bool, F: FnMut(u32, u32, f32) -> bool>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        mut leaf: F,
+    ) -> bool {
         if self.nodes.is_empty() {
             return false;
         }
@@ -233,8 +252,7 @@ impl Bvh {
             // SAFETY: entries below the old sp were written; node indices are valid as in
             // `closest_leaves`.
             let n = unsafe { self.nodes.get_unchecked(stack.get_unchecked(sp).assume_init() as usize) };
-            let (mask, _) = n.hits(&r, t_max);
-            let interior = n.interior_mask();
+            let NodeHits { mask, interior, .. } = n.hits::<AVX2>(&r, t_max);
             let mut bits = mask;
             while bits != 0 {
                 let lane = bits.trailing_zeros() as usize;

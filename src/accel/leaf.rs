@@ -69,7 +69,7 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
     // (first primitive, node, lane) of every leaf child.
     let mut leaves: Vec<(u32, u32, u8)> = Vec::new();
     for (i, n) in bvh.nodes.iter().enumerate() {
-        for lane in 0..4 {
+        for lane in 0..super::WIDTH {
             if n.count[lane] != 0 && n.count[lane] != super::wide::EMPTY {
                 leaves.push((n.child[lane], i as u32, lane as u8));
             }
@@ -138,7 +138,7 @@ fn closest_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: 
     let tr = TriangleRay::new(ray);
     let sr = SimdRay::new(&tr);
     let mut best = None;
-    bvh.closest_leaves(ray, t_max, |first, count, t_max| {
+    bvh.closest_leaves_with::<WIDE, _>(ray, t_max, |first, count, t_max| {
         let n = count.div_ceil(4) as usize;
         let leaf = &blocks[first as usize..first as usize + n];
         let h = tri_simd::closest_in::<WIDE>(leaf, &tr, &sr, t_max)?;
@@ -173,7 +173,7 @@ fn any_avx2(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> bool {
 fn any_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> bool {
     let tr = TriangleRay::new(ray);
     let sr = SimdRay::new(&tr);
-    bvh.any_leaves(ray, t_max, |first, count, t_max| {
+    bvh.any_leaves_with::<WIDE, _>(ray, t_max, |first, count, t_max| {
         let n = count.div_ceil(4) as usize;
         tri_simd::any_in::<WIDE>(&blocks[first as usize..first as usize + n], &tr, &sr, t_max)
     })

@@ -1,5 +1,5 @@
 //! Ray queries over all primitives of a scene: closest hit and any hit, through a bounding
-//! volume hierarchy (binned SAH build in `build.rs`, collapsed to 4-wide nodes in `wide.rs`,
+//! volume hierarchy (binned SAH build in `build.rs`, collapsed to 8-wide nodes in `wide.rs`,
 //! traversed in `bvh.rs`) over the bounded primitives, plus a list of the unbounded ones
 //! (infinite planes). Meshes pack their triangles into SIMD leaf blocks (`leaf.rs`, tested
 //! lane-wise by `tri_simd.rs`).
@@ -12,7 +12,7 @@ mod wide;
 
 pub use bvh::{Bvh, Node};
 pub use leaf::{LeafHit, Tri4};
-pub use wide::{Node4, WideRay};
+pub use wide::{Node8, NodeHits, WideRay, WIDTH};
 
 use crate::math::{Aabb, Ray};
 use crate::shape::{Hit, Shape};

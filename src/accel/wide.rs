@@ -1,51 +1,73 @@
-//! The 4-wide BVH that traversal uses: the binary SAH tree collapsed so that every node holds
-//! up to four children whose boxes are tested together (structure of arrays, one SIMD lane
-//! per child; the four-lane loops below compile to SSE on any x86-64 and to NEON on ARM, so
-//! no run-time CPU detection is needed). Collapsing follows Wald et al. 2008 ("Getting rid of
-//! packets"): a node repeatedly adopts the grandchildren of its largest-area interior child.
+//! The 8-wide BVH that traversal uses: the binary SAH tree collapsed so that every node holds
+//! up to eight children whose boxes are tested together (structure of arrays, one SIMD lane
+//! per child, 256 bytes: four cache lines). With AVX2 (detected at run time by the callers,
+//! see `leaf.rs`) the eight slab tests are one register per axis; without it they run as two
+//! SSE halves on any x86-64, and as plain lane loops elsewhere. Embree's BVH8 has the same
+//! shape. Collapsing follows Wald et al. 2008 ("Getting rid of packets"): a node repeatedly
+//! adopts the grandchildren of its largest-area interior child.
 
 use super::bvh::Node;
 use crate::math::{Aabb, Ray, Vec3A};
 
-/// A node with four child slots; box coordinates in lanes, one lane per child.
+/// Children per wide node.
+pub const WIDTH: usize = 8;
+
+/// A node with eight child slots; box coordinates in lanes, one lane per child.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(C, align(32))]
-pub struct Node4 {
+#[repr(C, align(64))]
+pub struct Node8 {
     /// Lower corners: x, y, z lanes.
-    pub min: [[f32; 4]; 3],
+    pub min: [[f32; WIDTH]; 3],
     /// Upper corners.
-    pub max: [[f32; 4]; 3],
-    /// Interior child: node index. Leaf child: first primitive in the order array.
-    pub child: [u32; 4],
+    pub max: [[f32; WIDTH]; 3],
+    /// Interior child: node index. Leaf child: first primitive in the order array (or first
+    /// triangle block, once packed).
+    pub child: [u32; WIDTH],
     /// 0 for an interior child, the primitive count for a leaf, `EMPTY` for an unused slot.
-    pub count: [u32; 4],
+    pub count: [u32; WIDTH],
 }
 
 /// Marks an unused child slot (its box is empty, so it is never entered).
 pub const EMPTY: u32 = u32::MAX;
 
-impl Node4 {
+/// What a node test gives traversal: which children are entered, which of them are interior,
+/// and the entry distances.
+#[derive(Clone, Copy, Debug)]
+pub struct NodeHits {
+    /// Bit i: child i is entered before t_max (unused slots never are).
+    pub mask: u32,
+    /// Bit i: child i is an interior node.
+    pub interior: u32,
+    /// Entry distances (meaningful where `mask` is set).
+    pub t: [f32; WIDTH],
+}
+
+impl Node8 {
     fn empty() -> Self {
-        Node4 {
-            min: [[f32::INFINITY; 4]; 3],
-            max: [[f32::NEG_INFINITY; 4]; 3],
-            child: [0; 4],
-            count: [EMPTY; 4],
+        Node8 {
+            min: [[f32::INFINITY; WIDTH]; 3],
+            max: [[f32::NEG_INFINITY; WIDTH]; 3],
+            child: [0; WIDTH],
+            count: [EMPTY; WIDTH],
         }
     }
 
-    /// The slab test of the ray against the four child boxes: a bit mask of the children
-    /// entered before `t_max` (bit i for slot i, unused slots excluded) and the entry
-    /// distances (meaningful only where the bit is set). Kay & Kajiya slabs with ordered
-    /// min/max so that NaNs from 0·∞ on a box face drop out: SSE on x86-64 (part of the
-    /// baseline, no detection needed), four-lane loops elsewhere.
+    /// The slab test (Kay & Kajiya) of the ray against the eight child boxes, with ordered
+    /// min/max so that NaNs from 0·∞ on a box face drop out. `AVX2` selects the one-register
+    /// version: set it only in code compiled for AVX2 (callers detect it at run time).
     #[inline(always)]
-    pub fn hits(&self, r: &WideRay, t_max: f32) -> (u32, [f32; 4]) {
+    pub fn hits<const AVX2: bool>(&self, r: &WideRay, t_max: f32) -> NodeHits {
         #[cfg(target_arch = "x86_64")]
         {
-            // SAFETY: SSE2 is part of the x86-64 baseline; the offsets in `r` are below 24 so
-            // every load stays inside `self.min`/`self.max` (24 aligned floats at offset 0).
-            unsafe { self.hits_sse(r, t_max) }
+            if AVX2 {
+                // SAFETY: only instantiated with AVX2 inside functions compiled for AVX2,
+                // which are called after run-time detection; the offsets in `r` keep the loads
+                // inside `min`/`max` (48 floats at offset 0, 32-byte aligned rows).
+                unsafe { self.hits_avx2(r, t_max) }
+            } else {
+                // SAFETY: SSE2 is part of the x86-64 baseline; loads as above.
+                unsafe { self.hits_sse(r, t_max) }
+            }
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
@@ -54,82 +76,114 @@ impl Node4 {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    unsafe fn hits_sse(&self, r: &WideRay, t_max: f32) -> (u32, [f32; 4]) {
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn hits_avx2(&self, r: &WideRay, t_max: f32) -> NodeHits {
         use std::arch::x86_64::*;
-        let base = self as *const Node4 as *const f32;
-        let mut t0 = _mm_setzero_ps();
-        let mut t1 = _mm_set1_ps(t_max);
+        let base = self as *const Node8 as *const f32;
+        let mut t0 = _mm256_setzero_ps();
+        let mut t1 = _mm256_set1_ps(t_max);
         for axis in 0..3 {
-            let o = _mm_set1_ps(r.o[axis]);
-            let inv = _mm_set1_ps(r.inv[axis]);
-            let lo = _mm_load_ps(base.add(r.near[axis] as usize));
-            let hi = _mm_load_ps(base.add(r.far[axis] as usize));
+            let o = _mm256_set1_ps(r.o[axis]);
+            let inv = _mm256_set1_ps(r.inv[axis]);
+            let lo = _mm256_load_ps(base.add(r.near[axis] as usize));
+            let hi = _mm256_load_ps(base.add(r.far[axis] as usize));
             // (p − o)·inv, not p·inv − o·inv: the latter cancels and would lose rays
             // through box edges (and with them watertightness).
-            let near = _mm_mul_ps(_mm_sub_ps(lo, o), inv);
-            let far = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(hi, o), inv), _mm_set1_ps(ROUND_UP));
+            let near = _mm256_mul_ps(_mm256_sub_ps(lo, o), inv);
+            let far = _mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(hi, o), inv), _mm256_set1_ps(ROUND_UP));
             // maxps/minps return their second operand when either is NaN.
-            t0 = _mm_max_ps(near, t0);
-            t1 = _mm_min_ps(far, t1);
+            t0 = _mm256_max_ps(near, t0);
+            t1 = _mm256_min_ps(far, t1);
         }
-        let count = _mm_load_si128(self.count.as_ptr() as *const __m128i);
-        let empty = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(count, _mm_set1_epi32(-1)))) as u32;
-        let mask = _mm_movemask_ps(_mm_cmple_ps(t0, t1)) as u32 & !empty;
-        let mut t = [0.0f32; 4];
-        _mm_storeu_ps(t.as_mut_ptr(), t0);
-        (mask, t)
+        let count = _mm256_load_si256(self.count.as_ptr() as *const __m256i);
+        let empty = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(count, _mm256_set1_epi32(-1)))) as u32;
+        let interior =
+            _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(count, _mm256_setzero_si256()))) as u32;
+        let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, t1)) as u32 & !empty;
+        let mut t = [0.0f32; WIDTH];
+        _mm256_storeu_ps(t.as_mut_ptr(), t0);
+        NodeHits { mask, interior, t }
     }
 
-    /// [`Node4::hits`] as plain four-lane loops (the same operations in the same order).
+    #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    #[allow(dead_code)] // the reference for the SSE version, and the path on other targets
-    pub(crate) fn hits_portable(&self, r: &WideRay, t_max: f32) -> (u32, [f32; 4]) {
-        let mut t0 = [0.0f32; 4];
-        let mut t1 = [t_max; 4];
-        let flat: &[f32; 24] = bytemuck_floats(self);
+    unsafe fn hits_sse(&self, r: &WideRay, t_max: f32) -> NodeHits {
+        use std::arch::x86_64::*;
+        let base = self as *const Node8 as *const f32;
+        let mut out = NodeHits {
+            mask: 0,
+            interior: 0,
+            t: [0.0; WIDTH],
+        };
+        for half in 0..2 {
+            let mut t0 = _mm_setzero_ps();
+            let mut t1 = _mm_set1_ps(t_max);
+            for axis in 0..3 {
+                let o = _mm_set1_ps(r.o[axis]);
+                let inv = _mm_set1_ps(r.inv[axis]);
+                let lo = _mm_load_ps(base.add(r.near[axis] as usize + 4 * half));
+                let hi = _mm_load_ps(base.add(r.far[axis] as usize + 4 * half));
+                let near = _mm_mul_ps(_mm_sub_ps(lo, o), inv);
+                let far = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(hi, o), inv), _mm_set1_ps(ROUND_UP));
+                t0 = _mm_max_ps(near, t0);
+                t1 = _mm_min_ps(far, t1);
+            }
+            let count = _mm_load_si128(self.count.as_ptr().add(4 * half) as *const __m128i);
+            let empty = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(count, _mm_set1_epi32(-1)))) as u32;
+            let interior = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(count, _mm_setzero_si128()))) as u32;
+            let mask = _mm_movemask_ps(_mm_cmple_ps(t0, t1)) as u32 & !empty;
+            out.mask |= mask << (4 * half);
+            out.interior |= interior << (4 * half);
+            _mm_storeu_ps(out.t.as_mut_ptr().add(4 * half), t0);
+        }
+        out
+    }
+
+    /// [`Node8::hits`] as plain lane loops (the same operations in the same order).
+    #[inline(always)]
+    #[cfg_attr(all(target_arch = "x86_64", not(test)), allow(dead_code))]
+    pub(crate) fn hits_portable(&self, r: &WideRay, t_max: f32) -> NodeHits {
+        let mut t0 = [0.0f32; WIDTH];
+        let mut t1 = [t_max; WIDTH];
+        let flat = floats(self);
         for axis in 0..3 {
             let (o, inv) = (r.o[axis], r.inv[axis]);
-            let lo = &flat[r.near[axis] as usize..r.near[axis] as usize + 4];
-            let hi = &flat[r.far[axis] as usize..r.far[axis] as usize + 4];
-            for lane in 0..4 {
+            let lo = &flat[r.near[axis] as usize..r.near[axis] as usize + WIDTH];
+            let hi = &flat[r.far[axis] as usize..r.far[axis] as usize + WIDTH];
+            for lane in 0..WIDTH {
                 let near = (lo[lane] - o) * inv;
                 let far = (hi[lane] - o) * inv * ROUND_UP;
                 t0[lane] = if near > t0[lane] { near } else { t0[lane] };
                 t1[lane] = if far < t1[lane] { far } else { t1[lane] };
             }
         }
-        let mut mask = 0;
-        for lane in 0..4 {
+        let (mut mask, mut interior) = (0, 0);
+        for lane in 0..WIDTH {
             if t0[lane] <= t1[lane] && self.count[lane] != EMPTY {
                 mask |= 1 << lane;
             }
+            if self.count[lane] == 0 {
+                interior |= 1 << lane;
+            }
         }
-        (mask, t0)
-    }
-
-    /// Bit i set when slot i holds an interior child.
-    #[inline(always)]
-    pub fn interior_mask(&self) -> u32 {
-        (self.count[0] == 0) as u32
-            | ((self.count[1] == 0) as u32) << 1
-            | ((self.count[2] == 0) as u32) << 2
-            | ((self.count[3] == 0) as u32) << 3
+        NodeHits { mask, interior, t: t0 }
     }
 }
 
-/// The 24 box coordinates of a node as one array (min x, y, z lanes, then max).
+/// The 48 box coordinates of a node as one array (min x, y, z lanes, then max).
 #[inline(always)]
-fn bytemuck_floats(n: &Node4) -> &[f32; 24] {
-    // SAFETY: `Node4` is `repr(C)` and starts with `min: [[f32; 4]; 3]` followed directly by
-    // `max: [[f32; 4]; 3]` (no padding between f32 arrays), i.e. 24 consecutive f32.
-    unsafe { &*(n as *const Node4 as *const [f32; 24]) }
+#[cfg_attr(all(target_arch = "x86_64", not(test)), allow(dead_code))]
+fn floats(n: &Node8) -> &[f32; 6 * WIDTH] {
+    // SAFETY: `Node8` is `repr(C)` and starts with `min: [[f32; 8]; 3]` followed directly by
+    // `max: [[f32; 8]; 3]` (no padding between f32 arrays), i.e. 48 consecutive f32.
+    unsafe { &*(n as *const Node8 as *const [f32; 6 * WIDTH]) }
 }
 
 /// 1 + 2γ(3): keeps the far slab distance conservative under rounding (pbrt-v4 §6.8.2).
 const ROUND_UP: f32 = 1.0 + 2.0 * crate::math::gamma(3);
 
-/// A ray prepared for 4-wide box tests: origin, reciprocal direction, and for each axis the
+/// A ray prepared for wide box tests: origin, reciprocal direction, and for each axis the
 /// offsets (in floats from the node's start) of the near and far slab planes, so that the
 /// test loads them without branching (Williams et al. 2005's sign trick).
 #[derive(Clone, Copy, Debug)]
@@ -151,7 +205,7 @@ impl WideRay {
             // The sign bit, not `d < 0`: a component of −0.0 has the reciprocal −∞, so its
             // slabs must be taken in the negative order too (else every box is missed).
             let neg = inv[axis] < 0.0;
-            let (lo, hi) = (4 * axis as u8, 12 + 4 * axis as u8);
+            let (lo, hi) = ((WIDTH * axis) as u8, (3 * WIDTH + WIDTH * axis) as u8);
             (near[axis], far[axis]) = if neg { (hi, lo) } else { (lo, hi) };
         }
         Self {
@@ -163,20 +217,20 @@ impl WideRay {
     }
 }
 
-/// Collapses a binary tree (root at 0) into 4-wide nodes (root at 0).
-pub fn collapse(binary: &[Node]) -> Vec<Node4> {
+/// Collapses a binary tree (root at 0) into 8-wide nodes (root at 0).
+pub fn collapse(binary: &[Node]) -> Vec<Node8> {
     let mut out = Vec::with_capacity(binary.len() / 2 + 1);
     if binary.is_empty() {
         return out;
     }
     if binary[0].is_leaf() {
         // A single leaf: a root with one leaf child.
-        let mut n = Node4::empty();
+        let mut n = Node8::empty();
         set_child(&mut n, 0, &binary[0], 0, binary[0].prim_count());
         out.push(n);
         return out;
     }
-    out.push(Node4::empty());
+    out.push(Node8::empty());
     collapse_into(binary, 0, 0, &mut out);
     out
 }
@@ -190,7 +244,7 @@ fn area(n: &Node) -> f32 {
     d.x * d.y + d.y * d.z + d.z * d.x
 }
 
-fn set_child(w: &mut Node4, lane: usize, n: &Node, child: u32, count: u32) {
+fn set_child(w: &mut Node8, lane: usize, n: &Node, child: u32, count: u32) {
     for axis in 0..3 {
         w.min[axis][lane] = n.min[axis];
         w.max[axis][lane] = n.max[axis];
@@ -200,9 +254,9 @@ fn set_child(w: &mut Node4, lane: usize, n: &Node, child: u32, count: u32) {
 }
 
 /// Fills wide node `w` from the interior binary node `b`, then its interior children.
-fn collapse_into(binary: &[Node], b: usize, w: usize, out: &mut Vec<Node4>) {
+fn collapse_into(binary: &[Node], b: usize, w: usize, out: &mut Vec<Node8>) {
     let mut kids: Vec<usize> = children(binary, b).to_vec();
-    while kids.len() < 4 {
+    while kids.len() < WIDTH {
         // Open the interior child with the largest surface area.
         let Some((k, _)) = kids
             .iter()
@@ -222,7 +276,7 @@ fn collapse_into(binary: &[Node], b: usize, w: usize, out: &mut Vec<Node4>) {
             set_child(&mut out[w], lane, n, n.offset, n.prim_count());
         } else {
             let idx = out.len();
-            out.push(Node4::empty());
+            out.push(Node8::empty());
             set_child(&mut out[w], lane, n, idx as u32, 0);
             pending.push((c, idx));
         }
@@ -233,10 +287,10 @@ fn collapse_into(binary: &[Node], b: usize, w: usize, out: &mut Vec<Node4>) {
 }
 
 /// Bounds of a wide root.
-pub fn bounds(nodes: &[Node4]) -> Aabb {
+pub fn bounds(nodes: &[Node8]) -> Aabb {
     let Some(n) = nodes.first() else { return Aabb::EMPTY };
     let mut b = Aabb::EMPTY;
-    for lane in 0..4 {
+    for lane in 0..WIDTH {
         if n.count[lane] != EMPTY {
             b = b.union(&Aabb {
                 min: Vec3A::new(n.min[0][lane], n.min[1][lane], n.min[2][lane]),
@@ -245,4 +299,65 @@ pub fn bounds(nodes: &[Node4]) -> Aabb {
         }
     }
     b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Rng;
+
+    /// The SSE and AVX2 node tests agree exactly with the plain lane loops: same entered
+    /// children, same interior mask, same entry distances, including axis-parallel rays
+    /// (±0 direction components) and rays starting on box faces.
+    #[test]
+    fn simd_node_tests_match_the_lane_loops() {
+        let mut rng = Rng::new(4, 4);
+        let mut u = move || rng.uniform();
+        for i in 0..20_000 {
+            let mut n = Node8::empty();
+            for lane in 0..WIDTH {
+                if (i + lane) % 7 == 3 {
+                    continue; // an unused slot
+                }
+                for axis in 0..3 {
+                    let a = u() * 4.0 - 2.0;
+                    n.min[axis][lane] = a;
+                    n.max[axis][lane] = a + u();
+                }
+                n.count[lane] = (lane % 3) as u32;
+                n.child[lane] = lane as u32;
+            }
+            let mut o = Vec3A::new(u(), u(), u()) * 6.0 - Vec3A::splat(3.0);
+            if i % 11 == 0 {
+                o.x = n.min[0][0]; // on a face
+            }
+            let mut d = crate::sampling::square_to_uniform_sphere(crate::math::Vec2::new(u(), u()));
+            match i % 13 {
+                0 => d.x = 0.0,
+                1 => d.y = -0.0,
+                2 => (d.x, d.z) = (0.0, -0.0),
+                _ => {}
+            }
+            let r = WideRay::new(&Ray::new(o, d));
+            let t_max = if i % 3 == 0 { u() * 5.0 } else { f32::INFINITY };
+            let want = n.hits_portable(&r, t_max);
+            let check = |got: NodeHits, what: &str| {
+                assert_eq!((got.mask, got.interior), (want.mask, want.interior), "{what}, case {i}");
+                for lane in 0..WIDTH {
+                    if want.mask & (1 << lane) != 0 {
+                        assert_eq!(got.t[lane].to_bits(), want.t[lane].to_bits(), "{what}, case {i}");
+                    }
+                }
+            };
+            #[cfg(target_arch = "x86_64")]
+            {
+                check(n.hits::<false>(&r, t_max), "SSE");
+                if crate::accel::tri_simd::has_avx2() {
+                    // SAFETY: AVX2 was detected.
+                    check(unsafe { n.hits_avx2(&r, t_max) }, "AVX2");
+                }
+            }
+            check(n.hits_portable(&r, t_max), "portable");
+        }
+    }
 }
