@@ -1,8 +1,8 @@
 //! Binned SAH construction of [`Bvh`](super::Bvh) (Wald 2007, "On fast Construction of
 //! SAH-based Bounding Volume Hierarchies"), parallel over subtrees with rayon.
 //!
-//! At every node the primitives' centroids are binned into 16 slabs along each axis (one pass
-//! over the primitives for all three axes), the surface area heuristic
+//! At every node the primitives' centroids are binned into 32 slabs along each axis (16 in
+//! nodes of at most 4096 primitives; one pass over the primitives for all three axes), the surface area heuristic
 //! cost(split) = 1 + (A_L·C(N_L) + A_R·C(N_R))/A is evaluated at the 15 bin boundaries of all
 //! three axes, and the node becomes a leaf when that is no cheaper than intersecting its N
 //! primitives (cost C(N)) and N is small. C(N) = ⌈N/B⌉ counts the SIMD blocks of B primitives
@@ -15,7 +15,11 @@
 use super::bvh::Node;
 use crate::math::{Aabb, Vec3A, Vec4};
 
-const BINS: usize = 16;
+/// Bins per axis for nodes with more than `FINE_ABOVE` primitives (where the tree's quality
+/// is decided), and for the others (where the per-node sweep over the bins dominates).
+const FINE_BINS: usize = 32;
+const COARSE_BINS: usize = 16;
+const FINE_ABOVE: usize = 4096;
 /// Leaves never hold more than this many primitives unless they cannot be split.
 const MAX_LEAF: usize = 8;
 /// Depth cap (bounds the traversal stacks: at most seven pushes per level).
@@ -151,11 +155,16 @@ fn build_node(refs: &mut [PrimRef], b: Bounds, base: u32, depth: u32, out: &mut 
     if n == 1 || depth >= MAX_DEPTH {
         return leaf(out);
     }
-    let split = find_split(refs, &b, cost);
+    let bins = if n > FINE_ABOVE { FINE_BINS } else { COARSE_BINS };
+    let split = if bins == FINE_BINS {
+        find_split::<FINE_BINS>(refs, &b, cost)
+    } else {
+        find_split::<COARSE_BINS>(refs, &b, cost)
+    };
     let (m, axis, lb, rb) = match split {
         Some((axis, bin, c)) if c < cost.leaf(n as u32) || n > MAX_LEAF => {
-            let scale = BINS as f32 / (b.cmax[axis] - b.cmin[axis]);
-            match partition(refs, axis, bin, b.cmin[axis], scale) {
+            let scale = bins as f32 / (b.cmax[axis] - b.cmin[axis]);
+            match partition(refs, axis, bin, b.cmin[axis], scale, bins) {
                 // Both sides are non-empty by construction of the split; halve if not.
                 (m, lb, rb) if m > 0 && m < n => (m, axis, lb, rb),
                 _ => (n / 2, 0, Bounds::of(&refs[..n / 2]), Bounds::of(&refs[n / 2..])),
@@ -207,12 +216,12 @@ fn splice(out: &mut Vec<Node>, sub: &[Node], start: u32) {
 }
 
 #[inline(always)]
-fn bin_of(c: f32, min: f32, scale: f32) -> usize {
-    (((c - min) * scale) as usize).min(BINS - 1)
+fn bin_of(c: f32, min: f32, scale: f32, bins: usize) -> usize {
+    (((c - min) * scale) as usize).min(bins - 1)
 }
 
 /// The best (axis, last bin of the left side, SAH cost in units of block intersections).
-fn find_split(refs: &[PrimRef], b: &Bounds, cost: Cost) -> Option<(usize, usize, f32)> {
+fn find_split<const BINS: usize>(refs: &[PrimRef], b: &Bounds, cost: Cost) -> Option<(usize, usize, f32)> {
     let extent = b.cmax - b.cmin;
     let usable = [0, 1, 2].map(|a| extent[a] > 0.0 && (BINS as f32 / extent[a]).is_finite());
     if !usable.iter().any(|&u| u) {
@@ -274,14 +283,21 @@ fn find_split(refs: &[PrimRef], b: &Bounds, cost: Cost) -> Option<(usize, usize,
 
 /// Moves the primitives whose centroid bin on `axis` is at most `bin` to the front; returns
 /// how many there are and the bounds of both sides.
-fn partition(refs: &mut [PrimRef], axis: usize, bin: usize, cmin: f32, scale: f32) -> (usize, Bounds, Bounds) {
+fn partition(
+    refs: &mut [PrimRef],
+    axis: usize,
+    bin: usize,
+    cmin: f32,
+    scale: f32,
+    bins: usize,
+) -> (usize, Bounds, Bounds) {
     let (mut lb, mut rb) = (Bounds::EMPTY, Bounds::EMPTY);
     let (mut i, mut j) = (0, refs.len());
     // Every element is classified exactly once: either it stays left of i, or it is swapped
     // to j and never looked at again.
     while i < j {
         let r = refs[i];
-        if bin_of(r.centroid2()[axis], cmin, scale) <= bin {
+        if bin_of(r.centroid2()[axis], cmin, scale, bins) <= bin {
             lb.grow(&r);
             i += 1;
         } else {

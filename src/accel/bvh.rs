@@ -71,6 +71,20 @@ pub struct Bvh {
 /// entries suffice.
 const STACK: usize = 7 * 60 + 8;
 
+/// Hints the CPU to load `lines` cache lines from `p` (no effect where unsupported; never
+/// faults, whatever the address).
+#[inline(always)]
+fn prefetch<T>(p: *const T, lines: usize) {
+    #[cfg(target_arch = "x86_64")]
+    for i in 0..lines {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        // SAFETY: prefetching is a hint; it does not access memory architecturally.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>((p as *const i8).wrapping_add(64 * i)) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (p, lines);
+}
+
 impl Bvh {
     /// Builds the hierarchy over primitives with the given boxes (empty boxes are skipped),
     /// for primitives tested one at a time.
@@ -130,6 +144,19 @@ impl Bvh {
             // `wide::collapse` is the index of a node it pushed.
             let n = unsafe { self.nodes.get_unchecked(node as usize) };
             let NodeHits { mask, interior, t } = n.hits::<AVX2>(&r, t_max);
+            // Ask for every child entered now, so that its cache lines load while the leaves
+            // are tested and the nearest child is chosen (memory latency dominates).
+            let mut bits = mask;
+            while bits != 0 {
+                let lane = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                if interior & (1 << lane) != 0 {
+                    prefetch(self.nodes.as_ptr().wrapping_add(n.child[lane] as usize), 4);
+                } else if !self.leaves.is_empty() {
+                    let blocks = n.count[lane].div_ceil(4).min(2) as usize;
+                    prefetch(self.leaves.as_ptr().wrapping_add(n.child[lane] as usize), 3 * blocks);
+                }
+            }
             // Leaves are tested at once, nearest first is not needed: t_max only shrinks.
             let mut leaves = mask & !interior;
             while leaves != 0 {

@@ -9,10 +9,10 @@ use crate::mesh::TriangleMesh;
 use crate::sampling::{square_to_triangle, Distribution1D};
 use std::sync::Arc;
 
-/// A loaded mesh with its hierarchy; triangles are stored in the hierarchy's leaf order.
+/// A loaded mesh with its hierarchy (whose leaves hold copies of the triangles' vertices).
 #[derive(Debug)]
 pub struct MeshData {
-    /// Vertices, normals, uvs and triangles (reordered into leaf order).
+    /// Vertices, normals, uvs and triangles, in the file's order.
     pub mesh: TriangleMesh,
     /// Hierarchy over the triangles, its leaves packed into SIMD blocks ([`leaf::pack`]).
     pub bvh: Bvh,
@@ -21,20 +21,15 @@ pub struct MeshData {
 }
 
 impl MeshData {
-    /// Builds the hierarchy over `mesh` and reorders its triangles to match.
-    pub fn new(mut mesh: TriangleMesh) -> Self {
+    /// Builds the hierarchy over `mesh`; its triangles are gathered into the hierarchy's SIMD
+    /// leaf blocks, so the mesh itself keeps its order (hits name triangles by their index in
+    /// `mesh.indices`).
+    pub fn new(mesh: TriangleMesh) -> Self {
         let start = std::time::Instant::now();
         let bounds: Vec<Aabb> = (0..mesh.indices.len())
             .map(|i| tri_of(&mesh, i as u32).bounds())
             .collect();
         let mut bvh = Bvh::build_blocked(&bounds, 4);
-        let order = std::mem::take(&mut bvh.order);
-        mesh.indices = order.iter().map(|&i| mesh.indices[i as usize]).collect();
-        if !mesh.face_materials.is_empty() {
-            mesh.face_materials = order.iter().map(|&i| mesh.face_materials[i as usize]).collect();
-        }
-        bvh.order = (0..order.len() as u32).collect();
-        renumber_vertices(&mut mesh);
         leaf::pack(&mut bvh, |i| tri_of(&mesh, i).p);
         Self {
             mesh,
@@ -239,39 +234,5 @@ fn world_triangle(data: &MeshData, t: &Transform, i: u32) -> Triangle {
     let tri = data.triangle(i);
     Triangle {
         p: tri.p.map(|p| t.point(p)),
-    }
-}
-
-/// Renumbers vertices in the order the (leaf-ordered) triangles first use them, so that the
-/// vertices of neighbouring leaves are neighbours in memory (fewer cache misses per ray).
-fn renumber_vertices(mesh: &mut TriangleMesh) {
-    let n = mesh.positions.len();
-    let mut new_index = vec![u32::MAX; n];
-    let mut order = Vec::with_capacity(n);
-    for tri in mesh.indices.iter_mut() {
-        for v in tri.iter_mut() {
-            let slot = &mut new_index[*v as usize];
-            if *slot == u32::MAX {
-                *slot = order.len() as u32;
-                order.push(*v);
-            }
-            *v = *slot;
-        }
-    }
-    // Vertices no triangle uses go last, so every array keeps its length.
-    for (v, slot) in new_index.iter_mut().enumerate() {
-        if *slot == u32::MAX {
-            *slot = order.len() as u32;
-            order.push(v as u32);
-        }
-    }
-    let permute2 = |a: &Vec<[f32; 2]>| order.iter().map(|&v| a[v as usize]).collect::<Vec<_>>();
-    let permute3 = |a: &Vec<[f32; 3]>| order.iter().map(|&v| a[v as usize]).collect::<Vec<_>>();
-    mesh.positions = permute3(&mesh.positions);
-    if !mesh.normals.is_empty() {
-        mesh.normals = permute3(&mesh.normals);
-    }
-    if !mesh.uvs.is_empty() {
-        mesh.uvs = permute2(&mesh.uvs);
     }
 }
