@@ -144,18 +144,18 @@ impl Bvh {
             // `wide::collapse` is the index of a node it pushed.
             let n = unsafe { self.nodes.get_unchecked(node as usize) };
             let NodeHits { mask, interior, t } = n.hits::<AVX2>(&r, t_max);
-            // Ask for every child entered now, so that its cache lines load while the leaves
-            // are tested and the nearest child is chosen (memory latency dominates).
-            let mut bits = mask;
+            // The interior children entered, each asked for now so that its cache lines load
+            // while the leaves are tested and the nearest child is chosen (memory latency
+            // dominates).
+            let mut bits = mask & interior;
+            let mut near = [(0.0f32, 0u32); WIDTH];
+            let mut k = 0;
             while bits != 0 {
                 let lane = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                if interior & (1 << lane) != 0 {
-                    prefetch(self.nodes.as_ptr().wrapping_add(n.child[lane] as usize), 4);
-                } else if !self.leaves.is_empty() {
-                    let blocks = n.count[lane].div_ceil(4).min(2) as usize;
-                    prefetch(self.leaves.as_ptr().wrapping_add(n.child[lane] as usize), 3 * blocks);
-                }
+                prefetch(self.nodes.as_ptr().wrapping_add(n.child[lane] as usize), 4);
+                near[k] = (t[lane], n.child[lane]);
+                k += 1;
             }
             // Leaves are tested at once, nearest first is not needed: t_max only shrinks.
             let mut leaves = mask & !interior;
@@ -168,41 +168,15 @@ impl Bvh {
                     }
                 }
             }
-            // Interior children the ray enters before the (possibly shrunk) t_max.
-            let mut bits = mask & interior;
-            let mut near = [(0.0f32, 0u32); WIDTH];
-            let mut k = 0;
-            while bits != 0 {
-                let lane = bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                if t[lane] <= t_max {
-                    near[k] = (t[lane], n.child[lane]);
-                    k += 1;
-                }
-            }
-            match k {
-                0 => {}
-                1 => {
-                    node = near[0].1;
-                    continue 'visit;
-                }
-                2 => {
-                    // The nearer goes on, the farther waits.
-                    let (a, b) = if near[0].0 <= near[1].0 {
-                        (near[0], near[1])
-                    } else {
-                        (near[1], near[0])
-                    };
-                    debug_assert!(sp < STACK);
-                    // SAFETY: sp < STACK (see `STACK`).
-                    unsafe { stack.get_unchecked_mut(sp).write(b) };
-                    sp += 1;
-                    node = a.1;
-                    continue 'visit;
-                }
-                _ => {
-                    // Farthest first onto the stack, so the nearest pending pops first.
-                    let v = &mut near[..k];
+            // Continue with the nearest child in reach; the others wait on the stack, farthest
+            // deepest (entries beyond t_max are dropped when popped).
+            if k > 1 {
+                let v = &mut near[..k];
+                if k == 2 {
+                    if v[0].0 < v[1].0 {
+                        v.swap(0, 1);
+                    }
+                } else {
                     for i in 1..v.len() {
                         let mut j = i;
                         while j > 0 && v[j - 1].0 < v[j].0 {
@@ -210,15 +184,17 @@ impl Bvh {
                             j -= 1;
                         }
                     }
-                    for &e in &v[..k - 1] {
-                        debug_assert!(sp < STACK);
-                        // SAFETY: sp < STACK (see `STACK`).
-                        unsafe { stack.get_unchecked_mut(sp).write(e) };
-                        sp += 1;
-                    }
-                    node = v[k - 1].1;
-                    continue 'visit;
                 }
+                for &e in &v[..k - 1] {
+                    debug_assert!(sp < STACK);
+                    // SAFETY: sp < STACK (see `STACK`).
+                    unsafe { stack.get_unchecked_mut(sp).write(e) };
+                    sp += 1;
+                }
+            }
+            if k > 0 && near[k - 1].0 <= t_max {
+                node = near[k - 1].1;
+                continue 'visit;
             }
             // Pop the nearest pending node still in reach.
             while sp > 0 {

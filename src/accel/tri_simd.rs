@@ -255,6 +255,18 @@ macro_rules! lane_test {
             let on_edge = $or($or(eq(u, zero), eq(v, zero)), eq(w, zero));
             let pos = $and($and(gt(u, zero), gt(v, zero)), gt(w, zero));
             let neg = $and($and(lt(u, zero), lt(v, zero)), lt(w, zero));
+            let zero_bits = $movemask(on_edge) as u32;
+            let mut out = Lanes {
+                t: [0.0; $n],
+                b1: [0.0; $n],
+                b2: [0.0; $n],
+                hit: 0,
+                zero: zero_bits,
+            };
+            // Most blocks a ray reaches miss entirely: skip the distance and the division.
+            if $movemask($or(pos, neg)) as u32 & !zero_bits == 0 {
+                return out;
+            }
             let det = $add($add(u, v), w);
             let tt = $add($add($mul(u, az), $mul(v, bz)), $mul(w, cz));
             let tmd = $mul($set1(t_max), det);
@@ -263,13 +275,7 @@ macro_rules! lane_test {
             let inv = $div($set1(1.0), det);
             let t = $mul(tt, inv);
             let hit = $and($or(ok_pos, ok_neg), gt(t, zero));
-            let mut out = Lanes {
-                t: [0.0; $n],
-                b1: [0.0; $n],
-                b2: [0.0; $n],
-                hit: $movemask(hit) as u32 & !($movemask(on_edge) as u32),
-                zero: $movemask(on_edge) as u32,
-            };
+            out.hit = $movemask(hit) as u32 & !zero_bits;
             if out.hit != 0 {
                 // SAFETY: the arrays hold exactly one register each (unaligned stores).
                 unsafe {
