@@ -55,7 +55,7 @@ impl TriangleRay {
     }
 
     /// The axes (kx, ky, kz) of the permutation: sheared coordinate i is taken from axis
-    /// `axes()[i]` (what [`TriangleRay::permute`] does), for SIMD tests that load whole
+    /// `axes()[i]` (what `TriangleRay::permute` does), for SIMD tests that load whole
     /// coordinate lanes instead of permuting each vertex.
     #[inline(always)]
     pub fn axes(&self) -> [usize; 3] {
@@ -63,7 +63,7 @@ impl TriangleRay {
         AXES[self.perm as usize % 6]
     }
 
-    /// The shear (d[kx]/d[kz], d[ky]/d[kz], 1/d[kz]): a vertex q (relative to the origin,
+    /// The shear `(d[kx]/d[kz], d[ky]/d[kz], 1/d[kz])`: a vertex q (relative to the origin,
     /// permuted) maps to (q.x − s.x·q.z, q.y − s.y·q.z, s.z·q.z).
     #[inline(always)]
     pub fn shear_coefficients(&self) -> Vec3A {
