@@ -1,15 +1,17 @@
 //! A bounding volume hierarchy over primitives given by their boxes: built as a binary tree by
 //! binned SAH (Wald 2007, "On fast Construction of SAH-based Bounding Volume Hierarchies",
 //! `build.rs`), whose 32-byte nodes are stored depth-first (the left child follows its parent;
-//! interior nodes store the index of the right child), then collapsed into 4-wide nodes
-//! (`wide.rs`) that traversal tests four boxes at a time, near-to-far, with a shrinking t_max.
+//! interior nodes store the index of the right child), then collapsed into 8-wide nodes
+//! (`wide.rs`) that traversal tests eight boxes at a time, near-to-far, with a shrinking t_max.
 //!
 //! The hierarchy knows nothing about what a primitive is: traversal takes a closure that
 //! intersects primitive `i`, so the same code serves the scene's shapes and each mesh's
 //! triangles, monomorphised (no dynamic dispatch).
 
-use super::wide::{self, Node4, WideRay, EMPTY};
+use super::leaf::Tri4;
+use super::wide::{self, Node8, NodeHits, WideRay, WIDTH};
 use crate::math::{Aabb, Ray, Vec3A};
+use std::mem::MaybeUninit;
 
 /// One node of the binary build tree: a box and either two children or a range of primitives.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,32 +55,57 @@ impl Node {
     }
 }
 
-/// The hierarchy: 4-wide nodes, and the primitive indices in leaf order.
+/// The hierarchy: 8-wide nodes, and the primitive indices in leaf order.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Bvh {
     /// Wide nodes; the root is node 0 (absent when there is no primitive).
-    pub nodes: Vec<Node4>,
-    /// Primitive indices in the order leaves reference them.
+    pub nodes: Vec<Node8>,
+    /// Primitive indices in the order leaves reference them (emptied by [`pack`](super::leaf::pack)).
     pub order: Vec<u32>,
+    /// For triangles: the SIMD blocks the leaves reference once [`pack`](super::leaf::pack)ed (else empty).
+    pub leaves: Vec<Tri4>,
 }
 
-/// Entries of the traversal stack: each wide node visited pushes at most three more than it
-/// pops, and the binary build tree is at most 60 deep, so 3·60 + 1 entries suffice.
-const STACK: usize = 192;
+/// Entries of the traversal stack: each wide node visited pushes at most seven more than it
+/// pops, and the binary build tree (so also the wide one) is at most 60 deep, so 7·60 + 1
+/// entries suffice.
+const STACK: usize = 7 * 60 + 8;
+
+/// Hints the CPU to load `lines` cache lines from `p` (no effect where unsupported; never
+/// faults, whatever the address).
+#[inline(always)]
+fn prefetch<T>(p: *const T, lines: usize) {
+    #[cfg(target_arch = "x86_64")]
+    for i in 0..lines {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        // SAFETY: prefetching is a hint; it does not access memory architecturally.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>((p as *const i8).wrapping_add(64 * i)) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (p, lines);
+}
 
 impl Bvh {
-    /// Builds the hierarchy over primitives with the given boxes (empty boxes are skipped).
+    /// Builds the hierarchy over primitives with the given boxes (empty boxes are skipped),
+    /// for primitives tested one at a time.
     pub fn build(bounds: &[Aabb]) -> Self {
-        let (binary, order) = super::build::build(bounds);
+        Self::build_blocked(bounds, 1)
+    }
+
+    /// Builds the hierarchy for primitives tested `block` at a time (4 for triangles that
+    /// [`pack`](super::leaf::pack) gathers into blocks): the SAH costs leaves per block.
+    pub fn build_blocked(bounds: &[Aabb], block: u32) -> Self {
+        let (binary, order) = super::build::build(bounds, block);
         Bvh {
             nodes: wide::collapse(&binary),
             order,
+            leaves: Vec::new(),
         }
     }
 
-    /// Bytes used by nodes and indices.
+    /// Bytes used by nodes, indices and triangle blocks.
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.len() * std::mem::size_of::<Node4>() + self.order.len() * 4
+        self.nodes.len() * std::mem::size_of::<Node8>() + self.order.len() * 4 + std::mem::size_of_val(&self.leaves[..])
     }
 
     /// Bounds of everything (empty when there is nothing).
@@ -86,105 +113,174 @@ impl Bvh {
         wide::bounds(&self.nodes)
     }
 
-    /// Closest hit: visits boxes near-to-far, calling `hit(prim, t_max)` for the primitives of
-    /// every leaf the ray reaches; `hit` returns the new closest distance when it finds a
-    /// nearer intersection, which then shrinks the search. Returns the final t_max.
-    #[inline]
-    #[allow(clippy::needless_range_loop)] // lanes index several parallel arrays
-    pub fn closest<F: FnMut(u32, f32) -> Option<f32>>(&self, ray: &Ray, mut t_max: f32, mut hit: F) -> f32 {
+    /// Closest hit: visits boxes near-to-far, calling `leaf(first, count, t_max)` for every
+    /// leaf the ray reaches (its primitives are [`Bvh::order`]`[first..first + count]`, or
+    /// whatever the caller packed there); `leaf` returns the new closest distance when it
+    /// finds a nearer intersection, which then shrinks the search. Returns the final t_max.
+    #[inline(always)]
+    pub fn closest_leaves<F: FnMut(u32, u32, f32) -> Option<f32>>(&self, ray: &Ray, t_max: f32, leaf: F) -> f32 {
+        self.closest_leaves_with::<false, F>(ray, t_max, leaf)
+    }
+
+    /// [`Bvh::closest_leaves`] with the node test chosen by `AVX2`: set it only in code
+    /// compiled for AVX2 (`#[target_feature]`), called after run-time detection.
+    #[inline(always)]
+    pub(crate) fn closest_leaves_with<const AVX2: bool, F: FnMut(u32, u32, f32) -> Option<f32>>(
+        &self,
+        ray: &Ray,
+        mut t_max: f32,
+        mut leaf: F,
+    ) -> f32 {
         if self.nodes.is_empty() {
             return t_max;
         }
         let r = WideRay::new(ray);
-        let mut stack = [(0.0f32, 0u32); STACK];
+        let mut stack = [const { MaybeUninit::<(f32, u32)>::uninit() }; STACK];
         let mut sp = 0usize;
         let mut node = 0u32;
-        loop {
-            let n = &self.nodes[node as usize];
-            let t = n.intersect(&r, t_max);
-            // Leaves are tested at once; interior children that the ray enters are collected.
-            let mut near = [(0.0f32, 0u32); 4];
+        'visit: loop {
+            debug_assert!((node as usize) < self.nodes.len());
+            // SAFETY: node 0 exists (checked above) and every interior child index written by
+            // `wide::collapse` is the index of a node it pushed.
+            let n = unsafe { self.nodes.get_unchecked(node as usize) };
+            let NodeHits { mask, interior, t } = n.hits::<AVX2>(&r, t_max);
+            // The interior children entered, each asked for now so that its cache lines load
+            // while the leaves are tested and the nearest child is chosen (memory latency
+            // dominates).
+            let mut bits = mask & interior;
+            let mut near = [(0.0f32, 0u32); WIDTH];
             let mut k = 0;
-            for lane in 0..4 {
-                if t[lane] == f32::INFINITY {
-                    continue;
-                }
-                let count = n.count[lane];
-                if count == 0 {
-                    near[k] = (t[lane], n.child[lane]);
-                    k += 1;
-                } else if count != EMPTY && t[lane] <= t_max {
-                    let first = n.child[lane] as usize;
-                    for &prim in &self.order[first..first + count as usize] {
-                        if let Some(th) = hit(prim, t_max) {
-                            t_max = th;
-                        }
+            while bits != 0 {
+                let lane = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                prefetch(self.nodes.as_ptr().wrapping_add(n.child[lane] as usize), 4);
+                near[k] = (t[lane], n.child[lane]);
+                k += 1;
+            }
+            // Leaves are tested at once, nearest first is not needed: t_max only shrinks.
+            let mut leaves = mask & !interior;
+            while leaves != 0 {
+                let lane = leaves.trailing_zeros() as usize;
+                leaves &= leaves - 1;
+                if t[lane] <= t_max {
+                    if let Some(th) = leaf(n.child[lane], n.count[lane], t_max) {
+                        t_max = th;
                     }
                 }
             }
-            // Continue with the nearest child; the others wait on the stack, farthest deepest.
+            // Continue with the nearest child in reach; the others wait on the stack, farthest
+            // deepest (entries beyond t_max are dropped when popped).
             if k > 1 {
                 let v = &mut near[..k];
-                for i in 1..v.len() {
-                    let mut j = i;
-                    while j > 0 && v[j - 1].0 < v[j].0 {
-                        v.swap(j - 1, j);
-                        j -= 1;
+                if k == 2 {
+                    if v[0].0 < v[1].0 {
+                        v.swap(0, 1);
+                    }
+                } else {
+                    for i in 1..v.len() {
+                        let mut j = i;
+                        while j > 0 && v[j - 1].0 < v[j].0 {
+                            v.swap(j - 1, j);
+                            j -= 1;
+                        }
                     }
                 }
                 for &e in &v[..k - 1] {
-                    stack[sp] = e;
+                    debug_assert!(sp < STACK);
+                    // SAFETY: sp < STACK (see `STACK`).
+                    unsafe { stack.get_unchecked_mut(sp).write(e) };
                     sp += 1;
                 }
             }
             if k > 0 && near[k - 1].0 <= t_max {
                 node = near[k - 1].1;
-                continue;
+                continue 'visit;
             }
             // Pop the nearest pending node still in reach.
-            loop {
-                if sp == 0 {
-                    return t_max;
-                }
+            while sp > 0 {
                 sp -= 1;
-                if stack[sp].0 <= t_max {
-                    break;
+                // SAFETY: entries below sp were written above.
+                let (te, ne) = unsafe { stack.get_unchecked(sp).assume_init() };
+                if te <= t_max {
+                    node = ne;
+                    continue 'visit;
                 }
             }
-            node = stack[sp].1;
+            return t_max;
         }
     }
 
-    /// Any hit: true as soon as `hit(prim, t_max)` reports an intersection (shadow rays).
+    /// Closest hit, one primitive at a time: [`Bvh::closest_leaves`] calling
+    /// `hit(prim, t_max)` for each primitive of a leaf.
     #[inline]
-    #[allow(clippy::needless_range_loop)] // lanes index several parallel arrays
-    pub fn any<F: FnMut(u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, mut hit: F) -> bool {
+    pub fn closest<F: FnMut(u32, f32) -> Option<f32>>(&self, ray: &Ray, t_max: f32, mut hit: F) -> f32 {
+        let order = &self.order;
+        self.closest_leaves(ray, t_max, |first, count, mut t_max| {
+            let mut found = None;
+            for &prim in &order[first as usize..(first + count) as usize] {
+                if let Some(th) = hit(prim, t_max) {
+                    t_max = th;
+                    found = Some(th);
+                }
+            }
+            found
+        })
+    }
+
+    /// Any hit: true as soon as `leaf(first, count, t_max)` reports an intersection in a leaf
+    /// the ray reaches (shadow rays); no ordering.
+    #[inline(always)]
+    pub fn any_leaves<F: FnMut(u32, u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, leaf: F) -> bool {
+        self.any_leaves_with::<false, F>(ray, t_max, leaf)
+    }
+
+    /// [`Bvh::any_leaves`] with the node test chosen by `AVX2` (as in
+    /// [`Bvh::closest_leaves_with`]).
+    #[inline(always)]
+    pub(crate) fn any_leaves_with<const AVX2: bool, F: FnMut(u32, u32, f32) -> bool>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        mut leaf: F,
+    ) -> bool {
         if self.nodes.is_empty() {
             return false;
         }
         let r = WideRay::new(ray);
-        let mut stack = [0u32; STACK];
+        let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
+        stack[0].write(0);
         let mut sp = 1usize;
         while sp > 0 {
             sp -= 1;
-            let n = &self.nodes[stack[sp] as usize];
-            let t = n.intersect(&r, t_max);
-            for lane in 0..4 {
-                if t[lane] == f32::INFINITY {
-                    continue;
-                }
-                let count = n.count[lane];
-                if count == 0 {
-                    stack[sp] = n.child[lane];
+            // SAFETY: entries below the old sp were written; node indices are valid as in
+            // `closest_leaves`.
+            let n = unsafe { self.nodes.get_unchecked(stack.get_unchecked(sp).assume_init() as usize) };
+            let NodeHits { mask, interior, .. } = n.hits::<AVX2>(&r, t_max);
+            let mut bits = mask;
+            while bits != 0 {
+                let lane = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                if interior & (1 << lane) != 0 {
+                    debug_assert!(sp < STACK);
+                    // SAFETY: sp < STACK (see `STACK`).
+                    unsafe { stack.get_unchecked_mut(sp).write(n.child[lane]) };
                     sp += 1;
-                } else if count != EMPTY {
-                    let first = n.child[lane] as usize;
-                    if self.order[first..first + count as usize].iter().any(|&p| hit(p, t_max)) {
-                        return true;
-                    }
+                } else if leaf(n.child[lane], n.count[lane], t_max) {
+                    return true;
                 }
             }
         }
         false
+    }
+
+    /// Any hit, one primitive at a time: true as soon as `hit(prim, t_max)` reports one.
+    #[inline]
+    pub fn any<F: FnMut(u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, mut hit: F) -> bool {
+        let order = &self.order;
+        self.any_leaves(ray, t_max, |first, count, t_max| {
+            order[first as usize..(first + count) as usize]
+                .iter()
+                .any(|&p| hit(p, t_max))
+        })
     }
 }
