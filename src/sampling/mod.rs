@@ -5,6 +5,7 @@ mod distribution;
 mod pixel;
 mod rng;
 mod sampler;
+mod sobol;
 mod warp;
 
 pub use distribution::{Distribution1D, Distribution2D};

@@ -9,6 +9,7 @@
 //! - `sobol` (the default): Owen-scrambled Sobol points (Burley 2020, crate `sobol_burley`),
 //!   scrambled per pixel, whose every prefix of 2^k samples is stratified in each dimension pair.
 
+use super::sobol::SobolPoint;
 use super::{hash_u64, Rng};
 use crate::math::Vec2;
 
@@ -34,6 +35,9 @@ pub struct Sampler {
     spp: u32,
     dim: u32,
     key: u64,
+    /// The Sobol sample of the first `NUM_DIMENSION_SETS_4D` dimension sets (its shuffled
+    /// index is computed once per camera sample).
+    point: Option<SobolPoint>,
     /// Sobol values of the dimension set `set` (four dimensions computed at once with SIMD).
     set: u32,
     buf: [f32; 4],
@@ -43,16 +47,30 @@ impl Sampler {
     /// The sampler of sample `index` (of `spp`) in pixel `pixel` of a render with `seed`.
     pub fn new(kind: SamplerKind, seed: u64, pixel: u64, index: u32, spp: u32) -> Self {
         let key = hash_u64(seed ^ hash_u64(pixel.wrapping_add(0x5851_F42D)));
+        let (rng, point) = match kind {
+            // The Sobol sampler never draws from the PCG stream: skip seeding it.
+            SamplerKind::Sobol => (Rng::new(0, 0), Some(Self::sobol_point(key, index, 0))),
+            _ => (Rng::for_sample(seed, pixel, index as u64), None),
+        };
         Self {
             kind,
-            rng: Rng::for_sample(seed, pixel, index as u64),
+            rng,
             index,
             spp: spp.max(1),
             dim: 0,
             key,
+            point,
             set: u32::MAX,
             buf: [0.0; 4],
         }
+    }
+
+    /// The Sobol sample for dimension sets `round · NUM_DIMENSION_SETS_4D` onwards: beyond
+    /// 2^16 samples or 256 dimensions, a fresh scramble (seed) continues the sequence.
+    fn sobol_point(key: u64, index: u32, round: u32) -> SobolPoint {
+        let (index, block) = (index & 0xFFFF, index >> 16);
+        let seed = hash_u64(key ^ ((round as u64) << 32) ^ block as u64) as u32;
+        SobolPoint::new(index, seed)
     }
 
     /// The next number in [0, 1).
@@ -104,12 +122,13 @@ impl Sampler {
     fn sobol(&mut self, d: u32) -> f32 {
         let set = d / 4;
         if set != self.set {
-            // Beyond 2^16 samples or 256 dimensions, a fresh scramble (seed) continues the
-            // sequence. sample_4d computes the same values as four calls of sample(), with SIMD.
-            let (index, block) = (self.index & 0xFFFF, self.index >> 16);
+            // The values of sobol_burley::sample_4d(index, set, seed), computed by tables.
             let sets = sobol_burley::NUM_DIMENSION_SETS_4D;
-            let seed = hash_u64(self.key ^ ((set / sets) as u64) << 32 ^ block as u64) as u32;
-            self.buf = sobol_burley::sample_4d(index, set % sets, seed);
+            let point = match self.point {
+                Some(p) if set < sets => p,
+                _ => Self::sobol_point(self.key, self.index, set / sets),
+            };
+            self.buf = point.set4(set % sets);
             self.set = set;
         }
         self.buf[(d % 4) as usize]
@@ -211,6 +230,23 @@ mod tests {
         assert!(sobol < ind / 3.0, "sobol {sobol} vs independent {ind}");
         // All three are unbiased: the mean over pixels of the independent estimate is close.
         assert!(ind < 0.1);
+    }
+
+    #[test]
+    fn sobol_values_are_those_of_sobol_burley() {
+        // The table-driven sets equal sample_4d under the per-pixel seeds (including the fresh
+        // scrambles beyond 2^16 samples and 256 dimensions), so images are unchanged.
+        for (pixel, index) in [(0u64, 0u32), (5, 3), (77, 1000), (9, 70_000)] {
+            let mut s = Sampler::new(SamplerKind::Sobol, 11, pixel, index, 100_000);
+            let key = s.key;
+            for d in 0..1100u32 {
+                let set = d / 4;
+                let sets = sobol_burley::NUM_DIMENSION_SETS_4D;
+                let seed = hash_u64(key ^ ((set / sets) as u64) << 32 ^ (index >> 16) as u64) as u32;
+                let want = sobol_burley::sample_4d(index & 0xFFFF, set % sets, seed)[(d % 4) as usize];
+                assert_eq!(s.uniform(), want, "pixel {pixel} index {index} dim {d}");
+            }
+        }
     }
 
     #[test]

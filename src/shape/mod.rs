@@ -97,22 +97,42 @@ pub enum Shape {
 
 impl Shape {
     /// The parametric distance `t ∈ (0, t_max)` and surface coordinates of the nearest hit.
-    #[inline]
+    ///
+    /// The analytic shapes are tested inline (in the BVH's leaf loop); meshes and implicit
+    /// surfaces, whose tests are large, go through one out-of-line call, so that their code
+    /// and stack frame do not weigh on every rectangle or sphere test.
+    #[inline(always)]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
         let simple = |h: Option<(f32, Vec2)>| h.map(|(t, uv)| ShapeHit { t, uv, sub: 0 });
         match self {
+            Shape::Rectangle(s) => simple(s.intersect(ray, t_max)),
             Shape::Sphere(s) => simple(s.intersect(ray, t_max)),
             Shape::Plane(s) => simple(s.intersect(ray, t_max)),
-            Shape::Rectangle(s) => simple(s.intersect(ray, t_max)),
             Shape::Triangle(s) => simple(s.intersect(ray, t_max)),
+            Shape::Mesh(_) | Shape::Implicit(_) => self.intersect_compound(ray, t_max),
+        }
+    }
+
+    #[inline(never)]
+    fn intersect_compound(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
+        match self {
             Shape::Mesh(m) => m.intersect(ray, t_max),
             Shape::Implicit(s) => s.intersect(ray, t_max),
+            _ => None,
         }
     }
 
     /// True when the ray hits the shape with 0 < t < t_max (any hit, for shadow rays).
-    #[inline]
+    #[inline(always)]
     pub fn occludes(&self, ray: &Ray, t_max: f32) -> bool {
+        match self {
+            Shape::Mesh(_) | Shape::Implicit(_) => self.occludes_compound(ray, t_max),
+            _ => self.intersect(ray, t_max).is_some(),
+        }
+    }
+
+    #[inline(never)]
+    fn occludes_compound(&self, ray: &Ray, t_max: f32) -> bool {
         match self {
             Shape::Mesh(m) => m.occludes(ray, t_max),
             Shape::Implicit(s) => s.occludes(ray, t_max),

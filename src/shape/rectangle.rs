@@ -54,12 +54,12 @@ impl Rectangle {
 
     /// Plane hit, then the local coordinates (a, b) of the hit point; inside when both lie in
     /// [-1, 1]. The returned uv are (a, b).
-    #[inline]
+    ///
+    /// A ray parallel to the plane (⟨d, n⟩ = 0) gets t = ±∞ or NaN, which the range test
+    /// rejects, so it needs no branch of its own.
+    #[inline(always)]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
         let denom = ray.d.dot(self.n);
-        if denom == 0.0 {
-            return None;
-        }
         let t = (self.center - ray.o).dot(self.n) / denom;
         if !(t > 0.0 && t < t_max) {
             return None;
