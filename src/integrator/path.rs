@@ -6,7 +6,7 @@
 
 use super::{Integrator, RayStats};
 use crate::material::TransportMode;
-use crate::math::{Ray, Vec3A};
+use crate::math::{Ray, Vec2, Vec3A};
 use crate::sampling::Sampler;
 use crate::scene::{Interaction, Scene};
 use crate::spectrum::Spectrum;
@@ -44,7 +44,8 @@ pub fn sample_one_light(
     rng: &mut Sampler,
     stats: &mut RayStats,
 ) -> Spectrum {
-    light_sample(scene, it, bsdf, wo, rng, stats, true)
+    let u_select = rng.uniform();
+    light_sample(scene, it, bsdf, wo, u_select, rng.uniform2(), stats, true)
 }
 
 /// One light sample at `it` by the scene's light distribution, without MIS: Σ f·Li·|cos|/p,
@@ -57,25 +58,30 @@ pub fn sample_one_light_unweighted(
     rng: &mut Sampler,
     stats: &mut RayStats,
 ) -> Spectrum {
-    light_sample(scene, it, bsdf, wo, rng, stats, false)
+    let u_select = rng.uniform();
+    light_sample(scene, it, bsdf, wo, u_select, rng.uniform2(), stats, false)
 }
 
+/// One light sample: `u_select` picks the light, `u` the point on it.
+#[allow(clippy::too_many_arguments)]
+#[inline]
 fn light_sample(
     scene: &Scene,
     it: &Interaction,
     bsdf: &crate::material::Bsdf,
     wo: Vec3A,
-    rng: &mut Sampler,
+    u_select: f32,
+    u: Vec2,
     stats: &mut RayStats,
     mis: bool,
 ) -> Spectrum {
     let Some(dist) = &scene.light_distribution else {
         return Spectrum::ZERO;
     };
-    let (index, _) = dist.sample(rng.uniform());
+    let (index, _) = dist.sample(u_select);
     let pmf = dist.pmf(index);
     let light = &scene.lights[index];
-    let Some(ls) = light.sample_li(&scene.shapes, it.geo.p, rng.uniform2()) else {
+    let Some(ls) = light.sample_li(&scene.shapes, it.geo.p, u) else {
         return Spectrum::ZERO;
     };
     if ls.li.is_black() || ls.pdf <= 0.0 {
@@ -109,6 +115,18 @@ pub fn emission_weight(scene: &Scene, light: u32, prev: Vec3A, p: Vec3A, n: Vec3
     let l = &scene.lights[light as usize];
     let p_light = dist.pmf(light as usize) * l.pdf_li(&scene.shapes, prev, p, n);
     power_heuristic(pdf_bsdf, p_light)
+}
+
+/// The next number of `rng` when `needed`; otherwise its dimension is skipped (never
+/// computed) and the value, which nobody reads, is 0.
+#[inline]
+fn draw_if(rng: &mut Sampler, needed: bool) -> f32 {
+    if needed {
+        rng.uniform()
+    } else {
+        rng.skip(1);
+        0.0
+    }
 }
 
 impl Integrator for PathTracer {
@@ -152,10 +170,19 @@ impl Integrator for PathTracer {
             }
             let bsdf = scene.bsdf(&it);
             let wo = it.frame.to_local(it.wo);
+            // This vertex's random numbers: one 4D Sobol set holds the light point and the BSDF
+            // direction (stratified jointly); the next set holds the 1D decisions (light,
+            // lobe, Russian roulette), computed only when one of them is needed.
+            rng.align4();
+            let u_light = rng.uniform2();
+            let u_bsdf = rng.uniform2();
+            let several_lights = scene.light_distribution.as_ref().is_some_and(|d| d.len() > 1);
+            let u_select = draw_if(rng, several_lights);
+            let uc = draw_if(rng, bsdf.uses_uc());
             if bsdf.has_smooth_part() {
-                l += beta * sample_one_light(scene, &it, &bsdf, wo, rng, stats);
+                l += beta * light_sample(scene, &it, &bsdf, wo, u_select, u_light, stats, true);
             }
-            let Some(bs) = bsdf.sample(wo, rng.uniform(), rng.uniform2(), TransportMode::Radiance) else {
+            let Some(bs) = bsdf.sample(wo, uc, u_bsdf, TransportMode::Radiance) else {
                 break;
             };
             if bs.weight.is_black() || !bs.weight.is_finite() {

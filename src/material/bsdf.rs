@@ -62,6 +62,16 @@ impl Lobe {
         }
     }
 
+    /// True when `sample` reads its `uc` argument: a choice between reflection and refraction
+    /// (dielectrics), between lobes (Phong, plastic); Lambert, mirrors and conductors do not.
+    #[inline]
+    pub fn uses_uc(&self) -> bool {
+        matches!(
+            self,
+            Lobe::Phong(_) | Lobe::Dielectric(_) | Lobe::RoughDielectric(_) | Lobe::Plastic(_)
+        )
+    }
+
     /// True when every sample is a delta.
     #[inline]
     pub fn is_delta(&self) -> bool {
@@ -168,6 +178,13 @@ impl Bsdf {
             pdf,
             ..s
         })
+    }
+
+    /// True when `sample` reads its `uc` argument (a blend always does, to choose its lobe), so
+    /// that a sampler need not compute that dimension otherwise.
+    #[inline]
+    pub fn uses_uc(&self) -> bool {
+        self.b.is_some() || self.a.uses_uc()
     }
 
     /// True when the BSDF has a non-delta part (so light sampling can reach it).

@@ -115,23 +115,44 @@ impl Sampler {
         }
     }
 
+    /// Moves to the first dimension of the next set of four (nothing when already at one), so
+    /// that the next four numbers come from one 4D Sobol set and are stratified jointly (two
+    /// 2D samples that straddled two sets would be independent of each other's strata).
+    #[inline]
+    pub fn align4(&mut self) {
+        self.dim = self.dim.next_multiple_of(4);
+    }
+
+    /// Skips `n` dimensions without computing them: a decision that needs no random number
+    /// keeps the dimensions of the others where they are.
+    #[inline]
+    pub fn skip(&mut self, n: u32) {
+        self.dim += n;
+    }
+
     fn dim_key(&self, d: u32) -> u32 {
         hash_u64(self.key ^ (d as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)) as u32
     }
 
+    #[inline]
     fn sobol(&mut self, d: u32) -> f32 {
         let set = d / 4;
         if set != self.set {
-            // The values of sobol_burley::sample_4d(index, set, seed), computed by tables.
-            let sets = sobol_burley::NUM_DIMENSION_SETS_4D;
-            let point = match self.point {
-                Some(p) if set < sets => p,
-                _ => Self::sobol_point(self.key, self.index, set / sets),
-            };
-            self.buf = point.set4(set % sets);
-            self.set = set;
+            self.fill_set(set);
         }
         self.buf[(d % 4) as usize]
+    }
+
+    #[inline(never)]
+    fn fill_set(&mut self, set: u32) {
+        // The values of sobol_burley::sample_4d(index, set, seed), computed by tables.
+        let sets = sobol_burley::NUM_DIMENSION_SETS_4D;
+        let point = match self.point {
+            Some(p) if set < sets => p,
+            _ => Self::sobol_point(self.key, self.index, set / sets),
+        };
+        self.buf = point.set4(set % sets);
+        self.set = set;
     }
 }
 
