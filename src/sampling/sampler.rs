@@ -78,6 +78,15 @@ impl Sampler {
     pub fn uniform(&mut self) -> f32 {
         let d = self.dim;
         self.dim += 1;
+        // The default sampler's path is small enough to inline everywhere.
+        if self.kind == SamplerKind::Sobol {
+            return self.sobol(d);
+        }
+        self.uniform_other(d)
+    }
+
+    #[inline(never)]
+    fn uniform_other(&mut self, d: u32) -> f32 {
         match self.kind {
             SamplerKind::Independent => self.rng.uniform(),
             SamplerKind::Stratified => {
@@ -91,6 +100,15 @@ impl Sampler {
     /// The next pair of numbers in [0, 1)², stratified jointly where the sampler can.
     #[inline]
     pub fn uniform2(&mut self) -> Vec2 {
+        if self.kind == SamplerKind::Sobol {
+            let x = self.uniform();
+            return Vec2::new(x, self.uniform());
+        }
+        self.uniform2_other()
+    }
+
+    #[inline(never)]
+    fn uniform2_other(&mut self) -> Vec2 {
         match self.kind {
             SamplerKind::Independent => {
                 self.dim += 2;

@@ -15,9 +15,11 @@ pub struct Rectangle {
     pub ey: Vec3A,
     /// Unit normal (the image of +z under the normal transform).
     pub n: Vec3A,
-    /// Dual vectors: a = dx·(p − centre), b = dy·(p − centre) for p in the plane.
-    dx: Vec3A,
-    dy: Vec3A,
+    /// The columns of the matrix M whose rows are the dual vectors dx, dy (a = dx·(p − centre),
+    /// b = dy·(p − centre) for p in the plane) and the normal: M·v = (dx·v, dy·v, n·v).
+    m: [Vec3A; 3],
+    /// 1 / area.
+    inv_area: f32,
 }
 
 impl Rectangle {
@@ -42,32 +44,44 @@ impl Rectangle {
         let n = if n.dot(normal) < 0.0 { -n } else { n };
         let dx = ey.cross(n) / ex.dot(ey.cross(n));
         let dy = n.cross(ex) / ey.dot(n.cross(ex));
+        let m = [
+            Vec3A::new(dx.x, dy.x, n.x),
+            Vec3A::new(dx.y, dy.y, n.y),
+            Vec3A::new(dx.z, dy.z, n.z),
+        ];
         Some(Self {
             center,
             ex,
             ey,
             n,
-            dx,
-            dy,
+            m,
+            inv_area: 1.0 / (4.0 * l2.sqrt()),
         })
     }
 
+    /// M·v = (dx·v, dy·v, n·v): three lanes at once, as a sum of the columns.
+    #[inline(always)]
+    fn local(&self, v: Vec3A) -> Vec3A {
+        self.m[0] * v.x + self.m[1] * v.y + self.m[2] * v.z
+    }
+
     /// Plane hit, then the local coordinates (a, b) of the hit point; inside when both lie in
-    /// [-1, 1]. The returned uv are (a, b).
+    /// [-1, 1]. The returned uv are (a, b). In the rectangle's affine frame, o' = M·(o − c)
+    /// and d' = M·d: t = −o'_z / d'_z and (a, b) = o'_xy + t·d'_xy (two matrix–vector products
+    /// instead of four dot products).
     ///
     /// A ray parallel to the plane (⟨d, n⟩ = 0) gets t = ±∞ or NaN, which the range test
     /// rejects, so it needs no branch of its own.
     #[inline(always)]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
-        let denom = ray.d.dot(self.n);
-        let t = (self.center - ray.o).dot(self.n) / denom;
+        let o = self.local(ray.o - self.center);
+        let d = self.local(ray.d);
+        let t = -o.z / d.z;
         if !(t > 0.0 && t < t_max) {
             return None;
         }
-        let rel = ray.at(t) - self.center;
-        let a = self.dx.dot(rel);
-        let b = self.dy.dot(rel);
-        (a.abs() <= 1.0 && b.abs() <= 1.0).then_some((t, Vec2::new(a, b)))
+        let ab = o + t * d;
+        (ab.x.abs() <= 1.0 && ab.y.abs() <= 1.0).then_some((t, Vec2::new(ab.x, ab.y)))
     }
 
     /// The point centre + a·eₓ + b·e_y (exactly on the plane up to rounding), its error
@@ -105,7 +119,7 @@ impl Rectangle {
         AreaSample {
             p,
             n: self.n,
-            pdf_area: 1.0 / self.area(),
+            pdf_area: self.inv_area,
         }
     }
 }
