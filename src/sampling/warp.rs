@@ -4,21 +4,38 @@
 use crate::math::{Vec2, Vec3A, PI};
 
 /// Concentric map of [0,1)² onto the unit disk (Shirley & Chiu 1997); pdf 1/π on the disk.
+/// The angle is θ = φ or θ = π/2 − φ with |φ| ≤ π/4, so (cos θ, sin θ) is (cos φ, sin φ) or
+/// (sin φ, cos φ), evaluated by [`sin_cos_quarter`].
+#[inline]
 pub fn square_to_disk_concentric(u: Vec2) -> Vec2 {
     let o = 2.0 * u - Vec2::ONE;
     if o.x == 0.0 && o.y == 0.0 {
         return Vec2::ZERO;
     }
-    let (r, theta) = if o.x.abs() > o.y.abs() {
-        (o.x, PI / 4.0 * (o.y / o.x))
+    if o.x.abs() > o.y.abs() {
+        let (s, c) = sin_cos_quarter(PI / 4.0 * (o.y / o.x));
+        o.x * Vec2::new(c, s)
     } else {
-        (o.y, PI / 2.0 - PI / 4.0 * (o.x / o.y))
-    };
-    r * Vec2::new(theta.cos(), theta.sin())
+        let (s, c) = sin_cos_quarter(PI / 4.0 * (o.x / o.y));
+        o.y * Vec2::new(s, c)
+    }
+}
+
+/// (sin x, cos x) for |x| ≤ π/4 by their Taylor polynomials to x⁹ and x¹⁰, whose truncation
+/// errors, below (π/4)¹¹/11! ≈ 2·10⁻⁹ and (π/4)¹²/12! ≈ 10⁻¹⁰, are far under f32 rounding
+/// (Horner evaluation in x²): as accurate as the library's sincos, without its range reduction.
+#[inline]
+pub fn sin_cos_quarter(x: f32) -> (f32, f32) {
+    let x2 = x * x;
+    let s = x * (1.0 + x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (1.0 / 362_880.0)))));
+    let c =
+        1.0 + x2 * (-0.5 + x2 * (1.0 / 24.0 + x2 * (-1.0 / 720.0 + x2 * (1.0 / 40_320.0 + x2 * (-1.0 / 3_628_800.0)))));
+    (s, c)
 }
 
 /// Cosine-weighted direction on the +z hemisphere (Malley's method: a uniform disk point
 /// lifted to the hemisphere); pdf cos θ / π.
+#[inline]
 pub fn square_to_cosine_hemisphere(u: Vec2) -> Vec3A {
     let d = square_to_disk_concentric(u);
     let z = (1.0 - d.length_squared()).max(0.0).sqrt();
@@ -77,6 +94,19 @@ mod tests {
             let sigma = e.sqrt();
             assert!((c - e).abs() < 6.0 * sigma, "count {c} vs expected {e}");
         }
+    }
+
+    #[test]
+    fn quarter_sin_cos_matches_the_library() {
+        for i in 0..=10_000 {
+            let x = (i as f32 / 10_000.0 * 2.0 - 1.0) * PI / 4.0;
+            let (s, c) = sin_cos_quarter(x);
+            assert!((s - x.sin()).abs() <= 1.2e-7, "sin {x}: {s} vs {}", x.sin());
+            assert!((c - x.cos()).abs() <= 1.2e-7, "cos {x}: {c} vs {}", x.cos());
+        }
+        // The disk map still lands on the unit disk, exactly at the boundary for u on an edge.
+        let p = square_to_disk_concentric(Vec2::new(1.0, 0.5));
+        assert!((p.length() - 1.0).abs() < 1e-6);
     }
 
     #[test]
