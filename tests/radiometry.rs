@@ -143,12 +143,16 @@ fn area_light_irradiance_matches_the_form_factor_and_converges() {
     assert!((m4 - exact).abs() < 4.0 * se4 + 2e-3 * exact, "{m4} ± {se4} vs {exact}");
     // 16× the samples: the standard error shrinks about 4× (Monte Carlo 1/√n).
     assert!(se64 < se4 / 2.5, "se {se4} at 4 spp, {se64} at 64 spp");
-    // More light samples per camera sample give the same mean with less noise.
+    // More light samples per camera sample give the same mean with less noise. The square
+    // is close (half-diagonal ≥ half the distance), so it is sampled by solid angle and each
+    // light sample varies only with the floor's cosine: part of the remaining spread is the
+    // camera sample's position, which 8 light samples do not average (1.85× less at 12 seeds,
+    // where area sampling gave more than 2×).
     let s8 = scene(&area_light_scene(8));
     let means: Vec<f64> = (0..12)
         .map(|seed| render_scene(&s8, 4, 0, seed).mean().0.x as f64)
         .collect();
     let (m, se) = mean_and_se(&means);
     assert!((m - exact).abs() < 4.0 * se + 2e-3 * exact, "{m} ± {se} vs {exact}");
-    assert!(se < se4 / 2.0);
+    assert!(se < se4 / 1.5, "se {se} with 8 light samples, {se4} with 1");
 }
