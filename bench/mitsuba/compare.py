@@ -96,8 +96,8 @@ def lancer(args, spp, seed, name):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--lancer", default="/tmp/lancer-bin" if os.path.exists("/tmp/lancer-bin")
-                    else os.path.join(ROOT, "target", "release", "lancer"))
+    ap.add_argument("--lancer", default=os.path.join(ROOT, "target", "release", "lancer"),
+                    help="the lancer binary (default: this repository's release build)")
     ap.add_argument("--spp", default="16,64,256,1024")
     ap.add_argument("--repeat", type=int, default=1,
                     help="time each test render this many times (interleaved), keep the fastest")
