@@ -211,11 +211,37 @@ impl Bvh {
     }
 
     /// Closest hit, one primitive at a time: [`Bvh::closest_leaves`] calling
-    /// `hit(prim, t_max)` for each primitive of a leaf.
+    /// `hit(prim, t_max)` for each primitive of a leaf. The whole query, `hit` included, runs in
+    /// code compiled for AVX2 where the CPU has it (detected at run time): the 8-wide node test
+    /// is then one register per axis instead of two SSE halves, which matters most for scenes of
+    /// a few primitives, where the node tests are most of a query.
     #[inline]
-    pub fn closest<F: FnMut(u32, f32) -> Option<f32>>(&self, ray: &Ray, t_max: f32, mut hit: F) -> f32 {
+    pub fn closest<F: FnMut(u32, f32) -> Option<f32>>(&self, ray: &Ray, t_max: f32, hit: F) -> f32 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if super::tri_simd::has_avx2() {
+                // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+                return unsafe { self.closest_prims_avx2(ray, t_max, hit) };
+            }
+        }
+        self.closest_prims::<false, F>(ray, t_max, hit)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn closest_prims_avx2<F: FnMut(u32, f32) -> Option<f32>>(&self, ray: &Ray, t_max: f32, hit: F) -> f32 {
+        self.closest_prims::<true, F>(ray, t_max, hit)
+    }
+
+    #[inline(always)]
+    fn closest_prims<const AVX2: bool, F: FnMut(u32, f32) -> Option<f32>>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        mut hit: F,
+    ) -> f32 {
         let order = &self.order;
-        self.closest_leaves(ray, t_max, |first, count, mut t_max| {
+        self.closest_leaves_with::<AVX2, _>(ray, t_max, |first, count, mut t_max| {
             let mut found = None;
             for &prim in &order[first as usize..(first + count) as usize] {
                 if let Some(th) = hit(prim, t_max) {
@@ -273,11 +299,30 @@ impl Bvh {
         false
     }
 
-    /// Any hit, one primitive at a time: true as soon as `hit(prim, t_max)` reports one.
+    /// Any hit, one primitive at a time: true as soon as `hit(prim, t_max)` reports one (in
+    /// AVX2 code where the CPU has it, as [`Bvh::closest`]).
     #[inline]
-    pub fn any<F: FnMut(u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, mut hit: F) -> bool {
+    pub fn any<F: FnMut(u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, hit: F) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if super::tri_simd::has_avx2() {
+                // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+                return unsafe { self.any_prims_avx2(ray, t_max, hit) };
+            }
+        }
+        self.any_prims::<false, F>(ray, t_max, hit)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn any_prims_avx2<F: FnMut(u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, hit: F) -> bool {
+        self.any_prims::<true, F>(ray, t_max, hit)
+    }
+
+    #[inline(always)]
+    fn any_prims<const AVX2: bool, F: FnMut(u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, mut hit: F) -> bool {
         let order = &self.order;
-        self.any_leaves(ray, t_max, |first, count, t_max| {
+        self.any_leaves_with::<AVX2, _>(ray, t_max, |first, count, t_max| {
             order[first as usize..(first + count) as usize]
                 .iter()
                 .any(|&p| hit(p, t_max))
