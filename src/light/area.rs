@@ -30,6 +30,23 @@ impl AreaLight {
         }
     }
 
+    /// The sample of direction `wi` reaching the light at `dist` where its normal is `n`, drawn
+    /// with solid-angle density `pdf`; `None` where the light does not emit towards the point.
+    #[inline]
+    fn solid_angle_sample(&self, n: Vec3A, wi: Vec3A, dist: f32, pdf: f32) -> Option<LightSample> {
+        let li = self.le(n, -wi);
+        if li.is_black() {
+            return None;
+        }
+        Some(LightSample {
+            wi,
+            dist,
+            li,
+            pdf,
+            is_delta: false,
+        })
+    }
+
     /// A direction towards the emitter. Spheres seen from outside are sampled uniformly
     /// inside the cone they subtend (pdf 1/(2π(1 − cos θmax)), pbrt-v4 §6.2.4); rectangles
     /// uniformly in the solid angle they subtend (pdf 1/Ω, Ureña et al. 2013) where
@@ -49,17 +66,7 @@ impl AreaLight {
                     return None;
                 }
                 let wi = d / dist;
-                let li = self.le(r.n, -wi);
-                if li.is_black() {
-                    return None;
-                }
-                return Some(LightSample {
-                    wi,
-                    dist,
-                    li,
-                    pdf: 1.0 / sr.solid_angle,
-                    is_delta: false,
-                });
+                return self.solid_angle_sample(r.n, wi, dist, 1.0 / sr.solid_angle);
             }
         }
         if let Shape::Sphere(s) = shape {
@@ -77,17 +84,7 @@ impl AreaLight {
                 let disc = (r2 - (dc2 - b * b)).max(0.0);
                 let dist = b - disc.sqrt();
                 let n = (p + dist * wi - s.center).normalize();
-                let li = self.le(n, -wi);
-                if li.is_black() {
-                    return None;
-                }
-                return Some(LightSample {
-                    wi,
-                    dist,
-                    li,
-                    pdf: square_to_cone_pdf(cos_max),
-                    is_delta: false,
-                });
+                return self.solid_angle_sample(n, wi, dist, square_to_cone_pdf(cos_max));
             }
         }
         let a = shape.sample_area(u)?;
@@ -102,17 +99,7 @@ impl AreaLight {
         if cos_l == 0.0 {
             return None;
         }
-        let li = self.le(a.n, -wi);
-        if li.is_black() {
-            return None;
-        }
-        Some(LightSample {
-            wi,
-            dist,
-            li,
-            pdf: a.pdf_area * dist2 / cos_l,
-            is_delta: false,
-        })
+        self.solid_angle_sample(a.n, wi, dist, a.pdf_area * dist2 / cos_l)
     }
 }
 
