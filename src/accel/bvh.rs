@@ -131,7 +131,7 @@ impl Bvh {
         mut t_max: f32,
         mut leaf: F,
     ) -> f32 {
-        if self.nodes.is_empty() {
+        if self.nodes.is_empty() || !WideRay::traceable(ray) {
             return t_max;
         }
         let r = WideRay::new(ray);
@@ -269,7 +269,7 @@ impl Bvh {
         t_max: f32,
         mut leaf: F,
     ) -> bool {
-        if self.nodes.is_empty() {
+        if self.nodes.is_empty() || !WideRay::traceable(ray) {
             return false;
         }
         let r = WideRay::new(ray);

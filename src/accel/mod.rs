@@ -179,6 +179,44 @@ mod tests {
         }
     }
 
+    /// Rays with a NaN or infinite origin, or a NaN direction, hit nothing (their NaN slab
+    /// distances would otherwise enter every child, unused slots included), in the scene's
+    /// hierarchy and in a packed mesh's.
+    #[test]
+    fn rays_with_nan_or_infinite_parts_hit_nothing() {
+        let shapes = soup(7, 300, true);
+        let accel = Accel::build(&shapes);
+        let tris: Vec<[Vec3A; 3]> = shapes
+            .iter()
+            .filter_map(|s| match s {
+                Shape::Triangle(t) => Some(t.p),
+                _ => None,
+            })
+            .collect();
+        let bounds: Vec<Aabb> = tris.iter().map(|p| Triangle { p: *p }.bounds()).collect();
+        let mut mesh = Bvh::build_blocked(&bounds, 4);
+        leaf::pack(&mut mesh, |i| tris[i as usize]);
+        let (nan, inf) = (f32::NAN, f32::INFINITY);
+        let rays = [
+            Ray::new(Vec3A::new(nan, 0.0, 0.0), Vec3A::Z),
+            Ray::new(Vec3A::new(0.0, -inf, 0.0), Vec3A::Y),
+            Ray::new(Vec3A::ZERO, Vec3A::new(0.0, nan, 1.0)),
+            Ray::new(Vec3A::splat(nan), Vec3A::splat(nan)),
+        ];
+        for ray in &rays {
+            assert!(accel.intersect(&shapes, ray, f32::INFINITY).is_none(), "{ray:?}");
+            assert!(!accel.occluded(&shapes, ray, f32::INFINITY), "{ray:?}");
+            assert!(leaf::closest(&mesh, ray, f32::INFINITY).is_none(), "{ray:?}");
+            assert!(!leaf::any(&mesh, ray, f32::INFINITY), "{ray:?}");
+        }
+        // The same hierarchies are hit by a sound ray (aimed at a triangle's centroid).
+        let c = (tris[0][0] + tris[0][1] + tris[0][2]) / 3.0;
+        let o = Vec3A::new(0.0, 0.0, -20.0);
+        let ray = Ray::new(o, (c - o).normalize());
+        assert!(accel.intersect(&shapes, &ray, f32::INFINITY).is_some());
+        assert!(leaf::closest(&mesh, &ray, f32::INFINITY).is_some() && leaf::any(&mesh, &ray, f32::INFINITY));
+    }
+
     #[test]
     fn degenerate_inputs_build() {
         // No primitives, one primitive, and many with the same centroid.

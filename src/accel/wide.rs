@@ -34,7 +34,9 @@ pub const EMPTY: u32 = u32::MAX;
 /// and the entry distances.
 #[derive(Clone, Copy, Debug)]
 pub struct NodeHits {
-    /// Bit i: child i is entered before t_max (unused slots never are).
+    /// Bit i: child i is entered before t_max. Unused slots never are, for rays that
+    /// [`WideRay::traceable`] accepts: their empty boxes (+∞ lower, −∞ upper corner) give an
+    /// entry distance of +∞ and an exit distance of −∞.
     pub mask: u32,
     /// Bit i: child i is an interior node.
     pub interior: u32,
@@ -85,22 +87,20 @@ impl Node8 {
         let mut t1 = _mm256_set1_ps(t_max);
         for axis in 0..3 {
             let o = _mm256_set1_ps(r.o[axis]);
-            let inv = _mm256_set1_ps(r.inv[axis]);
-            let lo = _mm256_load_ps(base.add(r.near[axis] as usize));
-            let hi = _mm256_load_ps(base.add(r.far[axis] as usize));
+            let lo = _mm256_load_ps(base.add(r.near[axis]));
+            let hi = _mm256_load_ps(base.add(r.far[axis]));
             // (p − o)·inv, not p·inv − o·inv: the latter cancels and would lose rays
             // through box edges (and with them watertightness).
-            let near = _mm256_mul_ps(_mm256_sub_ps(lo, o), inv);
-            let far = _mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(hi, o), inv), _mm256_set1_ps(ROUND_UP));
+            let near = _mm256_mul_ps(_mm256_sub_ps(lo, o), _mm256_set1_ps(r.inv[axis]));
+            let far = _mm256_mul_ps(_mm256_sub_ps(hi, o), _mm256_set1_ps(r.inv_far[axis]));
             // maxps/minps return their second operand when either is NaN.
             t0 = _mm256_max_ps(near, t0);
             t1 = _mm256_min_ps(far, t1);
         }
         let count = _mm256_load_si256(self.count.as_ptr() as *const __m256i);
-        let empty = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(count, _mm256_set1_epi32(-1)))) as u32;
         let interior =
             _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(count, _mm256_setzero_si256()))) as u32;
-        let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, t1)) as u32 & !empty;
+        let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, t1)) as u32;
         let mut t = [0.0f32; WIDTH];
         _mm256_storeu_ps(t.as_mut_ptr(), t0);
         NodeHits { mask, interior, t }
@@ -121,18 +121,16 @@ impl Node8 {
             let mut t1 = _mm_set1_ps(t_max);
             for axis in 0..3 {
                 let o = _mm_set1_ps(r.o[axis]);
-                let inv = _mm_set1_ps(r.inv[axis]);
-                let lo = _mm_load_ps(base.add(r.near[axis] as usize + 4 * half));
-                let hi = _mm_load_ps(base.add(r.far[axis] as usize + 4 * half));
-                let near = _mm_mul_ps(_mm_sub_ps(lo, o), inv);
-                let far = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(hi, o), inv), _mm_set1_ps(ROUND_UP));
+                let lo = _mm_load_ps(base.add(r.near[axis] + 4 * half));
+                let hi = _mm_load_ps(base.add(r.far[axis] + 4 * half));
+                let near = _mm_mul_ps(_mm_sub_ps(lo, o), _mm_set1_ps(r.inv[axis]));
+                let far = _mm_mul_ps(_mm_sub_ps(hi, o), _mm_set1_ps(r.inv_far[axis]));
                 t0 = _mm_max_ps(near, t0);
                 t1 = _mm_min_ps(far, t1);
             }
             let count = _mm_load_si128(self.count.as_ptr().add(4 * half) as *const __m128i);
-            let empty = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(count, _mm_set1_epi32(-1)))) as u32;
             let interior = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(count, _mm_setzero_si128()))) as u32;
-            let mask = _mm_movemask_ps(_mm_cmple_ps(t0, t1)) as u32 & !empty;
+            let mask = _mm_movemask_ps(_mm_cmple_ps(t0, t1)) as u32;
             out.mask |= mask << (4 * half);
             out.interior |= interior << (4 * half);
             _mm_storeu_ps(out.t.as_mut_ptr().add(4 * half), t0);
@@ -148,19 +146,19 @@ impl Node8 {
         let mut t1 = [t_max; WIDTH];
         let flat = floats(self);
         for axis in 0..3 {
-            let (o, inv) = (r.o[axis], r.inv[axis]);
-            let lo = &flat[r.near[axis] as usize..r.near[axis] as usize + WIDTH];
-            let hi = &flat[r.far[axis] as usize..r.far[axis] as usize + WIDTH];
+            let (o, inv, inv_far) = (r.o[axis], r.inv[axis], r.inv_far[axis]);
+            let lo = &flat[r.near[axis]..r.near[axis] + WIDTH];
+            let hi = &flat[r.far[axis]..r.far[axis] + WIDTH];
             for lane in 0..WIDTH {
                 let near = (lo[lane] - o) * inv;
-                let far = (hi[lane] - o) * inv * ROUND_UP;
+                let far = (hi[lane] - o) * inv_far;
                 t0[lane] = if near > t0[lane] { near } else { t0[lane] };
                 t1[lane] = if far < t1[lane] { far } else { t1[lane] };
             }
         }
         let (mut mask, mut interior) = (0, 0);
         for lane in 0..WIDTH {
-            if t0[lane] <= t1[lane] && self.count[lane] != EMPTY {
+            if t0[lane] <= t1[lane] {
                 mask |= 1 << lane;
             }
             if self.count[lane] == 0 {
@@ -180,8 +178,11 @@ fn floats(n: &Node8) -> &[f32; 6 * WIDTH] {
     unsafe { &*(n as *const Node8 as *const [f32; 6 * WIDTH]) }
 }
 
-/// 1 + 2γ(3): keeps the far slab distance conservative under rounding (pbrt-v4 §6.8.2).
-const ROUND_UP: f32 = 1.0 + 2.0 * crate::math::gamma(3);
+/// 1 + 2γ(4), folded into the reciprocal used for far slab planes: keeps the far distance
+/// conservative under rounding. pbrt-v4 (§6.8.2) multiplies the far distance by 1 + 2γ(3)
+/// after computing it; folding the factor into the reciprocal adds one rounding, covered by
+/// γ(4) (then far·(1 − γ(4))·(1 + 2γ(4)) ≥ near·(1 + γ(3)) whenever far ≥ near).
+const ROUND_UP: f32 = 1.0 + 2.0 * crate::math::gamma(4);
 
 /// A ray prepared for wide box tests: origin, reciprocal direction, and for each axis the
 /// offsets (in floats from the node's start) of the near and far slab planes, so that the
@@ -190,29 +191,38 @@ const ROUND_UP: f32 = 1.0 + 2.0 * crate::math::gamma(3);
 pub struct WideRay {
     o: [f32; 3],
     inv: [f32; 3],
-    near: [u8; 3],
-    far: [u8; 3],
+    /// `inv`·[`ROUND_UP`], for the far planes.
+    inv_far: [f32; 3],
+    near: [usize; 3],
+    far: [usize; 3],
 }
 
 impl WideRay {
+    /// True for rays the node test handles: a finite origin and a direction without NaN (±∞
+    /// reciprocals of zero components are fine). Traversal answers "no hit" for the others,
+    /// whose NaN distances would enter every child, unused slots included.
+    #[inline(always)]
+    pub fn traceable(ray: &Ray) -> bool {
+        ray.o.is_finite() && !ray.d.is_nan()
+    }
+
     /// Prepares `ray` (±∞ reciprocals for zero direction components are handled by the test).
-    #[inline]
+    #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
-        let inv = ray.d.recip().to_array();
-        let mut near = [0u8; 3];
-        let mut far = [0u8; 3];
-        for axis in 0..3 {
-            // The sign bit, not `d < 0`: a component of −0.0 has the reciprocal −∞, so its
-            // slabs must be taken in the negative order too (else every box is missed).
-            let neg = inv[axis] < 0.0;
-            let (lo, hi) = ((WIDTH * axis) as u8, (3 * WIDTH + WIDTH * axis) as u8);
-            (near[axis], far[axis]) = if neg { (hi, lo) } else { (lo, hi) };
-        }
+        let inv = ray.d.recip();
+        // The reciprocal's sign, not `d < 0`: a component of −0.0 has the reciprocal −∞, so
+        // its slabs must be taken in the negative order too (else every box is missed). Plain
+        // arithmetic on whole words: byte fields read back as a vector stalled the load.
+        let neg = |a: f32| (a < 0.0) as usize;
+        let (nx, ny, nz) = (neg(inv.x), neg(inv.y), neg(inv.z));
+        let upper = 3 * WIDTH;
+        let inv_far = inv * ROUND_UP;
         Self {
             o: ray.o.to_array(),
-            inv,
-            near,
-            far,
+            inv: inv.to_array(),
+            inv_far: inv_far.to_array(),
+            near: [upper * nx, WIDTH + upper * ny, 2 * WIDTH + upper * nz],
+            far: [upper * (1 - nx), WIDTH + upper * (1 - ny), 2 * WIDTH + upper * (1 - nz)],
         }
     }
 }
@@ -341,6 +351,8 @@ mod tests {
             let r = WideRay::new(&Ray::new(o, d));
             let t_max = if i % 3 == 0 { u() * 5.0 } else { f32::INFINITY };
             let want = n.hits_portable(&r, t_max);
+            let unused = (0..WIDTH).filter(|&l| n.count[l] == EMPTY).fold(0, |m, l| m | 1 << l);
+            assert_eq!(want.mask & unused, 0, "an unused slot was entered, case {i}");
             let check = |got: NodeHits, what: &str| {
                 assert_eq!((got.mask, got.interior), (want.mask, want.interior), "{what}, case {i}");
                 for lane in 0..WIDTH {
