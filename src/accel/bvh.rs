@@ -4,9 +4,9 @@
 //! interior nodes store the index of the right child), then collapsed into 8-wide nodes
 //! (`wide.rs`) that traversal tests eight boxes at a time, near-to-far, with a shrinking t_max.
 //!
-//! The hierarchy knows nothing about what a primitive is: traversal takes a closure that
-//! intersects primitive `i`, so the same code serves the scene's shapes and each mesh's
-//! triangles, monomorphised (no dynamic dispatch).
+//! The hierarchy knows nothing about what a primitive is: traversal takes a closure (or a
+//! [`PrimTest`]) that intersects primitive `i`, so the same code serves the scene's shapes and
+//! each mesh's triangles, monomorphised (no dynamic dispatch).
 
 use super::leaf::Tri4;
 use super::wide::{self, Node8, NodeHits, WideRay, WIDTH};
@@ -70,6 +70,28 @@ pub struct Bvh {
 /// pops, and the binary build tree (so also the wide one) is at most 60 deep, so 7·60 + 1
 /// entries suffice.
 const STACK: usize = 7 * 60 + 8;
+
+/// The primitive tests of [`Bvh::closest`] and [`Bvh::any`]. A trait rather than a closure so
+/// that implementations can be `#[inline(always)]`: the tests then compile into the traversal
+/// loop instead of being called once per primitive.
+pub trait PrimTest {
+    /// Closest hit of primitive `prim` with 0 < t < t_max: its distance, or `None`.
+    fn closest(&mut self, prim: u32, t_max: f32) -> Option<f32>;
+    /// True when primitive `prim` is hit with 0 < t < t_max.
+    fn occludes(&mut self, prim: u32, t_max: f32) -> bool;
+}
+
+impl<T: PrimTest> PrimTest for &mut T {
+    #[inline(always)]
+    fn closest(&mut self, prim: u32, t_max: f32) -> Option<f32> {
+        (**self).closest(prim, t_max)
+    }
+
+    #[inline(always)]
+    fn occludes(&mut self, prim: u32, t_max: f32) -> bool {
+        (**self).occludes(prim, t_max)
+    }
+}
 
 /// Hints the CPU to load `lines` cache lines from `p` (no effect where unsupported; never
 /// faults, whatever the address).
@@ -211,12 +233,12 @@ impl Bvh {
     }
 
     /// Closest hit, one primitive at a time: [`Bvh::closest_leaves`] calling
-    /// `hit(prim, t_max)` for each primitive of a leaf. The whole query, `hit` included, runs in
+    /// `hit.closest(prim, t_max)` for each primitive of a leaf. The whole query, `hit` included, runs in
     /// code compiled for AVX2 where the CPU has it (detected at run time): the 8-wide node test
     /// is then one register per axis instead of two SSE halves, which matters most for scenes of
     /// a few primitives, where the node tests are most of a query.
     #[inline]
-    pub fn closest<F: FnMut(u32, f32) -> Option<f32>>(&self, ray: &Ray, t_max: f32, hit: F) -> f32 {
+    pub fn closest<F: PrimTest>(&self, ray: &Ray, t_max: f32, hit: F) -> f32 {
         #[cfg(target_arch = "x86_64")]
         {
             if super::tri_simd::has_avx2() {
@@ -229,22 +251,17 @@ impl Bvh {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn closest_prims_avx2<F: FnMut(u32, f32) -> Option<f32>>(&self, ray: &Ray, t_max: f32, hit: F) -> f32 {
+    fn closest_prims_avx2<F: PrimTest>(&self, ray: &Ray, t_max: f32, hit: F) -> f32 {
         self.closest_prims::<true, F>(ray, t_max, hit)
     }
 
     #[inline(always)]
-    fn closest_prims<const AVX2: bool, F: FnMut(u32, f32) -> Option<f32>>(
-        &self,
-        ray: &Ray,
-        t_max: f32,
-        mut hit: F,
-    ) -> f32 {
+    fn closest_prims<const AVX2: bool, F: PrimTest>(&self, ray: &Ray, t_max: f32, mut hit: F) -> f32 {
         let order = &self.order;
         self.closest_leaves_with::<AVX2, _>(ray, t_max, |first, count, mut t_max| {
             let mut found = None;
             for &prim in &order[first as usize..(first + count) as usize] {
-                if let Some(th) = hit(prim, t_max) {
+                if let Some(th) = hit.closest(prim, t_max) {
                     t_max = th;
                     found = Some(th);
                 }
@@ -299,10 +316,10 @@ impl Bvh {
         false
     }
 
-    /// Any hit, one primitive at a time: true as soon as `hit(prim, t_max)` reports one (in
+    /// Any hit, one primitive at a time: true as soon as `hit.occludes(prim, t_max)` reports one (in
     /// AVX2 code where the CPU has it, as [`Bvh::closest`]).
     #[inline]
-    pub fn any<F: FnMut(u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, hit: F) -> bool {
+    pub fn any<F: PrimTest>(&self, ray: &Ray, t_max: f32, hit: F) -> bool {
         #[cfg(target_arch = "x86_64")]
         {
             if super::tri_simd::has_avx2() {
@@ -315,17 +332,17 @@ impl Bvh {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn any_prims_avx2<F: FnMut(u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, hit: F) -> bool {
+    fn any_prims_avx2<F: PrimTest>(&self, ray: &Ray, t_max: f32, hit: F) -> bool {
         self.any_prims::<true, F>(ray, t_max, hit)
     }
 
     #[inline(always)]
-    fn any_prims<const AVX2: bool, F: FnMut(u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, mut hit: F) -> bool {
+    fn any_prims<const AVX2: bool, F: PrimTest>(&self, ray: &Ray, t_max: f32, mut hit: F) -> bool {
         let order = &self.order;
         self.any_leaves_with::<AVX2, _>(ray, t_max, |first, count, t_max| {
             order[first as usize..(first + count) as usize]
                 .iter()
-                .any(|&p| hit(p, t_max))
+                .any(|&p| hit.occludes(p, t_max))
         })
     }
 }

@@ -10,7 +10,7 @@ pub mod leaf;
 mod tri_simd;
 mod wide;
 
-pub use bvh::{Bvh, Node};
+pub use bvh::{Bvh, Node, PrimTest};
 pub use leaf::{LeafHit, Tri4};
 pub use wide::{Node8, NodeHits, WideRay, WIDTH};
 
@@ -45,36 +45,30 @@ impl Accel {
     /// The closest hit with 0 < t < t_max.
     #[inline]
     pub fn intersect(&self, shapes: &[Shape], ray: &Ray, t_max: f32) -> Option<Hit> {
-        let mut best: Option<Hit> = None;
-        let mut test = |prim: u32, t_max: f32| {
-            let h = shapes[prim as usize].intersect(ray, t_max)?;
-            best = Some(Hit {
-                t: h.t,
-                prim,
-                uv: h.uv,
-                sub: h.sub,
-            });
-            Some(h.t)
+        let mut test = ShapeTest {
+            shapes,
+            ray,
+            best: None,
         };
         let mut t_max = t_max;
         for &prim in &self.unbounded {
-            if let Some(t) = test(prim, t_max) {
+            if let Some(t) = test.closest(prim, t_max) {
                 t_max = t;
             }
         }
-        self.bvh.closest(ray, t_max, test);
-        best
+        self.bvh.closest(ray, t_max, &mut test);
+        test.best
     }
 
     /// True when anything is hit with 0 < t < t_max (shadow rays stop at the first hit).
     #[inline]
     pub fn occluded(&self, shapes: &[Shape], ray: &Ray, t_max: f32) -> bool {
-        self.unbounded
-            .iter()
-            .any(|&prim| shapes[prim as usize].occludes(ray, t_max))
-            || self
-                .bvh
-                .any(ray, t_max, |prim, t_max| shapes[prim as usize].occludes(ray, t_max))
+        let mut test = ShapeTest {
+            shapes,
+            ray,
+            best: None,
+        };
+        self.unbounded.iter().any(|&prim| test.occludes(prim, t_max)) || self.bvh.any(ray, t_max, &mut test)
     }
 
     /// Bounds of all bounded primitives.
@@ -85,6 +79,32 @@ impl Accel {
     /// Bytes used by the hierarchy.
     pub fn memory_bytes(&self) -> usize {
         self.bvh.memory_bytes() + self.unbounded.len() * 4
+    }
+}
+
+/// The scene's primitive tests, keeping the closest hit found.
+struct ShapeTest<'a> {
+    shapes: &'a [Shape],
+    ray: &'a Ray,
+    best: Option<Hit>,
+}
+
+impl PrimTest for ShapeTest<'_> {
+    #[inline(always)]
+    fn closest(&mut self, prim: u32, t_max: f32) -> Option<f32> {
+        let h = self.shapes[prim as usize].intersect(self.ray, t_max)?;
+        self.best = Some(Hit {
+            t: h.t,
+            prim,
+            uv: h.uv,
+            sub: h.sub,
+        });
+        Some(h.t)
+    }
+
+    #[inline(always)]
+    fn occludes(&mut self, prim: u32, t_max: f32) -> bool {
+        self.shapes[prim as usize].occludes(self.ray, t_max)
     }
 }
 
