@@ -88,6 +88,15 @@ impl Bounds {
         self.cmax = self.cmax.max(c);
     }
 
+    fn union(&self, o: &Bounds) -> Bounds {
+        Bounds {
+            bmin: self.bmin.min(o.bmin),
+            bmax: self.bmax.max(o.bmax),
+            cmin: self.cmin.min(o.cmin),
+            cmax: self.cmax.max(o.cmax),
+        }
+    }
+
     fn of(refs: &[PrimRef]) -> Bounds {
         let mut b = Bounds::EMPTY;
         for r in refs {
@@ -101,8 +110,9 @@ impl Bounds {
 /// the nodes and the primitive indices in leaf order. Leaves are costed in blocks of `block`
 /// primitives.
 pub fn build(bounds: &[Aabb], block: u32) -> (Vec<Node>, Vec<u32>) {
+    use rayon::prelude::*;
     let mut refs: Vec<PrimRef> = bounds
-        .iter()
+        .par_iter()
         .enumerate()
         .filter(|(_, b)| !b.is_empty() && b.min.is_finite() && b.max.is_finite())
         .map(|(i, b)| PrimRef {
@@ -115,9 +125,12 @@ pub fn build(bounds: &[Aabb], block: u32) -> (Vec<Node>, Vec<u32>) {
     }
     let mut nodes = Vec::with_capacity(2 * refs.len() / MAX_LEAF.min(4) + 1);
     let cost = Cost { block: block.max(1) };
-    let b = Bounds::of(&refs);
+    let b = refs
+        .par_chunks(PARALLEL_BELOW)
+        .map(Bounds::of)
+        .reduce(|| Bounds::EMPTY, |a, b| a.union(&b));
     build_node(&mut refs, b, 0, 0, &mut nodes, cost);
-    let order = refs.iter().map(|r| r.index()).collect();
+    let order = refs.par_iter().map(|r| r.index()).collect();
     (nodes, order)
 }
 

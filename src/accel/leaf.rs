@@ -61,33 +61,28 @@ pub struct LeafHit {
 }
 
 /// Gathers the triangles of every leaf of `bvh` into [`Tri4`] blocks in [`Bvh::leaves`] (in
-/// the order of the leaves' first primitive, so neighbouring leaves stay neighbours in
-/// memory), points the leaf children at them and drops [`Bvh::order`]. `triangle(prim)` gives
-/// the vertices of primitive `prim`.
+/// the order of the nodes, so that the leaves of one node lie side by side in memory), points
+/// the leaf children at them and drops [`Bvh::order`]. `triangle(prim)` gives the vertices of
+/// primitive `prim`. The blocks are written once, in parallel (no serial pre-fill).
 pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
     use rayon::prelude::*;
-    // (first primitive, node, lane) of every leaf child.
-    let mut leaves: Vec<(u32, u32, u8)> = Vec::new();
+    // Every leaf child: its node and lane, and the offset of its first block (prefix sum).
+    let mut leaves: Vec<(u32, u8, u32)> = Vec::new();
+    let mut total = 0u32;
     for (i, n) in bvh.nodes.iter().enumerate() {
         for lane in 0..super::WIDTH {
             if n.count[lane] != 0 && n.count[lane] != super::wide::EMPTY {
-                leaves.push((n.child[lane], i as u32, lane as u8));
+                leaves.push((i as u32, lane as u8, total));
+                total += n.count[lane].div_ceil(4);
             }
         }
     }
-    leaves.sort_unstable();
-    // Block offsets by prefix sum, then the blocks of each leaf filled in parallel.
-    let mut starts = Vec::with_capacity(leaves.len() + 1);
-    let mut total = 0u32;
-    for &(_, node, lane) in &leaves {
-        starts.push(total);
-        total += bvh.nodes[node as usize].count[lane as usize].div_ceil(4);
-    }
-    let mut blocks = vec![Tri4::PADDING; total as usize];
-    let mut rest: &mut [Tri4] = &mut blocks;
+    let mut blocks: Vec<Tri4> = Vec::with_capacity(total as usize);
+    let mut rest = &mut blocks.spare_capacity_mut()[..total as usize];
     let mut jobs = Vec::with_capacity(leaves.len());
-    for &(first, node, lane) in &leaves {
-        let count = bvh.nodes[node as usize].count[lane as usize];
+    for &(node, lane, _) in &leaves {
+        let n = &bvh.nodes[node as usize];
+        let (first, count) = (n.child[lane as usize], n.count[lane as usize]);
         let (mine, tail) = rest.split_at_mut(count.div_ceil(4) as usize);
         rest = tail;
         jobs.push((first, count, mine));
@@ -96,12 +91,22 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
     jobs.into_par_iter()
         .with_min_len(1024)
         .for_each(|(first, count, mine)| {
-            for i in 0..count {
-                let prim = order[(first + i) as usize];
-                mine[i as usize / 4].set(i as usize % 4, prim, triangle(prim));
+            for (k, slot) in mine.iter_mut().enumerate() {
+                let mut block = Tri4::PADDING;
+                for lane in 0..4 {
+                    let i = 4 * k as u32 + lane as u32;
+                    if i < count {
+                        let prim = order[(first + i) as usize];
+                        block.set(lane, prim, triangle(prim));
+                    }
+                }
+                slot.write(block);
             }
         });
-    for (&(_, node, lane), &start) in leaves.iter().zip(&starts) {
+    // SAFETY: the jobs' slices partition the first `total` slots, and every slot of every
+    // slice was written above.
+    unsafe { blocks.set_len(total as usize) };
+    for &(node, lane, start) in &leaves {
         bvh.nodes[node as usize].child[lane as usize] = start;
     }
     bvh.leaves = blocks;

@@ -263,35 +263,56 @@ fn set_child(w: &mut Node8, lane: usize, n: &Node, child: u32, count: u32) {
     w.count[lane] = count;
 }
 
-/// Fills wide node `w` from the interior binary node `b`, then its interior children.
+/// Fills wide node `w` from the interior binary node `b`, then its interior children (fixed
+/// arrays, no allocation per node).
 fn collapse_into(binary: &[Node], b: usize, w: usize, out: &mut Vec<Node8>) {
-    let mut kids: Vec<usize> = children(binary, b).to_vec();
-    while kids.len() < WIDTH {
-        // Open the interior child with the largest surface area.
-        let Some((k, _)) = kids
-            .iter()
-            .enumerate()
-            .filter(|(_, &c)| !binary[c].is_leaf())
-            .max_by(|a, b| area(&binary[*a.1]).total_cmp(&area(&binary[*b.1])))
-        else {
-            break;
-        };
-        let c = kids.swap_remove(k);
-        kids.extend(children(binary, c));
+    let mut kids = [0usize; WIDTH];
+    let mut areas = [0.0f32; WIDTH];
+    let mut n = 0;
+    for c in children(binary, b) {
+        kids[n] = c;
+        areas[n] = if binary[c].is_leaf() { -1.0 } else { area(&binary[c]) };
+        n += 1;
     }
-    let mut pending = Vec::new();
-    for (lane, &c) in kids.iter().enumerate() {
-        let n = &binary[c];
-        if n.is_leaf() {
-            set_child(&mut out[w], lane, n, n.offset, n.prim_count());
+    while n < WIDTH {
+        // Open the interior child with the largest surface area, the last of equals (leaves
+        // have area −1).
+        let mut k = 0;
+        for i in 1..n {
+            if areas[i] >= areas[k] {
+                k = i;
+            }
+        }
+        if areas[k] < 0.0 {
+            break;
+        }
+        // The opened child's slot takes the last one, and its children go last (the lane
+        // order of the original `Vec::swap_remove` + `extend`).
+        let [l, r] = children(binary, kids[k]);
+        kids[k] = kids[n - 1];
+        areas[k] = areas[n - 1];
+        n -= 1;
+        for c in [l, r] {
+            kids[n] = c;
+            areas[n] = if binary[c].is_leaf() { -1.0 } else { area(&binary[c]) };
+            n += 1;
+        }
+    }
+    let mut pending = [(0usize, 0usize); WIDTH];
+    let mut np = 0;
+    for (lane, &c) in kids[..n].iter().enumerate() {
+        let node = &binary[c];
+        if node.is_leaf() {
+            set_child(&mut out[w], lane, node, node.offset, node.prim_count());
         } else {
             let idx = out.len();
             out.push(Node8::empty());
-            set_child(&mut out[w], lane, n, idx as u32, 0);
-            pending.push((c, idx));
+            set_child(&mut out[w], lane, node, idx as u32, 0);
+            pending[np] = (c, idx);
+            np += 1;
         }
     }
-    for (c, idx) in pending {
+    for &(c, idx) in &pending[..np] {
         collapse_into(binary, c, idx, out);
     }
 }

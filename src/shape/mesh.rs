@@ -26,9 +26,13 @@ impl MeshData {
     /// `mesh.indices`).
     pub fn new(mesh: TriangleMesh) -> Self {
         let start = std::time::Instant::now();
-        let bounds: Vec<Aabb> = (0..mesh.indices.len())
-            .map(|i| tri_of(&mesh, i as u32).bounds())
-            .collect();
+        let bounds: Vec<Aabb> = {
+            use rayon::prelude::*;
+            (0..mesh.indices.len() as u32)
+                .into_par_iter()
+                .map(|i| tri_of(&mesh, i).bounds())
+                .collect()
+        };
         let mut bvh = Bvh::build_blocked(&bounds, 4);
         leaf::pack(&mut bvh, |i| tri_of(&mesh, i).p);
         Self {
