@@ -40,9 +40,12 @@ struct PrimRef {
 }
 
 impl PrimRef {
+    /// The lower corner, with 0 in place of the index riding in `min.w`: as a float that
+    /// index is usually subnormal, and every float operation on a subnormal lane costs a
+    /// microcode assist (it was most of the binning's time).
     #[inline(always)]
     fn lo(&self) -> Vec3A {
-        Vec3A::from_vec4(self.min)
+        Vec3A::from_vec4(self.min.with_w(0.0))
     }
 
     #[inline(always)]
@@ -233,6 +236,31 @@ fn bin_of(c: f32, min: f32, scale: f32, bins: usize) -> usize {
     (((c - min) * scale) as usize).min(bins - 1)
 }
 
+/// `(f[axis] as usize).min(bins − 1)` for the three axes at once. The bin coordinates are
+/// never negative or NaN ((c − cmin)·scale with c ≥ cmin, scale ≥ 0 and finite) and below
+/// 2^31, so one truncating conversion of the register gives the same bins as `bin_of`
+/// without the saturation checks of `as usize` (a dozen instructions per axis, in the
+/// builder's hottest loop). No float operation may touch the register's fourth lane: it
+/// holds primitive indices as float bits, often subnormal, and a float op on a subnormal
+/// costs a microcode assist.
+#[inline(always)]
+fn bins3(f: Vec3A, bins: usize) -> [usize; 3] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of the x86-64 baseline.
+        let k = unsafe { _mm_cvttps_epi32(f.into()) };
+        let mut out = [0i32; 4];
+        // SAFETY: `out` holds one register (unaligned store).
+        unsafe { _mm_storeu_si128(out.as_mut_ptr() as *mut __m128i, k) };
+        [0, 1, 2].map(|a| (out[a] as u32 as usize).min(bins - 1))
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        [0, 1, 2].map(|a| (f[a] as usize).min(bins - 1))
+    }
+}
+
 /// The best (axis, last bin of the left side, SAH cost in units of block intersections).
 fn find_split<const BINS: usize>(refs: &[PrimRef], b: &Bounds, cost: Cost) -> Option<(usize, usize, f32)> {
     let extent = b.cmax - b.cmin;
@@ -250,8 +278,9 @@ fn find_split<const BINS: usize>(refs: &[PrimRef], b: &Bounds, cost: Cost) -> Op
         // Bin coordinates of all three axes at once, lane by lane the operations of `bin_of`
         // (which the partition uses).
         let f = (r.centroid2() - b.cmin) * scale;
+        let ks = bins3(f, BINS);
         for axis in 0..3 {
-            let k = (f[axis] as usize).min(BINS - 1);
+            let k = ks[axis];
             counts[axis][k] += 1;
             mins[axis][k] = mins[axis][k].min(lo);
             maxs[axis][k] = maxs[axis][k].max(hi);
@@ -320,4 +349,65 @@ fn partition(
         }
     }
     (i, lb, rb)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Rng;
+
+    /// The three-lane bin conversion gives the bins of `bin_of` (which the partition uses) for
+    /// the values binning produces: 0 and up, bin edges, the top edge and just beyond it, and
+    /// with subnormal garbage in the unused fourth lane.
+    #[test]
+    fn three_lane_bins_match_bin_of() {
+        let mut rng = Rng::new(9, 9);
+        for bins in [8usize, 16, 32] {
+            for i in 0..20_000 {
+                let pick = |u: f32| match i % 4 {
+                    0 => (u * bins as f32).floor(),
+                    1 => bins as f32 * (1.0 + u * 1e-6),
+                    _ => u * (bins as f32 + 0.5),
+                };
+                let c = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform());
+                let cmin = Vec3A::ZERO;
+                let scale = Vec3A::splat(1.0);
+                let f = Vec3A::new(pick(c.x), pick(c.y), pick(c.z));
+                let garbage = Vec4::from((f, f32::from_bits(i as u32 + 1)));
+                let got = bins3(Vec3A::from_vec4(garbage), bins);
+                for a in 0..3 {
+                    assert_eq!(got[a], bin_of(f[a], cmin[a], scale[a], bins), "f = {f:?}, bins {bins}");
+                }
+            }
+        }
+    }
+
+    /// Primitive references hand back their index, and their corners and centroid do not
+    /// carry it (the fourth lane is 0).
+    #[test]
+    fn prim_refs_keep_the_index_out_of_the_arithmetic() {
+        let b = build(
+            &[Aabb {
+                min: Vec3A::new(0.0, 1.0, 2.0),
+                max: Vec3A::new(1.0, 2.0, 3.0),
+            }; 3],
+            1,
+        );
+        assert_eq!(b.1.len(), 3);
+        let r = PrimRef {
+            min: Vec3A::ZERO.extend(f32::from_bits(7)),
+            max: Vec3A::ONE.extend(0.0),
+        };
+        assert_eq!(r.index(), 7);
+        #[cfg(target_arch = "x86_64")]
+        {
+            let w = |v: Vec3A| {
+                // SAFETY: on x86-64 a Vec3A is one SSE register (four f32 lanes).
+                let lanes: [f32; 4] = unsafe { std::mem::transmute(v) };
+                lanes[3]
+            };
+            assert_eq!(w(r.lo()), 0.0);
+            assert_eq!(w(r.centroid2()), 0.0);
+        }
+    }
 }
