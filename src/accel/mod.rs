@@ -6,6 +6,7 @@
 
 mod build;
 mod bvh;
+mod flat;
 pub mod leaf;
 mod tri_simd;
 mod wide;
@@ -20,16 +21,35 @@ use crate::shape::{Hit, Shape};
 /// The acceleration structure over a scene's primitives.
 #[derive(Clone, Debug, Default)]
 pub struct Accel {
-    /// Hierarchy over the bounded primitives (indices into the scene's shapes).
+    /// Hierarchy over the bounded primitives (indices into the scene's shapes), except the
+    /// rectangles of small scenes, which are in `rects`.
     bvh: Bvh,
     /// Unbounded primitives (planes).
     unbounded: Vec<u32>,
+    /// The rectangles, when the scene has at most [`flat::MAX_FLAT`] of them: tested eight at
+    /// a time without a hierarchy (`flat.rs`).
+    rects: flat::FlatRects,
 }
 
 impl Accel {
     /// Builds the structure over `shapes` (primitive i is `shapes[i]`).
     pub fn build(shapes: &[Shape]) -> Self {
-        let bounds: Vec<Aabb> = shapes.iter().map(|s| s.bounds().unwrap_or(Aabb::EMPTY)).collect();
+        let rects: Vec<(u32, crate::shape::Rectangle)> = shapes
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| match s {
+                Shape::Rectangle(r) => Some((i as u32, *r)),
+                _ => None,
+            })
+            .collect();
+        let flat = rects.len() <= flat::MAX_FLAT;
+        let bounds: Vec<Aabb> = shapes
+            .iter()
+            .map(|s| match s {
+                Shape::Rectangle(_) if flat => Aabb::EMPTY,
+                s => s.bounds().unwrap_or(Aabb::EMPTY),
+            })
+            .collect();
         let unbounded = shapes
             .iter()
             .enumerate()
@@ -39,6 +59,11 @@ impl Accel {
         Accel {
             bvh: Bvh::build(&bounds),
             unbounded,
+            rects: if flat {
+                flat::FlatRects::new(&rects)
+            } else {
+                flat::FlatRects::default()
+            },
         }
     }
 
@@ -56,6 +81,12 @@ impl Accel {
                 t_max = t;
             }
         }
+        if !self.rects.is_empty() {
+            if let Some((t, uv, prim)) = self.rects.closest(ray, t_max) {
+                t_max = t;
+                test.best = Some(Hit { t, prim, uv, sub: 0 });
+            }
+        }
         self.bvh.closest(ray, t_max, &mut test);
         test.best
     }
@@ -68,17 +99,19 @@ impl Accel {
             ray,
             best: None,
         };
-        self.unbounded.iter().any(|&prim| test.occludes(prim, t_max)) || self.bvh.any(ray, t_max, &mut test)
+        self.unbounded.iter().any(|&prim| test.occludes(prim, t_max))
+            || (!self.rects.is_empty() && self.rects.any(ray, t_max))
+            || self.bvh.any(ray, t_max, &mut test)
     }
 
     /// Bounds of all bounded primitives.
     pub fn bounds(&self) -> Aabb {
-        self.bvh.bounds()
+        self.bvh.bounds().union(&self.rects.bounds())
     }
 
     /// Bytes used by the hierarchy.
     pub fn memory_bytes(&self) -> usize {
-        self.bvh.memory_bytes() + self.unbounded.len() * 4
+        self.bvh.memory_bytes() + self.unbounded.len() * 4 + self.rects.memory_bytes()
     }
 }
 
@@ -113,7 +146,7 @@ mod tests {
     use super::*;
     use crate::math::Vec3A;
     use crate::sampling::Rng;
-    use crate::shape::{Plane, Sphere, Triangle};
+    use crate::shape::{Plane, Rectangle, Sphere, Triangle};
     use proptest::prelude::*;
 
     fn soup(seed: u64, n: usize, spheres: bool) -> Vec<Shape> {
@@ -133,6 +166,11 @@ mod tests {
                         center: c,
                         radius: 0.05 + v(0.2).x.abs(),
                     })
+                } else if spheres && i % 7 == 3 {
+                    let (ex, ey) = (v(0.5), v(0.5));
+                    Rectangle::from_edges(c, ex, ey, ex.cross(ey))
+                        .map(Shape::Rectangle)
+                        .unwrap_or(Shape::Sphere(Sphere { center: c, radius: 0.1 }))
                 } else {
                     Shape::Triangle(Triangle {
                         p: [c + v(0.5), c + v(0.5), c + v(0.5)],
@@ -155,7 +193,8 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig { cases: 48, rng_seed: proptest::test_runner::RngSeed::Fixed(3), ..ProptestConfig::default() })]
         /// The BVH finds exactly the brute-force closest hit (same t and primitive) and the same
-        /// any-hit answer, for random triangle-and-sphere soups and random rays.
+        /// any-hit answer, for random soups of triangles, spheres and rectangles (in blocks
+        /// without a hierarchy up to 64 of them, in the BVH beyond) and random rays.
         #[test]
         fn bvh_matches_brute_force(seed in 0u64..1000, n in 1usize..600, with_plane in any::<bool>()) {
             let mut shapes = soup(seed, n, true);

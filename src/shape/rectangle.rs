@@ -59,6 +59,12 @@ impl Rectangle {
         })
     }
 
+    /// The centre and the columns of M (see the field), for SIMD tests that lay many
+    /// rectangles out lane by lane and must compute exactly what [`Rectangle::intersect`] does.
+    pub(crate) fn frame(&self) -> (Vec3A, [Vec3A; 3]) {
+        (self.center, self.m)
+    }
+
     /// M·v = (dx·v, dy·v, n·v): three lanes at once, as a sum of the columns.
     #[inline(always)]
     fn local(&self, v: Vec3A) -> Vec3A {
