@@ -13,7 +13,10 @@ use crate::math::{Aabb, Ray, Vec2};
 use crate::shape::Rectangle;
 
 /// Scenes with at most this many rectangles test them this way (the others through the BVH).
-pub const MAX_FLAT: usize = 64;
+/// Every ray pays for every block, while a BVH query grows with the logarithm: in the Cornell
+/// box the 3 blocks cost about two thirds of the BVH query they replace, so the break-even
+/// should lie near 5 blocks. 4 blocks stays below it (an estimate, not measured at the limit).
+pub const MAX_FLAT: usize = 32;
 
 /// Eight rectangles lane by lane: centres and the columns of their affine frames M
 /// (`m[column][row][lane]`); padding lanes are NaN and never hit.

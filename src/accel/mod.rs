@@ -194,7 +194,7 @@ mod tests {
         #![proptest_config(ProptestConfig { cases: 48, rng_seed: proptest::test_runner::RngSeed::Fixed(3), ..ProptestConfig::default() })]
         /// The BVH finds exactly the brute-force closest hit (same t and primitive) and the same
         /// any-hit answer, for random soups of triangles, spheres and rectangles (in blocks
-        /// without a hierarchy up to 64 of them, in the BVH beyond) and random rays.
+        /// without a hierarchy up to 32 of them, in the BVH beyond) and random rays.
         #[test]
         fn bvh_matches_brute_force(seed in 0u64..1000, n in 1usize..600, with_plane in any::<bool>()) {
             let mut shapes = soup(seed, n, true);
