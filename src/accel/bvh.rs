@@ -93,6 +93,42 @@ impl<T: PrimTest> PrimTest for &mut T {
     }
 }
 
+/// The triangle blocks of a packed hierarchy, for prefetching the leaves of an interior child
+/// together with the child node. Profiles of incoherent rays show the loads of leaf blocks
+/// as the largest wait (a leaf is tested as soon as its parent is, too soon for a prefetch of
+/// its own to help); the child's count field names the first block at or after it.
+#[derive(Clone, Copy)]
+struct LeafPrefetch {
+    /// The first block, or null when there are none (hierarchies of other primitives).
+    base: *const Tri4,
+}
+
+impl LeafPrefetch {
+    /// Cache lines prefetched: the first two blocks (2 × 160 bytes lie within six lines from
+    /// the line where the first starts, whatever its alignment). On the incoherent rays of the
+    /// generated sphere, 3, 5 and 6 lines were within noise of each other (+6 to +12 %).
+    const LINES: usize = 6;
+
+    #[inline(always)]
+    fn of(bvh: &Bvh) -> Self {
+        Self {
+            base: if bvh.leaves.is_empty() {
+                std::ptr::null()
+            } else {
+                bvh.leaves.as_ptr()
+            },
+        }
+    }
+
+    /// Prefetches the blocks named by the count field of an interior child.
+    #[inline(always)]
+    fn prefetch(self, count: u32) {
+        if !self.base.is_null() {
+            prefetch(self.base.wrapping_add((count & !wide::INTERIOR) as usize), Self::LINES);
+        }
+    }
+}
+
 /// Hints the CPU to load `lines` cache lines from `p` (no effect where unsupported; never
 /// faults, whatever the address).
 #[inline(always)]
@@ -157,6 +193,7 @@ impl Bvh {
             return t_max;
         }
         let r = WideRay::new(ray);
+        let blocks = LeafPrefetch::of(self);
         let mut stack = [const { MaybeUninit::<(f32, u32)>::uninit() }; STACK];
         let mut sp = 0usize;
         let mut node = 0u32;
@@ -166,9 +203,9 @@ impl Bvh {
             // `wide::collapse` is the index of a node it pushed.
             let n = unsafe { self.nodes.get_unchecked(node as usize) };
             let NodeHits { mask, interior, t } = n.hits::<AVX2>(&r, t_max);
-            // The interior children entered, each asked for now so that its cache lines load
-            // while the leaves are tested and the nearest child is chosen (memory latency
-            // dominates).
+            // The interior children entered, each asked for now (its node and the first leaf
+            // blocks at or after it) so that their cache lines load while the leaves are
+            // tested and the nearest child is chosen (memory latency dominates).
             let mut bits = mask & interior;
             let mut near = [(0.0f32, 0u32); WIDTH];
             let mut k = 0;
@@ -176,6 +213,7 @@ impl Bvh {
                 let lane = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 prefetch(self.nodes.as_ptr().wrapping_add(n.child[lane] as usize), 4);
+                blocks.prefetch(n.count[lane]);
                 near[k] = (t[lane], n.child[lane]);
                 k += 1;
             }
@@ -290,6 +328,7 @@ impl Bvh {
             return false;
         }
         let r = WideRay::new(ray);
+        let blocks = LeafPrefetch::of(self);
         let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
         stack[0].write(0);
         let mut sp = 1usize;
@@ -304,6 +343,8 @@ impl Bvh {
                 let lane = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 if interior & (1 << lane) != 0 {
+                    prefetch(self.nodes.as_ptr().wrapping_add(n.child[lane] as usize), 4);
+                    blocks.prefetch(n.count[lane]);
                     debug_assert!(sp < STACK);
                     // SAFETY: sp < STACK (see `STACK`).
                     unsafe { stack.get_unchecked_mut(sp).write(n.child[lane]) };

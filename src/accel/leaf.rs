@@ -10,6 +10,7 @@
 //! which never hit). The primitive order is then no longer needed and is dropped.
 
 use super::tri_simd::{self, SimdRay};
+use super::wide::INTERIOR;
 use super::Bvh;
 use crate::math::{Ray, Vec2, Vec3A};
 use crate::shape::{Triangle, TriangleRay};
@@ -71,7 +72,7 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
     let mut total = 0u32;
     for (i, n) in bvh.nodes.iter().enumerate() {
         for lane in 0..super::WIDTH {
-            if n.count[lane] != 0 && n.count[lane] != super::wide::EMPTY {
+            if n.count[lane] & INTERIOR == 0 {
                 leaves.push((i as u32, lane as u8, total));
                 total += n.count[lane].div_ceil(4);
             }
@@ -108,6 +109,25 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
     unsafe { blocks.set_len(total as usize) };
     for &(node, lane, start) in &leaves {
         bvh.nodes[node as usize].child[lane as usize] = start;
+    }
+    // Interior children: the first block at or after them in node order, for traversal to
+    // prefetch with the child (blocks follow the node order, so these are the child's own
+    // leaves where it has any, else those of a node just below it).
+    let mut first = vec![total; bvh.nodes.len()];
+    for &(node, _, start) in leaves.iter().rev() {
+        first[node as usize] = start;
+    }
+    for i in (0..first.len().saturating_sub(1)).rev() {
+        first[i] = first[i].min(first[i + 1]);
+    }
+    if total < INTERIOR {
+        for n in &mut bvh.nodes {
+            for lane in 0..super::WIDTH {
+                if n.count[lane] != super::wide::EMPTY && n.count[lane] & INTERIOR != 0 {
+                    n.count[lane] = INTERIOR | first[n.child[lane] as usize].min(total.saturating_sub(1));
+                }
+            }
+        }
     }
     bvh.leaves = blocks;
     bvh.order = Vec::new();
@@ -243,6 +263,42 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// After packing, an interior child's count field keeps the interior flag and names the
+    /// first block at or after that child in node order: its own leaves' first block where it
+    /// has leaves (what traversal prefetches with the child).
+    #[test]
+    fn interior_children_name_their_first_leaf_block() {
+        let tris = soup(3, 5000, 0.2);
+        let bvh = packed(&tris);
+        let own_first = |node: usize| {
+            let n = &bvh.nodes[node];
+            (0..super::super::WIDTH)
+                .filter(|&l| n.count[l] & INTERIOR == 0)
+                .map(|l| n.child[l])
+                .min()
+        };
+        let (mut interior, mut with_leaves) = (0, 0);
+        for n in &bvh.nodes {
+            for lane in 0..super::super::WIDTH {
+                if n.count[lane] == super::super::wide::EMPTY || n.count[lane] & INTERIOR == 0 {
+                    continue;
+                }
+                interior += 1;
+                let child = n.child[lane] as usize;
+                let named = n.count[lane] & !INTERIOR;
+                assert!((named as usize) < bvh.leaves.len());
+                // The first block of the nearest node at or after the child that has leaves.
+                let expected = (child..bvh.nodes.len()).find_map(own_first).unwrap();
+                assert_eq!(named, expected, "child {child}");
+                with_leaves += own_first(child).is_some() as u32;
+            }
+        }
+        assert!(
+            interior > 100 && with_leaves > 50,
+            "{interior} interior children, {with_leaves} with leaves"
+        );
     }
 
     use proptest::prelude::*;

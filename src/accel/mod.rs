@@ -302,7 +302,7 @@ mod tests {
             .nodes
             .iter()
             .flat_map(|n| n.count)
-            .all(|c| c == wide::EMPTY || c <= 8));
+            .all(|c| c & wide::INTERIOR != 0 || c <= 8));
         assert_eq!(a.bvh.order.len(), 5000);
         let mut seen = a.bvh.order.clone();
         seen.sort();

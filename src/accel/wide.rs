@@ -23,9 +23,16 @@ pub struct Node8 {
     /// Interior child: node index. Leaf child: first primitive in the order array (or first
     /// triangle block, once packed).
     pub child: [u32; WIDTH],
-    /// 0 for an interior child, the primitive count for a leaf, `EMPTY` for an unused slot.
+    /// Interior child: [`INTERIOR`] | the first leaf block at or after that child in node
+    /// order (the blocks of its own leaves, where it has any), which traversal prefetches
+    /// with the child node (the low bits are 0 until [`pack`](super::leaf::pack) sets them). Leaf child: its
+    /// primitive count. Unused slot: [`EMPTY`].
     pub count: [u32; WIDTH],
 }
+
+/// The flag of interior children in [`Node8::count`] (the sign bit, so that one `movemask`
+/// of the counts gives the interior lanes).
+pub const INTERIOR: u32 = 1 << 31;
 
 /// Marks an unused child slot (its box is empty, so it is never entered).
 pub const EMPTY: u32 = u32::MAX;
@@ -38,7 +45,8 @@ pub struct NodeHits {
     /// [`WideRay::traceable`] accepts: their empty boxes (+∞ lower, −∞ upper corner) give an
     /// entry distance of +∞ and an exit distance of −∞.
     pub mask: u32,
-    /// Bit i: child i is an interior node.
+    /// Bit i: child i is an interior node (unused slots also have their bit set; they are
+    /// never in `mask`).
     pub interior: u32,
     /// Entry distances (meaningful where `mask` is set).
     pub t: [f32; WIDTH],
@@ -98,8 +106,8 @@ impl Node8 {
             t1 = _mm256_min_ps(far, t1);
         }
         let count = _mm256_load_si256(self.count.as_ptr() as *const __m256i);
-        let interior =
-            _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(count, _mm256_setzero_si256()))) as u32;
+        // The sign bits: interior children (and unused slots, which `mask` never has).
+        let interior = _mm256_movemask_ps(_mm256_castsi256_ps(count)) as u32;
         let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, t1)) as u32;
         let mut t = [0.0f32; WIDTH];
         _mm256_storeu_ps(t.as_mut_ptr(), t0);
@@ -129,7 +137,7 @@ impl Node8 {
                 t1 = _mm_min_ps(far, t1);
             }
             let count = _mm_load_si128(self.count.as_ptr().add(4 * half) as *const __m128i);
-            let interior = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(count, _mm_setzero_si128()))) as u32;
+            let interior = _mm_movemask_ps(_mm_castsi128_ps(count)) as u32;
             let mask = _mm_movemask_ps(_mm_cmple_ps(t0, t1)) as u32;
             out.mask |= mask << (4 * half);
             out.interior |= interior << (4 * half);
@@ -161,7 +169,7 @@ impl Node8 {
             if t0[lane] <= t1[lane] {
                 mask |= 1 << lane;
             }
-            if self.count[lane] == 0 {
+            if self.count[lane] & INTERIOR != 0 {
                 interior |= 1 << lane;
             }
         }
@@ -307,7 +315,7 @@ fn collapse_into(binary: &[Node], b: usize, w: usize, out: &mut Vec<Node8>) {
         } else {
             let idx = out.len();
             out.push(Node8::empty());
-            set_child(&mut out[w], lane, node, idx as u32, 0);
+            set_child(&mut out[w], lane, node, idx as u32, INTERIOR);
             pending[np] = (c, idx);
             np += 1;
         }
@@ -355,7 +363,11 @@ mod tests {
                     n.min[axis][lane] = a;
                     n.max[axis][lane] = a + u();
                 }
-                n.count[lane] = (lane % 3) as u32;
+                n.count[lane] = if lane % 3 == 0 {
+                    INTERIOR | lane as u32
+                } else {
+                    (lane % 3) as u32
+                };
                 n.child[lane] = lane as u32;
             }
             let mut o = Vec3A::new(u(), u(), u()) * 6.0 - Vec3A::splat(3.0);
