@@ -168,7 +168,9 @@ fn build_node(refs: &mut [PrimRef], b: Bounds, base: u32, depth: u32, out: &mut 
             count: n as u32,
         });
     };
-    if n == 1 || depth >= MAX_DEPTH {
+    // At most one block: no split can be cheaper than the leaf (a split costs the traversal
+    // step plus at least one block), so the binning is skipped; the tree is the same.
+    if n as u32 <= cost.block || depth >= MAX_DEPTH {
         return leaf(out);
     }
     let bins = if n > FINE_ABOVE { FINE_BINS } else { COARSE_BINS };
