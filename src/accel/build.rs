@@ -275,7 +275,11 @@ fn find_split<const BINS: usize>(refs: &[PrimRef], b: &Bounds, cost: Cost) -> Op
     let mut counts = [[0u32; BINS]; 3];
     let mut mins = [[Vec3A::INFINITY; BINS]; 3];
     let mut maxs = [[Vec3A::NEG_INFINITY; BINS]; 3];
-    for r in refs {
+    for (i, r) in refs.iter().enumerate() {
+        // The references of the top nodes are tens of megabytes: ask for them 1 KiB ahead
+        // (dragon build on 2 threads, median of 8: 0.28 -> 0.24 s; in the partition the same
+        // did nothing).
+        super::bvh::prefetch(refs.as_ptr().wrapping_add(i + 32), 1);
         let (lo, hi) = (r.lo(), r.hi());
         // Bin coordinates of all three axes at once, lane by lane the operations of `bin_of`
         // (which the partition uses).

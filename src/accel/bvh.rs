@@ -132,7 +132,7 @@ impl LeafPrefetch {
 /// Hints the CPU to load `lines` cache lines from `p` (no effect where unsupported; never
 /// faults, whatever the address).
 #[inline(always)]
-fn prefetch<T>(p: *const T, lines: usize) {
+pub(super) fn prefetch<T>(p: *const T, lines: usize) {
     #[cfg(target_arch = "x86_64")]
     for i in 0..lines {
         use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
