@@ -99,7 +99,8 @@ impl<T: PrimTest> PrimTest for &mut T {
 /// its own to help); the child's count field names the first block at or after it.
 #[derive(Clone, Copy)]
 struct LeafPrefetch {
-    /// The first block, or null when there are none (hierarchies of other primitives).
+    /// The first block; a static dummy when there are none (hierarchies of other primitives,
+    /// whose count fields then name block 0), so that prefetching needs no test.
     base: *const Tri4,
 }
 
@@ -113,7 +114,7 @@ impl LeafPrefetch {
     fn of(bvh: &Bvh) -> Self {
         Self {
             base: if bvh.leaves.is_empty() {
-                std::ptr::null()
+                &NO_BLOCKS
             } else {
                 bvh.leaves.as_ptr()
             },
@@ -123,11 +124,12 @@ impl LeafPrefetch {
     /// Prefetches the blocks named by the count field of an interior child.
     #[inline(always)]
     fn prefetch(self, count: u32) {
-        if !self.base.is_null() {
-            prefetch(self.base.wrapping_add((count & !wide::INTERIOR) as usize), Self::LINES);
-        }
+        prefetch(self.base.wrapping_add((count & !wide::INTERIOR) as usize), Self::LINES);
     }
 }
+
+/// What [`LeafPrefetch`] points at in hierarchies without triangle blocks.
+static NO_BLOCKS: Tri4 = Tri4::PADDING;
 
 /// Hints the CPU to load `lines` cache lines from `p` (no effect where unsupported; never
 /// faults, whatever the address).
@@ -197,6 +199,8 @@ impl Bvh {
         let mut stack = [const { MaybeUninit::<(f32, u32)>::uninit() }; STACK];
         let mut sp = 0usize;
         let mut node = 0u32;
+        // The interior children of the node being visited (entries from k on are stale).
+        let mut near = [(0.0f32, 0u32); WIDTH];
         'visit: loop {
             debug_assert!((node as usize) < self.nodes.len());
             // SAFETY: node 0 exists (checked above) and every interior child index written by
@@ -207,7 +211,6 @@ impl Bvh {
             // blocks at or after it) so that their cache lines load while the leaves are
             // tested and the nearest child is chosen (memory latency dominates).
             let mut bits = mask & interior;
-            let mut near = [(0.0f32, 0u32); WIDTH];
             let mut k = 0;
             while bits != 0 {
                 let lane = bits.trailing_zeros() as usize;
