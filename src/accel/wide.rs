@@ -249,9 +249,13 @@ pub fn collapse(binary: &[Node]) -> Vec<Node8> {
         return out;
     }
     out.push(Node8::empty());
-    collapse_into(binary, 0, 0, &mut out);
+    collapse_into(binary, 0, 0, 0, &mut out);
     out
 }
+
+/// Wide-tree depths whose children's subtrees are collapsed in parallel (up to 8 and 64
+/// subtrees; below, the work per subtree is too small to share).
+const PARALLEL_DEPTHS: u32 = 2;
 
 fn children(binary: &[Node], i: usize) -> [usize; 2] {
     [i + 1, binary[i].offset as usize]
@@ -273,7 +277,7 @@ fn set_child(w: &mut Node8, lane: usize, n: &Node, child: u32, count: u32) {
 
 /// Fills wide node `w` from the interior binary node `b`, then its interior children (fixed
 /// arrays, no allocation per node).
-fn collapse_into(binary: &[Node], b: usize, w: usize, out: &mut Vec<Node8>) {
+fn collapse_into(binary: &[Node], b: usize, w: usize, depth: u32, out: &mut Vec<Node8>) {
     let mut kids = [0usize; WIDTH];
     let mut areas = [0.0f32; WIDTH];
     let mut n = 0;
@@ -320,8 +324,39 @@ fn collapse_into(binary: &[Node], b: usize, w: usize, out: &mut Vec<Node8>) {
             np += 1;
         }
     }
-    for &(c, idx) in &pending[..np] {
-        collapse_into(binary, c, idx, out);
+    if depth >= PARALLEL_DEPTHS {
+        for &(c, idx) in &pending[..np] {
+            collapse_into(binary, c, idx, depth + 1, out);
+        }
+        return;
+    }
+    // Near the root: each child's subtree on its own (in parallel), then spliced in order. Its
+    // root replaces the placeholder at `idx`, the rest is appended; the result is the tree
+    // the serial recursion builds, with the subtrees in the same order.
+    use rayon::prelude::*;
+    let subs: Vec<Vec<Node8>> = pending[..np]
+        .par_iter()
+        .map(|&(c, _)| {
+            let mut sub = vec![Node8::empty()];
+            collapse_into(binary, c, 0, depth + 1, &mut sub);
+            sub
+        })
+        .collect();
+    for (&(_, idx), sub) in pending[..np].iter().zip(subs) {
+        // Sub-node j ≥ 1 lands at base + j − 1 (no child points at the sub-root, j = 0).
+        let base = out.len() as u32;
+        for (j, mut node) in sub.into_iter().enumerate() {
+            for lane in 0..WIDTH {
+                if node.count[lane] != EMPTY && node.count[lane] & INTERIOR != 0 {
+                    node.child[lane] += base - 1;
+                }
+            }
+            if j == 0 {
+                out[idx] = node;
+            } else {
+                out.push(node);
+            }
+        }
     }
 }
 
@@ -344,6 +379,27 @@ pub fn bounds(nodes: &[Node8]) -> Aabb {
 mod tests {
     use super::*;
     use crate::sampling::Rng;
+
+    /// The parallel collapse near the root gives exactly the serial recursion's nodes.
+    #[test]
+    fn parallel_collapse_matches_the_serial_one() {
+        let mut rng = Rng::new(8, 8);
+        let boxes: Vec<Aabb> = (0..20_000)
+            .map(|_| {
+                let c = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 10.0;
+                Aabb {
+                    min: c,
+                    max: c + Vec3A::splat(0.05),
+                }
+            })
+            .collect();
+        let (binary, _) = crate::accel::build::build(&boxes, 4);
+        let parallel = collapse(&binary);
+        let mut serial = vec![Node8::empty()];
+        collapse_into(&binary, 0, 0, PARALLEL_DEPTHS, &mut serial);
+        assert!(parallel.len() > 500);
+        assert_eq!(parallel, serial);
+    }
 
     /// The SSE and AVX2 node tests agree exactly with the plain lane loops: same entered
     /// children, same interior mask, same entry distances, including axis-parallel rays
