@@ -232,14 +232,36 @@ impl Bvh {
                 }
             }
             // Continue with the nearest child in reach; the others wait on the stack, farthest
-            // deepest (entries beyond t_max are dropped when popped).
-            if k > 1 {
-                let v = &mut near[..k];
-                if k == 2 {
-                    if v[0].0 < v[1].0 {
-                        v.swap(0, 1);
+            // deepest (entries beyond t_max are dropped when popped). One and two children,
+            // the usual cases, take no sort (among equal distances the later lane goes first,
+            // as the sort does).
+            match k {
+                0 => {}
+                1 => {
+                    if near[0].0 <= t_max {
+                        node = near[0].1;
+                        continue 'visit;
                     }
-                } else {
+                }
+                2 => {
+                    let (a, b) = if near[0].0 < near[1].0 {
+                        (near[0], near[1])
+                    } else {
+                        (near[1], near[0])
+                    };
+                    if a.0 <= t_max {
+                        if b.0 <= t_max {
+                            debug_assert!(sp < STACK);
+                            // SAFETY: sp < STACK (see `STACK`).
+                            unsafe { stack.get_unchecked_mut(sp).write(b) };
+                            sp += 1;
+                        }
+                        node = a.1;
+                        continue 'visit;
+                    }
+                }
+                _ => {
+                    let v = &mut near[..k];
                     for i in 1..v.len() {
                         let mut j = i;
                         while j > 0 && v[j - 1].0 < v[j].0 {
@@ -247,17 +269,17 @@ impl Bvh {
                             j -= 1;
                         }
                     }
+                    for &e in &v[..k - 1] {
+                        debug_assert!(sp < STACK);
+                        // SAFETY: sp < STACK (see `STACK`).
+                        unsafe { stack.get_unchecked_mut(sp).write(e) };
+                        sp += 1;
+                    }
+                    if near[k - 1].0 <= t_max {
+                        node = near[k - 1].1;
+                        continue 'visit;
+                    }
                 }
-                for &e in &v[..k - 1] {
-                    debug_assert!(sp < STACK);
-                    // SAFETY: sp < STACK (see `STACK`).
-                    unsafe { stack.get_unchecked_mut(sp).write(e) };
-                    sp += 1;
-                }
-            }
-            if k > 0 && near[k - 1].0 <= t_max {
-                node = near[k - 1].1;
-                continue 'visit;
             }
             // Pop the nearest pending node still in reach.
             while sp > 0 {
