@@ -18,7 +18,7 @@ fn build(bencher: Bencher, level: u32) {
     let mesh = lancer::mesh::icosphere(level, 0.1);
     bencher
         .counter(ItemsCount::new(mesh.indices.len()))
-        .bench(|| MeshData::new(mesh.clone()).bvh.nodes.len());
+        .bench(|| MeshData::new(mesh.clone()).bvh.node_count());
 }
 
 #[divan::bench(args = LEVELS, sample_count = 5)]

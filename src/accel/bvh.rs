@@ -58,12 +58,13 @@ impl Node {
 /// The hierarchy: 8-wide nodes, and the primitive indices in leaf order.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Bvh {
-    /// Wide nodes; the root is node 0 (absent when there is no primitive).
-    pub nodes: Vec<Node8>,
+    /// Wide nodes; the root is node 0 (absent when there is no primitive). Crate-private, as
+    /// are the other fields: traversal trusts the child indices that the builders wrote.
+    pub(crate) nodes: Vec<Node8>,
     /// Primitive indices in the order leaves reference them (emptied by [`pack`](super::leaf::pack)).
-    pub order: Vec<u32>,
+    pub(crate) order: Vec<u32>,
     /// For triangles: the SIMD blocks the leaves reference once [`pack`](super::leaf::pack)ed (else empty).
-    pub leaves: Vec<Tri4>,
+    pub(crate) leaves: Vec<Tri4>,
 }
 
 /// Entries of the traversal stack: each wide node visited pushes at most seven more than it
@@ -161,6 +162,11 @@ impl Bvh {
             order,
             leaves: Vec::new(),
         }
+    }
+
+    /// Number of wide nodes.
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
     }
 
     /// Bytes used by nodes, indices and triangle blocks.
