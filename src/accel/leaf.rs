@@ -5,7 +5,7 @@
 //! once with the watertight test of Woop, Benthin & Wald 2013 done lane-wise (`tri_simd.rs`).
 //!
 //! [`pack`] rewrites the leaf children of a [`Bvh`]'s wide nodes so that `child` is the index
-//! of the leaf's first [`Tri4`] block in [`Bvh::leaves`] and `count` still its number of
+//! of the leaf's first [`Tri4`] block in `Bvh::leaves` and `count` still its number of
 //! triangles; every leaf starts a new block (its last block is padded with NaN triangles,
 //! which never hit). The primitive order is then no longer needed and is dropped.
 
@@ -61,9 +61,9 @@ pub struct LeafHit {
     pub prim: u32,
 }
 
-/// Gathers the triangles of every leaf of `bvh` into [`Tri4`] blocks in [`Bvh::leaves`] (in
+/// Gathers the triangles of every leaf of `bvh` into [`Tri4`] blocks in `Bvh::leaves` (in
 /// the order of the nodes, so that the leaves of one node lie side by side in memory), points
-/// the leaf children at them and drops [`Bvh::order`]. `triangle(prim)` gives the vertices of
+/// the leaf children at them and drops `Bvh::order`. `triangle(prim)` gives the vertices of
 /// primitive `prim`. The blocks are written once, in parallel (no serial pre-fill).
 pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
     use rayon::prelude::*;

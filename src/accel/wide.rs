@@ -23,10 +23,10 @@ pub struct Node8 {
     /// Interior child: node index. Leaf child: first primitive in the order array (or first
     /// triangle block, once packed).
     pub child: [u32; WIDTH],
-    /// Interior child: [`INTERIOR`] | the first leaf block at or after that child in node
+    /// Interior child: `INTERIOR` | the first leaf block at or after that child in node
     /// order (the blocks of its own leaves, where it has any), which traversal prefetches
     /// with the child node (the low bits are 0 until [`pack`](super::leaf::pack) sets them). Leaf child: its
-    /// primitive count. Unused slot: [`EMPTY`].
+    /// primitive count. Unused slot: `EMPTY`.
     pub count: [u32; WIDTH],
 }
 

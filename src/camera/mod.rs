@@ -52,7 +52,7 @@ pub enum Camera {
 }
 
 impl Camera {
-    /// The primary ray through `film`, a position in [0,1]² of the image (x right, y down),
+    /// The primary ray through `film`, a position in \[0,1\]² of the image (x right, y down),
     /// with `lens` ∈ [0,1)² choosing the point on the aperture. Directions are unit length.
     #[inline]
     pub fn generate_ray(&self, film: Vec2, lens: Vec2) -> Ray {

@@ -12,7 +12,7 @@ pub struct Perspective {
 }
 
 impl Perspective {
-    /// The camera-space direction through film position `film` ∈ [0,1]².
+    /// The camera-space direction through film position `film` ∈ \[0,1\]².
     #[inline]
     pub fn camera_direction(&self, film: Vec2) -> Vec3A {
         let sx = 2.0 * film.x - 1.0;

@@ -50,7 +50,7 @@ impl AreaLight {
     /// A direction towards the emitter. Spheres seen from outside are sampled uniformly
     /// inside the cone they subtend (pdf 1/(2π(1 − cos θmax)), pbrt-v4 §6.2.4); rectangles
     /// uniformly in the solid angle they subtend (pdf 1/Ω, Ureña et al. 2013) where
-    /// [`spherical_rectangle`] allows it; other shapes uniformly by area, converted to solid
+    /// `spherical_rectangle` allows it; other shapes uniformly by area, converted to solid
     /// angle by pdf_ω = pdf_A · r² / |cos θ_light|.
     #[inline]
     pub fn sample_li(&self, shape: &Shape, p: Vec3A, u: Vec2) -> Option<LightSample> {

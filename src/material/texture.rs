@@ -17,7 +17,7 @@ pub enum Texture {
         /// Squares per unit of uv.
         scale: f32,
     },
-    /// An image over uv ∈ [0,1]², (0, 0) at the bottom left, repeated, bilinearly filtered.
+    /// An image over uv ∈ \[0,1\]², (0, 0) at the bottom left, repeated, bilinearly filtered.
     Image(std::sync::Arc<crate::image::Image>),
 }
 

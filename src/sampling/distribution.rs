@@ -71,7 +71,7 @@ impl Distribution1D {
     }
 }
 
-/// A piecewise-constant 2-D distribution over a w × h grid on [0,1]² (pbrt-v4 §A.5.3):
+/// A piecewise-constant 2-D distribution over a w × h grid on \[0,1\]² (pbrt-v4 §A.5.3):
 /// a marginal distribution over rows and a conditional one within each row.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Distribution2D {
@@ -113,7 +113,7 @@ impl Distribution2D {
         (p, self.marginal.pmf(y) * self.rows[y].pmf(x) * (self.w * self.h) as f32)
     }
 
-    /// The density at `p` ∈ [0,1]².
+    /// The density at `p` ∈ \[0,1\]².
     pub fn pdf(&self, p: Vec2) -> f32 {
         let x = ((p.x * self.w as f32) as usize).min(self.w - 1);
         let y = ((p.y * self.h as f32) as usize).min(self.h - 1);

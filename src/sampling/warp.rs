@@ -5,7 +5,7 @@ use crate::math::{Vec2, Vec3A, PI};
 
 /// Concentric map of [0,1)² onto the unit disk (Shirley & Chiu 1997); pdf 1/π on the disk.
 /// The angle is θ = φ or θ = π/2 − φ with |φ| ≤ π/4, so (cos θ, sin θ) is (cos φ, sin φ) or
-/// (sin φ, cos φ), evaluated by [`sin_cos_quarter`].
+/// (sin φ, cos φ), evaluated by `sin_cos_quarter`.
 #[inline]
 pub fn square_to_disk_concentric(u: Vec2) -> Vec2 {
     let o = 2.0 * u - Vec2::ONE;

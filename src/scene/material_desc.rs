@@ -141,7 +141,7 @@ pub enum ProceduralTexture {
         #[serde(default = "unit")]
         scale: Positive,
     },
-    /// An image (`.png` sRGB, `.exr`/`.hdr` linear, values clamped to [0, 1]) over uv ∈ [0,1]²,
+    /// An image (`.png` sRGB, `.exr`/`.hdr` linear, values clamped to [0, 1]) over uv ∈ \[0,1\]²,
     /// (0, 0) at the bottom left, repeated outside.
     Bitmap {
         /// The image, relative to the scene file.

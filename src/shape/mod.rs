@@ -63,7 +63,7 @@ pub struct Geometry {
     /// Unit shading normal (interpolated vertex normals of smooth meshes; `n` otherwise), on
     /// the same side as `n`.
     pub ns: Vec3A,
-    /// Surface parameterisation in [0,1]².
+    /// Surface parameterisation in \[0,1\]².
     pub uv: Vec2,
 }
 

@@ -6,8 +6,8 @@ use crate::math::{gamma, Aabb, Ray, Vec2, Vec3A};
 use crate::sampling::square_to_triangle;
 
 /// A ray prepared for watertight triangle tests: the axis kz along which it runs furthest,
-/// the two others (swapped when d[kz] < 0 to keep the winding), and the shear
-/// (−d[kx]/d[kz], −d[ky]/d[kz], 1/d[kz]) that maps it onto +z.
+/// the two others (swapped when d\[kz\] < 0 to keep the winding), and the shear
+/// (−d\[kx\]/d\[kz\], −d\[ky\]/d\[kz\], 1/d\[kz\]) that maps it onto +z.
 #[derive(Clone, Copy, Debug)]
 pub struct TriangleRay {
     o: Vec3A,

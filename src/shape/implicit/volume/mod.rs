@@ -437,7 +437,7 @@ impl Volume {
     }
 
     /// Upper bound of ‖∇‖ of the interpolant over the box: sqrt(gx²+gy²+gz²) where gx is the largest
-    /// |v[i+1,j,k] − v[i,j,k]| / spacing_x over the cells touched, etc. (each partial derivative is a bilinear blend
+    /// |v\[i+1,j,k\] − v\[i,j,k\]| / spacing_x over the cells touched, etc. (each partial derivative is a bilinear blend
     /// of its cell's four edge differences, so it is bounded by the largest of them). Along an axis the edges are
     /// those of the cells overlapping the box's interior (`floor(a) ..= ceil(b) − 1`, at least one); across it the
     /// nodes `floor(a) ..= ceil(b)`. This is a Lipschitz constant of [`Volume::value`] over the box.
