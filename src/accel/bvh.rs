@@ -180,7 +180,7 @@ impl Bvh {
     }
 
     /// Closest hit: visits boxes near-to-far, calling `leaf(first, count, t_max)` for every
-    /// leaf the ray reaches (its primitives are `Bvh::order``[first..first + count]`, or
+    /// leaf the ray reaches (its primitives are `Bvh::order[first..first + count]`, or
     /// whatever the caller packed there); `leaf` returns the new closest distance when it
     /// finds a nearer intersection, which then shrinks the search. Returns the final t_max.
     #[inline(always)]

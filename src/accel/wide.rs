@@ -25,8 +25,8 @@ pub struct Node8 {
     pub child: [u32; WIDTH],
     /// Interior child: `INTERIOR` | the first leaf block at or after that child in node
     /// order (the blocks of its own leaves, where it has any), which traversal prefetches
-    /// with the child node (the low bits are 0 until [`pack`](super::leaf::pack) sets them). Leaf child: its
-    /// primitive count. Unused slot: `EMPTY`.
+    /// with the child node; the low bits are 0 until [`pack`](super::leaf::pack) sets them.
+    /// Leaf child: its primitive count. Unused slot: `EMPTY`.
     pub count: [u32; WIDTH],
 }
 
