@@ -153,7 +153,8 @@ impl Bvh {
         Self::build_blocked(bounds, 1)
     }
 
-    /// Builds the hierarchy for primitives tested `block` at a time (4 for triangles that
+    /// Builds the hierarchy for primitives tested `block` at a time
+    /// ([`LEAF_TRIANGLES`](super::leaf::LEAF_TRIANGLES) for triangles that
     /// [`pack`](super::leaf::pack) gathers into blocks): the SAH costs leaves per block.
     pub fn build_blocked(bounds: &[Aabb], block: u32) -> Self {
         let (binary, order) = super::build::build(bounds, block);

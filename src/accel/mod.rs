@@ -253,7 +253,7 @@ mod tests {
             })
             .collect();
         let bounds: Vec<Aabb> = tris.iter().map(|p| Triangle { p: *p }.bounds()).collect();
-        let mut mesh = Bvh::build_blocked(&bounds, 4);
+        let mut mesh = Bvh::build_blocked(&bounds, leaf::LEAF_TRIANGLES);
         leaf::pack(&mut mesh, |i| tris[i as usize]);
         let (nan, inf) = (f32::NAN, f32::INFINITY);
         let rays = [

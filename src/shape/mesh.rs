@@ -33,7 +33,7 @@ impl MeshData {
                 .map(|i| tri_of(&mesh, i).bounds())
                 .collect()
         };
-        let mut bvh = Bvh::build_blocked(&bounds, 4);
+        let mut bvh = Bvh::build_blocked(&bounds, leaf::LEAF_TRIANGLES);
         leaf::pack(&mut bvh, |i| tri_of(&mesh, i).p);
         Self {
             mesh,
