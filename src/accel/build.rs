@@ -53,6 +53,12 @@ impl PrimRef {
         Vec3A::from_vec4(self.max)
     }
 
+    /// True for the placeholders of boxes left out (see [`build`]).
+    #[inline(always)]
+    fn is_placeholder(&self) -> bool {
+        self.min.x.is_nan()
+    }
+
     #[inline(always)]
     fn index(&self) -> u32 {
         self.min.w.to_bits()
@@ -114,24 +120,42 @@ impl Bounds {
 /// primitives.
 pub fn build(bounds: &[Aabb], block: u32) -> (Vec<Node>, Vec<u32>) {
     use rayon::prelude::*;
+    // One indexed collect (written in place, where a filtered one gathers pieces and copies
+    // them: a fifth of a one-thread build), the boxes to leave out kept as placeholders with
+    // a NaN corner, and then dropped in the rare case that there are any.
     let mut refs: Vec<PrimRef> = bounds
         .par_iter()
         .enumerate()
-        .filter(|(_, b)| !b.is_empty() && b.min.is_finite() && b.max.is_finite())
-        .map(|(i, b)| PrimRef {
-            min: b.min.extend(f32::from_bits(i as u32)),
-            max: b.max.extend(0.0),
+        .map(|(i, b)| {
+            let keep = !b.is_empty() && b.min.is_finite() && b.max.is_finite();
+            PrimRef {
+                min: if keep { b.min } else { Vec3A::NAN }.extend(f32::from_bits(i as u32)),
+                max: b.max.extend(0.0),
+            }
         })
         .collect();
+    let (b, dropped) = refs
+        .par_chunks(PARALLEL_BELOW)
+        .map(|chunk| {
+            let (mut b, mut dropped) = (Bounds::EMPTY, 0usize);
+            for r in chunk {
+                if r.is_placeholder() {
+                    dropped += 1;
+                } else {
+                    b.grow(r);
+                }
+            }
+            (b, dropped)
+        })
+        .reduce(|| (Bounds::EMPTY, 0), |(a, m), (b, n)| (a.union(&b), m + n));
+    if dropped > 0 {
+        refs.retain(|r| !r.is_placeholder());
+    }
     if refs.is_empty() {
         return (Vec::new(), Vec::new());
     }
     let mut nodes = Vec::with_capacity(2 * refs.len() / MAX_LEAF.min(4) + 1);
     let cost = Cost { block: block.max(1) };
-    let b = refs
-        .par_chunks(PARALLEL_BELOW)
-        .map(Bounds::of)
-        .reduce(|| Bounds::EMPTY, |a, b| a.union(&b));
     build_node(&mut refs, b, 0, 0, &mut nodes, cost);
     let order = refs.par_iter().map(|r| r.index()).collect();
     (nodes, order)
@@ -386,6 +410,49 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Empty and non-finite boxes are left out of the tree, wherever they are, and the other
+    /// primitives all appear once, under boxes that contain them.
+    #[test]
+    fn boxes_left_out_are_dropped_and_the_rest_kept() {
+        let mut rng = Rng::new(4, 2);
+        let mut bounds = Vec::new();
+        for i in 0..5000u32 {
+            let c = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 10.0;
+            bounds.push(match i % 97 {
+                3 => Aabb::EMPTY,
+                5 => Aabb {
+                    min: Vec3A::new(f32::NAN, 0.0, 0.0),
+                    max: Vec3A::ONE,
+                },
+                7 => Aabb {
+                    min: Vec3A::ZERO,
+                    max: Vec3A::new(0.0, f32::INFINITY, 0.0),
+                },
+                _ => Aabb {
+                    min: c,
+                    max: c + Vec3A::splat(0.1),
+                },
+            });
+        }
+        let (nodes, order) = build(&bounds, 8);
+        let mut expected: Vec<u32> = (0..5000u32).filter(|i| ![3, 5, 7].contains(&(i % 97))).collect();
+        let mut got = order.clone();
+        got.sort_unstable();
+        expected.sort_unstable();
+        assert_eq!(got, expected);
+        for n in nodes.iter().filter(|n| n.is_leaf()) {
+            for &p in &order[n.offset as usize..(n.offset + n.prim_count()) as usize] {
+                let b = bounds[p as usize];
+                let nb = n.bounds();
+                assert!(
+                    nb.min.cmple(b.min).all() && b.max.cmple(nb.max).all(),
+                    "leaf {n:?} does not contain {b:?}"
+                );
+            }
+        }
+        assert_eq!(build(&[Aabb::EMPTY; 3], 1), (Vec::new(), Vec::new()));
     }
 
     /// Primitive references hand back their index, and their corners and centroid do not
