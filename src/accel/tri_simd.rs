@@ -37,11 +37,9 @@ impl SimdRay {
     /// The lane-wise constants of `r`.
     #[inline(always)]
     pub fn new(r: &TriangleRay) -> Self {
-        let axes = r.axes();
-        let o = r.origin();
         Self {
-            axes,
-            o: [o[axes[0]], o[axes[1]], o[axes[2]]],
+            axes: r.axes(),
+            o: r.permuted(r.origin()).to_array(),
             s: r.shear_coefficients().to_array(),
         }
     }

@@ -63,6 +63,12 @@ impl TriangleRay {
         AXES[self.perm as usize % 6]
     }
 
+    /// (v\[kx\], v\[ky\], v\[kz\]): `v` in the axis order of the sheared space.
+    #[inline(always)]
+    pub fn permuted(&self, v: Vec3A) -> Vec3A {
+        self.permute(v)
+    }
+
     /// The shear `(d[kx]/d[kz], d[ky]/d[kz], 1/d[kz])`: a vertex q (relative to the origin,
     /// permuted) maps to (q.x − s.x·q.z, q.y − s.y·q.z, s.z·q.z).
     #[inline(always)]
