@@ -118,18 +118,25 @@ impl Bounds {
 /// Builds the binary tree over `bounds` (empty or non-finite boxes are left out); returns
 /// the nodes and the primitive indices in leaf order. Leaves are costed in blocks of `block`
 /// primitives.
+#[cfg(test)]
 pub fn build(bounds: &[Aabb], block: u32) -> (Vec<Node>, Vec<u32>) {
+    build_with(bounds.len() as u32, |i| bounds[i as usize], block)
+}
+
+/// [`build`] over primitives 0..`n` whose boxes `bounds_of` gives (called once each, in
+/// parallel, as the primitive references are written: no array of boxes in between).
+pub fn build_with(n: u32, bounds_of: impl Fn(u32) -> Aabb + Sync, block: u32) -> (Vec<Node>, Vec<u32>) {
     use rayon::prelude::*;
     // One indexed collect (written in place, where a filtered one gathers pieces and copies
     // them: a fifth of a one-thread build), the boxes to leave out kept as placeholders with
     // a NaN corner, and then dropped in the rare case that there are any.
-    let mut refs: Vec<PrimRef> = bounds
-        .par_iter()
-        .enumerate()
-        .map(|(i, b)| {
+    let mut refs: Vec<PrimRef> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let b = bounds_of(i);
             let keep = !b.is_empty() && b.min.is_finite() && b.max.is_finite();
             PrimRef {
-                min: if keep { b.min } else { Vec3A::NAN }.extend(f32::from_bits(i as u32)),
+                min: if keep { b.min } else { Vec3A::NAN }.extend(f32::from_bits(i)),
                 max: b.max.extend(0.0),
             }
         })

@@ -157,7 +157,13 @@ impl Bvh {
     /// ([`LEAF_TRIANGLES`](super::leaf::LEAF_TRIANGLES) for triangles that
     /// [`pack`](super::leaf::pack) gathers into blocks): the SAH costs leaves per block.
     pub fn build_blocked(bounds: &[Aabb], block: u32) -> Self {
-        let (binary, order) = super::build::build(bounds, block);
+        Self::build_blocked_with(bounds.len() as u32, |i| bounds[i as usize], block)
+    }
+
+    /// [`Bvh::build_blocked`] over primitives 0..`n` whose boxes `bounds_of` gives (called
+    /// once each, in parallel, while the build's primitive references are written).
+    pub fn build_blocked_with(n: u32, bounds_of: impl Fn(u32) -> Aabb + Sync, block: u32) -> Self {
+        let (binary, order) = super::build::build_with(n, bounds_of, block);
         Bvh {
             nodes: wide::collapse(&binary),
             order,

@@ -26,14 +26,8 @@ impl MeshData {
     /// `mesh.indices`).
     pub fn new(mesh: TriangleMesh) -> Self {
         let start = std::time::Instant::now();
-        let bounds: Vec<Aabb> = {
-            use rayon::prelude::*;
-            (0..mesh.indices.len() as u32)
-                .into_par_iter()
-                .map(|i| tri_of(&mesh, i).bounds())
-                .collect()
-        };
-        let mut bvh = Bvh::build_blocked(&bounds, leaf::LEAF_TRIANGLES);
+        let n = mesh.indices.len() as u32;
+        let mut bvh = Bvh::build_blocked_with(n, |i| tri_of(&mesh, i).bounds(), leaf::LEAF_TRIANGLES);
         leaf::pack(&mut bvh, |i| tri_of(&mesh, i).p);
         Self {
             mesh,
