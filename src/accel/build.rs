@@ -53,7 +53,7 @@ impl PrimRef {
         Vec3A::from_vec4(self.max)
     }
 
-    /// True for the placeholders of boxes left out (see [`build`]).
+    /// True for the placeholders of boxes left out (see [`build_with`]).
     #[inline(always)]
     fn is_placeholder(&self) -> bool {
         self.min.x.is_nan()
@@ -115,16 +115,16 @@ impl Bounds {
     }
 }
 
-/// Builds the binary tree over `bounds` (empty or non-finite boxes are left out); returns
-/// the nodes and the primitive indices in leaf order. Leaves are costed in blocks of `block`
-/// primitives.
+/// [`build_with`] over the boxes of a slice.
 #[cfg(test)]
 pub fn build(bounds: &[Aabb], block: u32) -> (Vec<Node>, Vec<u32>) {
     build_with(bounds.len() as u32, |i| bounds[i as usize], block)
 }
 
-/// [`build`] over primitives 0..`n` whose boxes `bounds_of` gives (called once each, in
-/// parallel, as the primitive references are written: no array of boxes in between).
+/// Builds the binary tree over primitives 0..`n` whose boxes `bounds_of` gives (called once
+/// each, in parallel, as the primitive references are written: no array of boxes in
+/// between); empty or non-finite boxes are left out. Returns the nodes and the primitive
+/// indices in leaf order. Leaves are costed in blocks of `block` primitives.
 pub fn build_with(n: u32, bounds_of: impl Fn(u32) -> Aabb + Sync, block: u32) -> (Vec<Node>, Vec<u32>) {
     use rayon::prelude::*;
     // One indexed collect (written in place, where a filtered one gathers pieces and copies

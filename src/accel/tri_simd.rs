@@ -27,7 +27,7 @@ pub fn has_avx2() -> bool {
 pub struct SimdRay {
     /// (kx, ky, kz).
     axes: [usize; 3],
-    /// (o[kx], o[ky], o[kz]).
+    /// (o\[kx\], o\[ky\], o\[kz\]).
     o: [f32; 3],
     /// (s.x, s.y, s.z) of [`TriangleRay::shear_coefficients`].
     s: [f32; 3],

@@ -6,7 +6,7 @@ use crate::math::Vec2;
 /// A piecewise-constant 1-D distribution over `n` items with probabilities ∝ weights.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Distribution1D {
-    /// Normalised cumulative sums, cdf[0] = 0, cdf[n] = 1.
+    /// Normalised cumulative sums, cdf\[0\] = 0, cdf\[n\] = 1.
     cdf: Vec<f32>,
     /// Sum of the weights.
     total: f64,

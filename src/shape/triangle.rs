@@ -13,7 +13,7 @@ pub struct TriangleRay {
     o: Vec3A,
     /// Which of the six axis permutations (kx, ky, kz) applies.
     perm: u8,
-    /// (d[kx]/d[kz], d[ky]/d[kz], 1/d[kz]).
+    /// (d\[kx\]/d\[kz\], d\[ky\]/d\[kz\], 1/d\[kz\]).
     s: Vec3A,
 }
 
@@ -76,7 +76,7 @@ impl TriangleRay {
         self.s
     }
 
-    /// (v[kx], v[ky], v[kz]); the branch is the same for every triangle tested against this
+    /// (v\[kx\], v\[ky\], v\[kz\]); the branch is the same for every triangle tested against this
     /// ray, so it is predicted.
     #[inline(always)]
     fn permute(&self, v: Vec3A) -> Vec3A {
