@@ -52,14 +52,27 @@ pub fn write_png_with(film: &Film, path: &Path, exposure: f32, op: ToneMap) -> R
     w.finish().map_err(|e| write_err(path, e))
 }
 
+/// How lancer's EXR files are encoded: RLE in 64 × 64 tiles (the exr crate's fast lossless
+/// setting), with the tiles in increasing order. The crate compresses tiles in parallel and,
+/// in its default unspecified order, writes them as they finish, so the same image gave
+/// files whose bytes differed from run to run; sorted, the file is a function of the pixels.
+const EXR_ENCODING: exr::prelude::Encoding = exr::prelude::Encoding {
+    line_order: exr::prelude::LineOrder::Increasing,
+    ..exr::prelude::Encoding::FAST_LOSSLESS
+};
+
 /// Writes the film's linear radiance as 32-bit float RGB OpenEXR.
 pub fn write_exr(film: &Film, path: &Path) -> Result<(), ImageError> {
+    use exr::prelude::*;
     let (w, h) = (film.width as usize, film.height as usize);
-    exr::prelude::write_rgb_file(path, w, h, |x, y| {
+    let channels = SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
         let p = film.pixel(x as u32, y as u32).0;
         (p.x, p.y, p.z)
-    })
-    .map_err(|e| write_err(path, e))
+    });
+    Image::from_layer(Layer::new((w, h), LayerAttributes::default(), EXR_ENCODING, channels))
+        .write()
+        .to_file(path)
+        .map_err(|e| write_err(path, e))
 }
 
 /// Writes linear RGB plus named AOV images as extra channels of one OpenEXR layer
@@ -89,7 +102,7 @@ pub fn write_exr_with_aovs(film: &Film, aovs: &[(&str, &[&str], &Film)], path: &
     let layer = Layer::new(
         (w, h),
         LayerAttributes::default(),
-        Encoding::FAST_LOSSLESS,
+        EXR_ENCODING,
         AnyChannels::sort(list),
     );
     Image::from_layer(layer)
@@ -112,5 +125,53 @@ pub fn write_image(film: &Film, path: &Path, exposure: f32, op: ToneMap) -> Resu
         _ => Err(ImageError::UnknownFormat {
             path: path.to_path_buf(),
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spectrum::Spectrum;
+
+    /// The same image, written several times (tiles compressed in parallel), gives the same
+    /// bytes every time, and reads back as written.
+    #[test]
+    fn exr_files_are_a_function_of_the_pixels() {
+        let mut film = Film::new(300, 200);
+        for y in 0..200 {
+            for x in 0..300 {
+                // Tiles that compress very differently (flat, noisy), so that they finish out of order.
+                let v = if (x / 64 + y / 64) % 2 == 0 {
+                    0.5
+                } else {
+                    ((x * 7919 + y * 104729) % 1000) as f32 / 37.0
+                };
+                film.add_sample(x, y, Spectrum::rgb(v, v * 0.5, 1.0 - v), 1.0);
+            }
+        }
+        let dir = std::env::temp_dir().join(format!("lancer-exr-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let bytes = |k: usize, aov: bool| {
+            let path = dir.join(format!("{k}-{aov}.exr"));
+            if aov {
+                write_exr_with_aovs(&film, &[("albedo", &["R", "G", "B"], &film)], &path).unwrap();
+            } else {
+                write_exr(&film, &path).unwrap();
+            }
+            std::fs::read(&path).unwrap()
+        };
+        for aov in [false, true] {
+            let first = bytes(0, aov);
+            for k in 1..6 {
+                assert!(bytes(k, aov) == first, "write {k} (aov {aov}) differs from the first");
+            }
+        }
+        let back = crate::image::Image::load(&dir.join("0-false.exr"));
+        std::fs::remove_dir_all(&dir).ok();
+        let back = back.unwrap();
+        assert_eq!((back.width, back.height), (300, 200));
+        for (x, y) in [(0, 0), (100, 7), (299, 199), (64, 130)] {
+            assert_eq!(back.texel(x, y), film.pixel(x as u32, y as u32).0.to_array());
+        }
     }
 }
