@@ -457,20 +457,15 @@ fn mixed_and_glossy_materials_match_path_tracing() {
     );
 }
 
-#[test]
-fn every_delta_and_infinite_light_matches_path_tracing() {
-    // Photons from a directional light (through the disk over the scene's bounding sphere) and
-    // a spot light, then from a constant sky, then a point light, on a bounded floor with a box and a sphere:
-    // image means against path.
-    // With a diffuse sphere they must agree; with a glass one the photon mappers also find the
-    // caustics of these delta lights, which the path tracer cannot: they are brighter.
-    let with = |integrator: &str, sphere: &str, lights: &str| {
-        let mut s = scene(&format!(
-            r#"
+/// A 32 × 24 view of a diffuse floor (5 × 5) with a red box and a sphere of material `sphere`
+/// ("white", "red" or "glass"), lit by `lights`.
+fn floor_box_sphere(origin: [f32; 3], target: [f32; 3], integrator: &str, sphere: &str, lights: &str) -> String {
+    format!(
+        r#"
 [camera]
 type = "perspective"
-origin = [0.0, 2.5, 4.0]
-target = [0.0, 0.3, 0.0]
+origin = {origin:?}
+target = {target:?}
 fov = 45
 [film]
 width = 32
@@ -501,6 +496,23 @@ radius = 0.45
 material = "{sphere}"
 {lights}
 "#
+    )
+}
+
+#[test]
+fn every_delta_and_infinite_light_matches_path_tracing() {
+    // Photons from a directional light (through the disk over the scene's bounding sphere) and
+    // a spot light, then from a constant sky, then a point light, on a bounded floor with a box and a sphere:
+    // image means against path.
+    // With a diffuse sphere they must agree; with a glass one the photon mappers also find the
+    // caustics of these delta lights, which the path tracer cannot: they are brighter.
+    let with = |integrator: &str, sphere: &str, lights: &str| {
+        let mut s = scene(&floor_box_sphere(
+            [0.0, 2.5, 4.0],
+            [0.0, 0.3, 0.0],
+            integrator,
+            sphere,
+            lights,
         ));
         s.set_resolution(32, 24);
         s
@@ -561,45 +573,8 @@ fn environment_map_photons_match_path_tracing() {
     }
     let file = dir.join("sky.exr");
     lancer::film::write_exr(&map, &file).unwrap();
-    let with = |integrator: &str| {
-        scene(&format!(
-            r#"
-[camera]
-type = "perspective"
-origin = [0.0, 5.0, 1.0]
-target = [0.0, 0.0, 0.0]
-fov = 45
-[film]
-width = 32
-height = 24
-[integrator]
-{integrator}
-[materials.w]
-type = "diffuse"
-reflectance = 0.6
-[materials.red]
-type = "diffuse"
-reflectance = [0.7, 0.2, 0.2]
-[[shapes]]
-type = "rectangle"
-material = "w"
-to_world = [{{ scale = 2.5 }}, {{ rotate = {{ axis = [1.0, 0.0, 0.0], angle = -90.0 }} }}]
-[[shapes]]
-type = "sphere"
-center = [0.6, 0.45, 0.2]
-radius = 0.45
-material = "w"
-[[shapes]]
-type = "cube"
-material = "red"
-to_world = [{{ scale = 0.4 }}, {{ translate = [-0.7, 0.4, -0.3] }}]
-[[lights]]
-type = "envmap"
-file = {:?}
-"#,
-            file.to_str().unwrap()
-        ))
-    };
+    let sky = format!("[[lights]]\ntype = \"envmap\"\nfile = {:?}", file.to_str().unwrap());
+    let with = |integrator: &str| scene(&floor_box_sphere([0.0, 5.0, 1.0], [0.0; 3], integrator, "white", &sky));
     let estimate = |integrator: &str, spp: u32| {
         let s = with(integrator);
         let means: Vec<f64> = (0..6)
