@@ -4,6 +4,9 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use lancer::film::write_image;
 use lancer::render::{render, render_progressive, Progress, RenderOptions};
+
+/// Steps of the progress bar.
+const PROGRESS_STEPS: u64 = 1000;
 use lancer::scene::{self, builtin, Scene, MAX_PIXELS};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -151,9 +154,9 @@ struct RenderArgs {
     /// Image height in pixels (overrides film.height).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
     height: Option<u32>,
-    /// Render progressive passes until this many seconds have passed (with --spp, stop at
-    /// whichever comes first; without it, at most 2^20 spp). Ctrl-C then stops after the
-    /// current pass, so every pixel has the same number of samples.
+    /// Render passes sized to the time left until this many seconds have passed (with --spp,
+    /// stop at whichever comes first; without it, at most 2^20 spp). Ctrl-C (with or without
+    /// it) stops after the current pass, so every pixel has the same number of samples.
     #[arg(long, value_parser = parse_seconds)]
     time_limit: Option<f64>,
     /// Exposure in stops for PNG output: pixel values are scaled by 2^exposure before clamping.
@@ -244,7 +247,7 @@ fn run_render(args: RenderArgs) -> Result<i32> {
     let cancel = Arc::new(AtomicBool::new(false));
     {
         let cancel = cancel.clone();
-        // A second Ctrl-C while the image is being written falls back to the default action.
+        // The first Ctrl-C stops after the pass in flight; a second one quits at once.
         let _ = ctrlc::set_handler(move || {
             if cancel.swap(true, Ordering::SeqCst) {
                 std::process::exit(130);
@@ -252,8 +255,7 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         });
     }
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
-        let tiles = scene.film.width.div_ceil(lancer::render::TILE) * scene.film.height.div_ceil(lancer::render::TILE);
-        let bar = indicatif::ProgressBar::new(tiles as u64);
+        let bar = indicatif::ProgressBar::new(PROGRESS_STEPS);
         bar.set_style(
             indicatif::ProgressStyle::with_template(
                 "{bar:40} {percent:>3}%  {elapsed_precise} elapsed, ETA {eta}  {msg}",
@@ -263,48 +265,32 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         bar
     });
     let start = std::time::Instant::now();
-    // Rays of the passes already finished (a progressive render reports each pass from zero).
-    let earlier_rays = std::sync::atomic::AtomicU64::new(0);
-    let last_pass_rays = std::sync::atomic::AtomicU64::new(0);
     let progress = |p: Progress| {
         if let Some(bar) = &bar {
             let secs = start.elapsed().as_secs_f64().max(1e-9);
-            let rays = match args.time_limit {
-                Some(limit) => {
-                    if p.tiles_done == p.tiles_total {
-                        earlier_rays.fetch_add(p.rays, Ordering::Relaxed);
-                        last_pass_rays.store(0, Ordering::Relaxed);
-                    } else {
-                        last_pass_rays.store(p.rays, Ordering::Relaxed);
-                    }
-                    bar.set_position(((secs / limit).min(1.0) * bar.length().unwrap_or(1) as f64) as u64);
-                    earlier_rays.load(Ordering::Relaxed) + last_pass_rays.load(Ordering::Relaxed)
-                }
-                None => {
-                    bar.set_position(p.tiles_done as u64);
-                    p.rays
-                }
+            // With a time limit, the render ends at the limit or at its spp, whichever is first.
+            let done = match args.time_limit {
+                Some(limit) => p.done.max(secs / limit),
+                None => p.done,
             };
-            bar.set_message(format!("{:.1} Mrays/s", rays as f64 / secs / 1e6));
+            bar.set_position((done.min(1.0) * PROGRESS_STEPS as f64) as u64);
+            bar.set_message(format!("{:.1} Mrays/s", p.rays as f64 / secs / 1e6));
         }
     };
-    let out = match args.time_limit {
-        Some(limit) => {
-            let max = if args.spp.is_none() {
-                lancer::scene::description::MAX_SPP
-            } else {
-                opts.spp
-            };
-            render_progressive(
-                &scene,
-                &RenderOptions::new(max, opts.threads, opts.seed),
-                limit,
-                &cancel,
-                &progress,
-            )
-        }
-        None => render(&scene, &opts, &cancel, &progress),
-    }
+    // Always in passes (whole images), so that Ctrl-C keeps an image with the same spp in every
+    // pixel; without a time limit the passes, and so the image, are the same on every run.
+    let (max, limit) = match args.time_limit {
+        Some(limit) if args.spp.is_none() => (lancer::scene::description::MAX_SPP, limit),
+        Some(limit) => (opts.spp, limit),
+        None => (opts.spp, f64::INFINITY),
+    };
+    let out = render_progressive(
+        &scene,
+        &RenderOptions::new(max, opts.threads, opts.seed),
+        limit,
+        &cancel,
+        &progress,
+    )
     .context("cannot start the render threads")?;
     let spp = out.spp;
     if let Some(bar) = &bar {
@@ -379,7 +365,7 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         std::fs::write(path, format!("{json}\n")).with_context(|| format!("cannot write {}", path.display()))?;
     }
     if out.interrupted {
-        eprintln!("interrupted: the image holds the tiles finished before Ctrl-C");
+        eprintln!("interrupted: the image holds the {spp} samples per pixel of the passes finished before Ctrl-C");
         return Ok(130);
     }
     Ok(0)

@@ -56,7 +56,8 @@ pub struct RenderOutput {
     pub seconds: f64,
     /// Threads used.
     pub threads: usize,
-    /// True when `cancel` stopped the render early: tiles not started stay black.
+    /// True when `cancel` stopped the render early: [`render`] leaves the tiles not started
+    /// black, [`render_progressive`] keeps the passes finished.
     pub interrupted: bool,
     /// Samples per pixel rendered (in every finished tile); SPPM: passes.
     pub spp: u32,
@@ -64,19 +65,59 @@ pub struct RenderOutput {
     pub photons: Option<PhotonReport>,
 }
 
-/// Progress seen by a [`render`] callback.
+/// Progress seen by a [`render`] or [`render_progressive`] callback.
 #[derive(Clone, Copy, Debug)]
 pub struct Progress {
-    /// Tiles finished.
+    /// Tiles finished (in the current pass of a progressive render).
     pub tiles_done: usize,
     /// Tiles in the image.
     pub tiles_total: usize,
-    /// Rays traced so far.
+    /// Rays traced so far (all passes).
     pub rays: u64,
+    /// Fraction of the render's samples finished, 0 to 1 (all passes).
+    pub done: f64,
 }
 
-/// Renders `scene` at its film settings. `cancel` may be set from another thread (Ctrl-C) to
-/// stop after the tiles in flight; `on_progress` is called after every tile. A photon
+/// Most camera samples (pixels × spp) in one pass of [`render_progressive`]: 64 spp of a
+/// 256 × 256 image, 2 of a 1920 × 1080 one. Passes always cover the whole image, so what a
+/// stop keeps has the same spp in every pixel.
+pub const PASS_SAMPLES: u64 = 1 << 22;
+
+/// Samples per pixel of the next pass of [`render_progressive`], after `done` of `spp` were
+/// rendered in `elapsed` seconds with passes of `last`; 0 to stop. The first pass is 1 spp
+/// and each next one doubles the last, up to [`PASS_SAMPLES`] for `pixels` pixels (and 1024
+/// spp), never more than remain: Ctrl-C, which waits for the pass in flight, is answered
+/// within about the time already spent, at most one full pass (each pass costs about 2 ms of
+/// synchronisation on the Cornell box: 5 passes for 16 spp, 7 for 64). Without a time limit
+/// (`time_limit` ∞) the passes depend only on `spp` and `pixels`, so the image is the same on
+/// every run; with one, a pass also holds no more than fits in the time left at the speed
+/// measured so far, so that the last pass ends near the limit.
+pub fn next_pass(done: u32, spp: u32, last: u32, elapsed: f64, time_limit: f64, pixels: u64) -> u32 {
+    if done >= spp {
+        return 0;
+    }
+    if done == 0 {
+        return 1;
+    }
+    let cap = (PASS_SAMPLES / pixels.max(1)).clamp(1, 1024) as u32;
+    let mut pass = last.saturating_mul(2).min(cap);
+    if time_limit.is_finite() {
+        if elapsed >= time_limit {
+            return 0;
+        }
+        let fits = ((time_limit - elapsed) / (elapsed / done as f64)).floor();
+        if fits < 1.0 {
+            return 0;
+        }
+        pass = pass.min(fits.min(u32::MAX as f64) as u32);
+    }
+    pass.clamp(1, spp - done)
+}
+
+/// Renders `scene` at its film settings in one pass. `cancel` may be set from another thread
+/// to stop after the tiles in flight (the others stay black); `on_progress` is called after
+/// every tile. The command line renders through [`render_progressive`] instead, so that a
+/// stop keeps whole passes. A photon
 /// mapper shoots its photons first; SPPM renders `opts.spp` passes of its own loop (and
 /// always whole images: `first_sample` and `sample_count` do not apply to it).
 pub fn render(
@@ -168,13 +209,14 @@ fn render_prepared(
 }
 
 /// Renders in passes until `opts.spp` samples per pixel are done, `time_limit` seconds have
-/// passed, or `cancel` is set. `cancel` is only looked at between passes, so the image always
-/// holds whole passes: every pixel has the same number of samples. Pass sizes adapt to the
-/// measured time per sample (doubling at most from one pass to the next) so the last pass
-/// ends near the limit. The samples are those of a single render of `opts.spp` samples, so a
-/// progressive render that reaches `opts.spp` equals the one-shot render exactly. A photon
-/// mapper shoots its photons once, before the first pass (that time counts in the limit);
-/// SPPM runs its own passes, one photon pass each, until the limit.
+/// passed (∞: none), or `cancel` is set. `cancel` is only looked at between passes, so the
+/// image always holds whole passes: every pixel has the same number of samples. Pass sizes
+/// follow [`next_pass`]: doubling from 1 spp up to [`PASS_SAMPLES`], and with a time limit
+/// sized to the measured time per sample so that the last pass ends near the limit. The samples are those of
+/// a single render of `opts.spp` samples, so a progressive render that reaches `opts.spp`
+/// equals the one-shot render up to the rounding of the passes' sums. A photon mapper shoots
+/// its photons once, before the first pass (that time counts in the limit); SPPM runs its own
+/// passes, one photon pass each, until the limit.
 pub fn render_progressive(
     scene: &Scene,
     opts: &RenderOptions,
@@ -191,36 +233,42 @@ pub fn render_progressive(
     let never = AtomicBool::new(false);
     let mut film = Film::new(scene.film.width, scene.film.height);
     let mut stats = RayStats::default();
-    let (mut done, mut pass) = (0u32, 1u32);
+    let pixels = scene.film.width as u64 * scene.film.height as u64;
+    let (mut done, mut count) = (0u32, 0u32);
     let threads = pool.current_num_threads();
-    while done < opts.spp {
-        let count = pass.min(opts.spp - done);
+    loop {
+        count = next_pass(done, opts.spp, count, start.elapsed().as_secs_f64(), time_limit, pixels);
+        if count == 0 {
+            break;
+        }
         let o = RenderOptions {
             first_sample: done,
             sample_count: count,
             ..*opts
         };
-        let out = pool.install(|| render_prepared(scene, photons.as_ref(), &o, &never, on_progress));
+        // The pass's progress as a part of the whole render.
+        let (earlier, before) = (stats.total(), done);
+        let pass_progress = |p: Progress| {
+            on_progress(Progress {
+                rays: earlier + p.rays,
+                done: (before as f64 + count as f64 * p.done) / opts.spp as f64,
+                ..p
+            })
+        };
+        let out = pool.install(|| render_prepared(scene, photons.as_ref(), &o, &never, &pass_progress));
         film.merge(&out.film, 0, 0);
         stats += out.stats;
         done += count;
-        let elapsed = start.elapsed().as_secs_f64();
-        if cancel.load(Ordering::Relaxed) || elapsed >= time_limit {
+        if cancel.load(Ordering::Relaxed) {
             break;
         }
-        let per_sample = elapsed / done as f64;
-        let fits = ((time_limit - elapsed) / per_sample).floor() as u64;
-        if fits == 0 {
-            break;
-        }
-        pass = (fits.min(2 * pass as u64).min(1024) as u32).max(1);
     }
     Ok(RenderOutput {
         film,
         stats,
         seconds: start.elapsed().as_secs_f64(),
         threads,
-        interrupted: cancel.load(Ordering::Relaxed),
+        interrupted: cancel.load(Ordering::Relaxed) && done < opts.spp,
         spp: done,
         photons: photons.map(|p| p.report),
     })
@@ -254,6 +302,7 @@ fn render_with<I: Integrator>(
                 tiles_done: d,
                 tiles_total: tiles.len(),
                 rays: r,
+                done: d as f64 / tiles.len() as f64,
             });
             Some((x0, y0, film, stats))
         })
@@ -304,4 +353,50 @@ fn render_tile<I: Integrator>(
         }
     }
     (film, stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The passes a render of `spp` at `pixels` takes without a time limit.
+    fn passes(spp: u32, pixels: u64) -> Vec<u32> {
+        let (mut done, mut last, mut out) = (0, 0, Vec::new());
+        loop {
+            last = next_pass(done, spp, last, 0.0, f64::INFINITY, pixels);
+            if last == 0 {
+                return out;
+            }
+            out.push(last);
+            done += last;
+        }
+    }
+
+    #[test]
+    fn untimed_passes_double_up_to_the_cap() {
+        // 256 × 256: 1, 2, 4, … up to 64 spp a pass (PASS_SAMPLES), the last one what remains.
+        assert_eq!(passes(16, 65536), [1, 2, 4, 8, 1]);
+        assert_eq!(passes(200, 65536), [1, 2, 4, 8, 16, 32, 64, 64, 9]);
+        // Full HD: 2 spp a pass; huge and tiny images stay within 1..=1024.
+        assert_eq!(passes(5, 1920 * 1080), [1, 2, 2]);
+        assert_eq!(passes(3, 1 << 30), [1, 1, 1]);
+        assert_eq!(passes(3000, 4), [1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 953]);
+        assert_eq!(passes(1, 100), [1]);
+        assert!(passes(0, 100).is_empty());
+    }
+
+    #[test]
+    fn timed_passes_double_within_the_time_left() {
+        // 1 spp first, then doubling while the time per sample (0.01 s) leaves room.
+        assert_eq!(next_pass(0, 1000, 0, 0.0, 10.0, 100), 1);
+        assert_eq!(next_pass(1, 1000, 1, 0.01, 10.0, 100), 2);
+        assert_eq!(next_pass(3, 1000, 2, 0.03, 10.0, 100), 4);
+        // Only 50 samples fit in the 0.5 s left; none once the time is up.
+        assert_eq!(next_pass(950, 100_000, 512, 9.5, 10.0, 100), 50);
+        assert_eq!(next_pass(1000, 100_000, 512, 10.0, 10.0, 100), 0);
+        // Never more than remain, nor than the pass cap (1024 spp, PASS_SAMPLES).
+        assert_eq!(next_pass(998, 1000, 512, 0.1, 10.0, 100), 2);
+        assert_eq!(next_pass(10, 100_000, 1000, 0.0001, 1e9, 100), 1024);
+        assert_eq!(next_pass(10, 100_000, 1000, 0.0001, 1e9, 1 << 20), 4);
+    }
 }

@@ -112,3 +112,45 @@ fn a_progressive_render_that_reaches_its_spp_equals_the_one_shot_render() {
     assert!(out.spp > 1 && out.spp < 1 << 20);
     assert!(t.elapsed().as_secs_f64() < 3.0, "the time limit is respected");
 }
+
+#[test]
+fn a_cancelled_render_without_time_limit_keeps_whole_passes() {
+    // What the command line does on Ctrl-C. 32 × 32 pixels, 1500 spp: passes of 1, 2, 4, …, 512
+    // and 477 spp. Cancelled once 30 % of the samples are done (in the pass of 256, samples
+    // 255..511), the render stops after that pass: samples 0..511 of every pixel.
+    let mut s = lancer::scene::builtin::cornell().unwrap();
+    s.set_resolution(32, 32);
+    let cancel = AtomicBool::new(false);
+    let out = lancer::render::render_progressive(&s, &RenderOptions::new(1500, 2, 5), f64::INFINITY, &cancel, &|p| {
+        if p.done > 0.3 {
+            cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    })
+    .unwrap();
+    assert!(out.interrupted);
+    assert_eq!(out.spp, 511);
+    let first = RenderOptions {
+        sample_count: 511,
+        ..RenderOptions::new(1500, 2, 5)
+    };
+    let want = render(&s, &first, &AtomicBool::new(false), &|_| {}).unwrap().film;
+    for y in 0..32 {
+        for x in 0..32 {
+            let (a, b) = (want.pixel(x, y).0, out.film.pixel(x, y).0);
+            assert!(
+                (a - b).abs().max_element() <= 1e-5 * a.max_element().max(1.0),
+                "({x}, {y}): {a:?} vs {b:?}"
+            );
+        }
+    }
+    // Uncancelled, it renders every sample.
+    let all = lancer::render::render_progressive(
+        &s,
+        &RenderOptions::new(40, 2, 5),
+        f64::INFINITY,
+        &AtomicBool::new(false),
+        &|_| {},
+    )
+    .unwrap();
+    assert!(!all.interrupted && all.spp == 40);
+}

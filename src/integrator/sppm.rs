@@ -158,6 +158,7 @@ pub fn render_sppm(
             tiles_done: (tiles_total as u64 * passes as u64 / opts.spp as u64) as usize,
             tiles_total,
             rays: stats.total(),
+            done: passes as f64 / opts.spp.max(1) as f64,
         });
         if cancel.load(Ordering::Relaxed) || start.elapsed().as_secs_f64() >= time_limit {
             break;
