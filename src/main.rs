@@ -212,6 +212,29 @@ fn run_info(path: Option<&Path>) -> Result<i32> {
     Ok(0)
 }
 
+/// Fails, before any rendering, when the image could not be written at the end: its folder
+/// is missing, is not a folder, or refuses a new file (tried with a probe file next to it,
+/// which is removed; an existing image of the same name is left as it is), or the output
+/// names a folder.
+fn check_writable(output: &Path) -> Result<()> {
+    let shown = output.display();
+    if output.is_dir() {
+        bail!("cannot write {shown}: it is a folder");
+    }
+    let dir = match output.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        bail!("cannot write {shown}: the folder {} does not exist", dir.display());
+    }
+    let probe = dir.join(format!(".lancer-write-test-{}", std::process::id()));
+    std::fs::File::create(&probe)
+        .with_context(|| format!("cannot write {shown}: cannot create a file in {}", dir.display()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
 fn run_render(args: RenderArgs) -> Result<i32> {
     let ext = args
         .output
@@ -230,6 +253,7 @@ fn run_render(args: RenderArgs) -> Result<i32> {
     if !args.exposure.is_finite() {
         bail!("--exposure must be a finite number of stops");
     }
+    check_writable(&args.output)?;
     let mut scene = load(args.scene.as_deref())?;
     if args.width.is_some() || args.height.is_some() {
         let (w, h) = (

@@ -103,6 +103,8 @@ fn missing_files_and_bad_options_are_errors() {
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("cannot read /nonexistent/scene.toml"), "{stderr}");
+    // The OS error once, not once per level of the error chain.
+    assert_eq!(stderr.matches("os error").count(), 1, "{stderr}");
     let good = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/example.toml");
     for args in [
         vec!["--spp", "0"],
@@ -123,4 +125,52 @@ fn missing_files_and_bad_options_are_errors() {
         assert_ne!(out.status.code(), Some(0), "{args:?} was accepted");
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
+}
+
+#[test]
+fn an_unwritable_output_fails_before_the_render() {
+    // The image would be lost after the whole render: the folder is checked first, so the
+    // render (whose statistics would be written after it) never starts.
+    let exe = env!("CARGO_BIN_EXE_lancer");
+    let good = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box.toml");
+    let dir = std::env::temp_dir().join(format!("lancer-out-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let stats = dir.join("stats.json");
+    for (output, expected) in [
+        (dir.join("missing/image.png"), "does not exist"),
+        (dir.join("folder.png"), "is a folder"),
+    ] {
+        if expected == "is a folder" {
+            std::fs::create_dir_all(&output).unwrap();
+        }
+        let out = Command::new(exe)
+            .arg("render")
+            .arg(&good)
+            .args(["--spp", "1", "--width", "8", "--height", "8", "--quiet", "--stats-json"])
+            .arg(&stats)
+            .arg("-o")
+            .arg(&output)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains("cannot write") && stderr.contains(expected), "{stderr}");
+        assert!(!stats.exists(), "{expected}: it rendered first");
+    }
+    // A writable folder leaves no probe file behind.
+    let out = Command::new(exe)
+        .arg("render")
+        .arg(&good)
+        .args(["--spp", "1", "--width", "8", "--height", "8", "--quiet", "-o"])
+        .arg(dir.join("ok.png"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(names, ["folder.png", "ok.png"]);
 }

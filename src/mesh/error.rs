@@ -7,12 +7,13 @@ use std::fmt;
 #[derive(Debug, thiserror::Error)]
 pub enum MeshError {
     /// The file (or a file it refers to: an MTL library, a glTF buffer) could not be read.
-    #[error("{file}: cannot read the file: {source}")]
+    /// (The I/O error is part of the message, not a `source`, so that chains print it once.)
+    #[error("{file}: cannot read the file: {error}")]
     Io {
         /// The file that could not be read, as given.
         file: String,
         /// The underlying I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The extension is not one of `.obj`, `.ply`, `.gltf`, `.glb`.
     #[error("{file}: unknown mesh format (expected the extension .obj, .ply, .gltf or .glb)")]
@@ -91,10 +92,10 @@ impl MeshError {
     }
 
     /// An I/O error on `file`.
-    pub(crate) fn io(file: &str, source: std::io::Error) -> Self {
+    pub(crate) fn io(file: &str, error: std::io::Error) -> Self {
         MeshError::Io {
             file: file.to_string(),
-            source,
+            error,
         }
     }
 }

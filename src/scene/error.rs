@@ -6,13 +6,14 @@ use std::path::PathBuf;
 /// A problem with a scene, found while reading, parsing or loading it.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
-    /// The file could not be read.
-    #[error("cannot read {path}: {source}")]
+    /// The file could not be read. (The OS error is part of the message, not a `source`:
+    /// `{:#}` chains would print it twice.)
+    #[error("cannot read {path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The OS error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// Invalid text or value at a known place.
     #[error("{path}:{line}:{column}: {message}\n{excerpt}")]
@@ -71,7 +72,7 @@ impl SceneError {
     pub fn message(&self) -> String {
         match self {
             SceneError::At { message, .. } => message.clone(),
-            SceneError::Io { source, .. } => source.to_string(),
+            SceneError::Io { error, .. } => error.to_string(),
         }
     }
 }

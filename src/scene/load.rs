@@ -28,9 +28,9 @@ pub const MAX_PIXELS: u64 = 1 << 26;
 
 /// Reads and loads a scene file.
 pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
-    let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
+    let bytes = std::fs::read(path).map_err(|error| SceneError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     let src = String::from_utf8(bytes).map_err(|e| {
         let valid = e.utf8_error().valid_up_to();
