@@ -212,14 +212,20 @@ fn run_info(path: Option<&Path>) -> Result<i32> {
     Ok(0)
 }
 
-/// Fails, before any rendering, when the image could not be written at the end: its folder
-/// is missing, is not a folder, or refuses a new file (tried with a probe file next to it,
-/// which is removed; an existing image of the same name is left as it is), or the output
-/// names a folder.
+/// Fails, before any rendering, when a file could not be written at the end: it names a
+/// folder, or an existing file that refuses writing (opened for writing without truncating,
+/// so its contents stay as they are), or its folder is missing, is not a folder, or refuses
+/// a new file (tried with a probe file next to it, which is removed).
 fn check_writable(output: &Path) -> Result<()> {
     let shown = output.display();
     if output.is_dir() {
         bail!("cannot write {shown}: it is a folder");
+    }
+    if output.exists() {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open(output)
+            .with_context(|| format!("cannot write {shown}"))?;
     }
     let dir = match output.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
@@ -254,6 +260,9 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         bail!("--exposure must be a finite number of stops");
     }
     check_writable(&args.output)?;
+    if let Some(stats) = &args.stats_json {
+        check_writable(stats)?;
+    }
     let mut scene = load(args.scene.as_deref())?;
     if args.width.is_some() || args.height.is_some() {
         let (w, h) = (

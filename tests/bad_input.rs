@@ -136,12 +136,23 @@ fn an_unwritable_output_fails_before_the_render() {
     let dir = std::env::temp_dir().join(format!("lancer-out-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let stats = dir.join("stats.json");
+    let read_only = dir.join("read-only.png");
+    std::fs::write(&read_only, b"an earlier image").unwrap();
+    let mut perms = std::fs::metadata(&read_only).unwrap().permissions();
+    perms.set_readonly(true);
+    std::fs::set_permissions(&read_only, perms).unwrap();
+    // (root may write read-only files: that case is then skipped.)
+    let root_writes = std::fs::OpenOptions::new().write(true).open(&read_only).is_ok();
     for (output, expected) in [
         (dir.join("missing/image.png"), "does not exist"),
         (dir.join("folder.png"), "is a folder"),
+        (read_only.clone(), "denied"),
     ] {
         if expected == "is a folder" {
             std::fs::create_dir_all(&output).unwrap();
+        }
+        if expected == "denied" && root_writes {
+            continue;
         }
         let out = Command::new(exe)
             .arg("render")
@@ -172,5 +183,26 @@ fn an_unwritable_output_fails_before_the_render() {
         .collect();
     names.sort();
     std::fs::remove_dir_all(&dir).ok();
-    assert_eq!(names, ["folder.png", "ok.png"]);
+    assert_eq!(names, ["folder.png", "ok.png", "read-only.png"]);
+    // A stats file that cannot be written is found before the render too.
+    let out = Command::new(exe)
+        .arg("render")
+        .arg(&good)
+        .args([
+            "--spp",
+            "1",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--quiet",
+            "--stats-json",
+            "/nonexistent/dir/s.json",
+            "-o",
+        ])
+        .arg(std::env::temp_dir().join(format!("lancer-out-{}.png", std::process::id())))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("cannot write /nonexistent/dir/s.json"), "{stderr}");
 }
