@@ -29,6 +29,33 @@ fn write_err(path: &Path, e: impl std::fmt::Display) -> ImageError {
     }
 }
 
+/// Writes `path` through `write`, which is given a temporary file name in the same folder
+/// that is then renamed to `path`: a write cut short (a second Ctrl-C, a full disk) leaves
+/// any earlier image of that name whole instead of a truncated file. The temporary file is
+/// removed when `write` fails.
+fn atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), ImageError>) -> Result<(), ImageError> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.lancer-{}.tmp", std::process::id()));
+    // The temporary name keeps the extension out of the way: errors still name `path`.
+    let result = write(&tmp).map_err(|e| match e {
+        ImageError::Write { message, .. } => write_err(path, message),
+        e => e,
+    });
+    match result {
+        Ok(()) => std::fs::rename(&tmp, path).map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            write_err(path, e)
+        }),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
 /// Writes the film as an 8-bit sRGB PNG after scaling by 2^exposure and clamping.
 pub fn write_png(film: &Film, path: &Path, exposure: f32) -> Result<(), ImageError> {
     write_png_with(film, path, exposure, ToneMap::Clamp)
@@ -42,14 +69,16 @@ pub fn write_png_with(film: &Film, path: &Path, exposure: f32, op: ToneMap) -> R
             data.extend_from_slice(&tonemap_8bit_with(film.pixel(x, y), exposure, op));
         }
     }
-    let file = std::fs::File::create(path).map_err(|e| write_err(path, e))?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), film.width, film.height);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-    let mut w = enc.write_header().map_err(|e| write_err(path, e))?;
-    w.write_image_data(&data).map_err(|e| write_err(path, e))?;
-    w.finish().map_err(|e| write_err(path, e))
+    atomically(path, |path| {
+        let file = std::fs::File::create(path).map_err(|e| write_err(path, e))?;
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), film.width, film.height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        let mut w = enc.write_header().map_err(|e| write_err(path, e))?;
+        w.write_image_data(&data).map_err(|e| write_err(path, e))?;
+        w.finish().map_err(|e| write_err(path, e))
+    })
 }
 
 /// How lancer's EXR files are encoded: RLE in 64 × 64 tiles (the exr crate's fast lossless
@@ -69,10 +98,8 @@ pub fn write_exr(film: &Film, path: &Path) -> Result<(), ImageError> {
         let p = film.pixel(x as u32, y as u32).0;
         (p.x, p.y, p.z)
     });
-    Image::from_layer(Layer::new((w, h), LayerAttributes::default(), EXR_ENCODING, channels))
-        .write()
-        .to_file(path)
-        .map_err(|e| write_err(path, e))
+    let image = Image::from_layer(Layer::new((w, h), LayerAttributes::default(), EXR_ENCODING, channels));
+    atomically(path, |path| image.write().to_file(path).map_err(|e| write_err(path, e)))
 }
 
 /// Writes linear RGB plus named AOV images as extra channels of one OpenEXR layer
@@ -105,10 +132,8 @@ pub fn write_exr_with_aovs(film: &Film, aovs: &[(&str, &[&str], &Film)], path: &
         EXR_ENCODING,
         AnyChannels::sort(list),
     );
-    Image::from_layer(layer)
-        .write()
-        .to_file(path)
-        .map_err(|e| write_err(path, e))
+    let image = Image::from_layer(layer);
+    atomically(path, |path| image.write().to_file(path).map_err(|e| write_err(path, e)))
 }
 
 /// Writes `.png` (tone mapped by `op` after `exposure`) or `.exr` (linear) by the file's
@@ -132,6 +157,31 @@ pub fn write_image(film: &Film, path: &Path, exposure: f32, op: ToneMap) -> Resu
 mod tests {
     use super::*;
     use crate::spectrum::Spectrum;
+
+    /// Images are written under a temporary name and renamed: an earlier file is replaced
+    /// whole, nothing else is left in the folder, and a failed write names the file asked for.
+    #[test]
+    fn images_replace_earlier_files_whole() {
+        let dir = std::env::temp_dir().join(format!("lancer-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let film = Film::new(4, 3);
+        for name in ["a.png", "a.exr"] {
+            let path = dir.join(name);
+            std::fs::write(&path, b"an earlier image").unwrap();
+            write_image(&film, &path, 0.0, ToneMap::Clamp).unwrap();
+            assert_ne!(std::fs::read(&path).unwrap(), b"an earlier image");
+        }
+        let mut names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["a.exr", "a.png"]);
+        let missing = dir.join("missing/b.png");
+        let e = write_png(&film, &missing, 0.0).unwrap_err().to_string();
+        std::fs::remove_dir_all(&dir).ok();
+        assert!(e.starts_with(&format!("cannot write {}", missing.display())), "{e}");
+    }
 
     /// The same image, written several times (tiles compressed in parallel), gives the same
     /// bytes every time, and reads back as written.
