@@ -117,9 +117,9 @@ pub fn next_pass(done: u32, spp: u32, last: u32, elapsed: f64, time_limit: f64, 
 /// Renders `scene` at its film settings in one pass. `cancel` may be set from another thread
 /// to stop after the tiles in flight (the others stay black); `on_progress` is called after
 /// every tile. The command line renders through [`render_progressive`] instead, so that a
-/// stop keeps whole passes. A photon
-/// mapper shoots its photons first; SPPM renders `opts.spp` passes of its own loop (and
-/// always whole images: `first_sample` and `sample_count` do not apply to it).
+/// stop keeps whole passes. A photon mapper shoots its photons first; SPPM renders
+/// `opts.spp` passes of its own loop (and always whole images: `first_sample` and
+/// `sample_count` do not apply to it).
 pub fn render(
     scene: &Scene,
     opts: &RenderOptions,
@@ -212,11 +212,11 @@ fn render_prepared(
 /// passed (∞: none), or `cancel` is set. `cancel` is only looked at between passes, so the
 /// image always holds whole passes: every pixel has the same number of samples. Pass sizes
 /// follow [`next_pass`]: doubling from 1 spp up to [`PASS_SAMPLES`], and with a time limit
-/// sized to the measured time per sample so that the last pass ends near the limit. The samples are those of
-/// a single render of `opts.spp` samples, so a progressive render that reaches `opts.spp`
-/// equals the one-shot render up to the rounding of the passes' sums. A photon mapper shoots
-/// its photons once, before the first pass (that time counts in the limit); SPPM runs its own
-/// passes, one photon pass each, until the limit.
+/// sized to the measured time per sample so that the last pass ends near the limit. The
+/// samples are those of a single render of `opts.spp` samples, so a progressive render that
+/// reaches `opts.spp` equals the one-shot render up to the rounding of the passes' sums. A
+/// photon mapper shoots its photons once, before the first pass (that time counts in the
+/// limit); SPPM runs its own passes, one photon pass each, until the limit.
 pub fn render_progressive(
     scene: &Scene,
     opts: &RenderOptions,
