@@ -87,8 +87,9 @@ pub const PASS_SAMPLES: u64 = 1 << 22;
 /// rendered in `elapsed` seconds with passes of `last`; 0 to stop. The first pass is 1 spp
 /// and each next one doubles the last, up to [`PASS_SAMPLES`] for `pixels` pixels (and 1024
 /// spp), never more than remain: Ctrl-C, which waits for the pass in flight, is answered
-/// within about the time already spent, at most one full pass (each pass costs about 2 ms of
-/// synchronisation on the Cornell box: 5 passes for 16 spp, 7 for 64). Without a time limit
+/// within about the time already spent, at most one full pass. Passes cost little: 64 spp of
+/// the Cornell box in 7 passes measured 0–2 % slower than in one (two series of 12 runs).
+/// Without a time limit
 /// (`time_limit` ∞) the passes depend only on `spp` and `pixels`, so the image is the same on
 /// every run; with one, a pass also holds no more than fits in the time left at the speed
 /// measured so far, so that the last pass ends near the limit.
