@@ -7,6 +7,21 @@ use lancer::film::{write_png, Film};
 use lancer::render::{render, RenderOptions};
 use std::sync::atomic::AtomicBool;
 
+/// The same samples summed in another grouping (tiles, passes, ranges): equal up to float
+/// rounding, pixel by pixel.
+fn assert_equal_up_to_rounding(a: &Film, b: &Film) {
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    for y in 0..a.height {
+        for x in 0..a.width {
+            let (p, q) = (a.pixel(x, y).0, b.pixel(x, y).0);
+            assert!(
+                (p - q).abs().max_element() <= 1e-5 * p.max_element().max(1.0),
+                "({x}, {y}): {p:?} vs {q:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn one_and_two_threads_give_identical_bytes() {
     let mut s = lancer::scene::builtin::cornell().unwrap();
@@ -39,15 +54,7 @@ fn disjoint_sample_ranges_merge_into_the_whole_render() {
     let mut merged = Film::new(24, 24);
     merged.merge(&part(0, 3), 0, 0);
     merged.merge(&part(3, 5), 0, 0);
-    for y in 0..24 {
-        for x in 0..24 {
-            let (a, b) = (whole.pixel(x, y).0, merged.pixel(x, y).0);
-            assert!(
-                (a - b).abs().max_element() <= 1e-5 * a.max_element().max(1.0),
-                "({x}, {y}): {a:?} vs {b:?}"
-            );
-        }
-    }
+    assert_equal_up_to_rounding(&whole, &merged);
 }
 
 #[test]
@@ -82,15 +89,7 @@ fn a_progressive_render_that_reaches_its_spp_equals_the_one_shot_render() {
         lancer::render::render_progressive(&s, &RenderOptions::new(12, 2, 9), 1e9, &AtomicBool::new(false), &|_| {})
             .unwrap();
     assert_eq!(prog.spp, 12);
-    for y in 0..16 {
-        for x in 0..20 {
-            let (a, b) = (whole.pixel(x, y).0, prog.film.pixel(x, y).0);
-            assert!(
-                (a - b).abs().max_element() <= 1e-5 * a.max_element().max(1.0),
-                "({x}, {y})"
-            );
-        }
-    }
+    assert_equal_up_to_rounding(&whole, &prog.film);
     // A time limit stops early with whole passes; a cancel between passes too.
     let cancel = AtomicBool::new(true);
     let out =
@@ -134,15 +133,7 @@ fn a_cancelled_render_without_time_limit_keeps_whole_passes() {
         ..RenderOptions::new(1500, 2, 5)
     };
     let want = render(&s, &first, &AtomicBool::new(false), &|_| {}).unwrap().film;
-    for y in 0..32 {
-        for x in 0..32 {
-            let (a, b) = (want.pixel(x, y).0, out.film.pixel(x, y).0);
-            assert!(
-                (a - b).abs().max_element() <= 1e-5 * a.max_element().max(1.0),
-                "({x}, {y}): {a:?} vs {b:?}"
-            );
-        }
-    }
+    assert_equal_up_to_rounding(&want, &out.film);
     // Uncancelled, it renders every sample.
     let all = lancer::render::render_progressive(
         &s,
