@@ -29,7 +29,7 @@ const PARALLEL_BELOW: usize = 16 * 1024;
 /// Cost of visiting a node relative to intersecting a primitive (block): 1 (measured:
 /// smaller values make one-triangle leaves and deeper trees that trace no faster and take
 /// more memory).
-const TRAVERSAL_COST: f32 = 1.0;
+pub(super) const TRAVERSAL_COST: f32 = 1.0;
 
 /// A primitive's box, 32 bytes: the primitive's index rides in the w lane of `min`.
 #[derive(Clone, Copy, Debug)]

@@ -165,7 +165,7 @@ impl Bvh {
     pub fn build_blocked_with(n: u32, bounds_of: impl Fn(u32) -> Aabb + Sync, block: u32) -> Self {
         let (binary, order) = super::build::build_with(n, bounds_of, block);
         Bvh {
-            nodes: wide::collapse(&binary),
+            nodes: super::collapse::collapse(&binary, block),
             order,
             leaves: Vec::new(),
         }
@@ -217,7 +217,7 @@ impl Bvh {
         'visit: loop {
             debug_assert!((node as usize) < self.nodes.len());
             // SAFETY: node 0 exists (checked above) and every interior child index written by
-            // `wide::collapse` is the index of a node it pushed.
+            // `collapse::collapse` is the index of a node it pushed.
             let n = unsafe { self.nodes.get_unchecked(node as usize) };
             let NodeHits { mask, interior, t } = n.hits::<AVX2>(&r, t_max);
             // The interior children entered, each asked for now (its node and the first leaf

@@ -1,11 +1,13 @@
 //! Ray queries over all primitives of a scene: closest hit and any hit, through a bounding
-//! volume hierarchy (binned SAH build in `build.rs`, collapsed to 8-wide nodes in `wide.rs`,
+//! volume hierarchy (binned SAH build in `build.rs`, collapsed to 8-wide nodes in `collapse.rs`
+//! and tested in `wide.rs`,
 //! traversed in `bvh.rs`) over the bounded primitives, plus a list of the unbounded ones
 //! (infinite planes). Meshes pack their triangles into SIMD leaf blocks (`leaf.rs`, tested
 //! lane-wise by `tri_simd.rs`).
 
 mod build;
 mod bvh;
+mod collapse;
 mod flat;
 pub mod leaf;
 mod tri_simd;

@@ -3,10 +3,8 @@
 //! per child, 256 bytes: four cache lines). With AVX2 (detected at run time by the callers,
 //! see `leaf.rs`) the eight slab tests are one register per axis; without it they run as two
 //! SSE halves on any x86-64, and as plain lane loops elsewhere. Embree's BVH8 has the same
-//! shape. Collapsing follows Wald et al. 2008 ("Getting rid of packets"): a node repeatedly
-//! adopts the grandchildren of its largest-area interior child.
+//! shape. `collapse.rs` makes these nodes from the binary build tree.
 
-use super::bvh::Node;
 use crate::math::{Aabb, Ray, Vec3A};
 
 /// Children per wide node.
@@ -53,7 +51,8 @@ pub struct NodeHits {
 }
 
 impl Node8 {
-    fn empty() -> Self {
+    /// A node with every slot unused.
+    pub(super) fn empty() -> Self {
         Node8 {
             min: [[f32::INFINITY; WIDTH]; 3],
             max: [[f32::NEG_INFINITY; WIDTH]; 3],
@@ -235,131 +234,6 @@ impl WideRay {
     }
 }
 
-/// Collapses a binary tree (root at 0) into 8-wide nodes (root at 0).
-pub fn collapse(binary: &[Node]) -> Vec<Node8> {
-    let mut out = Vec::with_capacity(binary.len() / 2 + 1);
-    if binary.is_empty() {
-        return out;
-    }
-    if binary[0].is_leaf() {
-        // A single leaf: a root with one leaf child.
-        let mut n = Node8::empty();
-        set_child(&mut n, 0, &binary[0], 0, binary[0].prim_count());
-        out.push(n);
-        return out;
-    }
-    out.push(Node8::empty());
-    collapse_into(binary, 0, 0, 0, &mut out);
-    out
-}
-
-/// Wide-tree depths whose children's subtrees are collapsed in parallel (up to 8 and 64
-/// subtrees; below, the work per subtree is too small to share).
-const PARALLEL_DEPTHS: u32 = 2;
-
-fn children(binary: &[Node], i: usize) -> [usize; 2] {
-    [i + 1, binary[i].offset as usize]
-}
-
-fn area(n: &Node) -> f32 {
-    let d = (Vec3A::from_array(n.max) - Vec3A::from_array(n.min)).max(Vec3A::ZERO);
-    d.x * d.y + d.y * d.z + d.z * d.x
-}
-
-fn set_child(w: &mut Node8, lane: usize, n: &Node, child: u32, count: u32) {
-    for axis in 0..3 {
-        w.min[axis][lane] = n.min[axis];
-        w.max[axis][lane] = n.max[axis];
-    }
-    w.child[lane] = child;
-    w.count[lane] = count;
-}
-
-/// Fills wide node `w` from the interior binary node `b`, then its interior children (fixed
-/// arrays, no allocation per node).
-fn collapse_into(binary: &[Node], b: usize, w: usize, depth: u32, out: &mut Vec<Node8>) {
-    let mut kids = [0usize; WIDTH];
-    let mut areas = [0.0f32; WIDTH];
-    let mut n = 0;
-    for c in children(binary, b) {
-        kids[n] = c;
-        areas[n] = if binary[c].is_leaf() { -1.0 } else { area(&binary[c]) };
-        n += 1;
-    }
-    while n < WIDTH {
-        // Open the interior child with the largest surface area, the last of equals (leaves
-        // have area −1).
-        let mut k = 0;
-        for i in 1..n {
-            if areas[i] >= areas[k] {
-                k = i;
-            }
-        }
-        if areas[k] < 0.0 {
-            break;
-        }
-        // The opened child's slot takes the last one, and its children go last (the lane
-        // order of the original `Vec::swap_remove` + `extend`).
-        let [l, r] = children(binary, kids[k]);
-        kids[k] = kids[n - 1];
-        areas[k] = areas[n - 1];
-        n -= 1;
-        for c in [l, r] {
-            kids[n] = c;
-            areas[n] = if binary[c].is_leaf() { -1.0 } else { area(&binary[c]) };
-            n += 1;
-        }
-    }
-    let mut pending = [(0usize, 0usize); WIDTH];
-    let mut np = 0;
-    for (lane, &c) in kids[..n].iter().enumerate() {
-        let node = &binary[c];
-        if node.is_leaf() {
-            set_child(&mut out[w], lane, node, node.offset, node.prim_count());
-        } else {
-            let idx = out.len();
-            out.push(Node8::empty());
-            set_child(&mut out[w], lane, node, idx as u32, INTERIOR);
-            pending[np] = (c, idx);
-            np += 1;
-        }
-    }
-    if depth >= PARALLEL_DEPTHS {
-        for &(c, idx) in &pending[..np] {
-            collapse_into(binary, c, idx, depth + 1, out);
-        }
-        return;
-    }
-    // Near the root: each child's subtree on its own (in parallel), then spliced in order. Its
-    // root replaces the placeholder at `idx`, the rest is appended; the result is the tree
-    // the serial recursion builds, with the subtrees in the same order.
-    use rayon::prelude::*;
-    let subs: Vec<Vec<Node8>> = pending[..np]
-        .par_iter()
-        .map(|&(c, _)| {
-            let mut sub = vec![Node8::empty()];
-            collapse_into(binary, c, 0, depth + 1, &mut sub);
-            sub
-        })
-        .collect();
-    for (&(_, idx), sub) in pending[..np].iter().zip(subs) {
-        // Sub-node j ≥ 1 lands at base + j − 1 (no child points at the sub-root, j = 0).
-        let base = out.len() as u32;
-        for (j, mut node) in sub.into_iter().enumerate() {
-            for lane in 0..WIDTH {
-                if node.count[lane] != EMPTY && node.count[lane] & INTERIOR != 0 {
-                    node.child[lane] += base - 1;
-                }
-            }
-            if j == 0 {
-                out[idx] = node;
-            } else {
-                out.push(node);
-            }
-        }
-    }
-}
-
 /// Bounds of a wide root.
 pub fn bounds(nodes: &[Node8]) -> Aabb {
     let Some(n) = nodes.first() else { return Aabb::EMPTY };
@@ -379,27 +253,6 @@ pub fn bounds(nodes: &[Node8]) -> Aabb {
 mod tests {
     use super::*;
     use crate::sampling::Rng;
-
-    /// The parallel collapse near the root gives exactly the serial recursion's nodes.
-    #[test]
-    fn parallel_collapse_matches_the_serial_one() {
-        let mut rng = Rng::new(8, 8);
-        let boxes: Vec<Aabb> = (0..20_000)
-            .map(|_| {
-                let c = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 10.0;
-                Aabb {
-                    min: c,
-                    max: c + Vec3A::splat(0.05),
-                }
-            })
-            .collect();
-        let (binary, _) = crate::accel::build::build(&boxes, 4);
-        let parallel = collapse(&binary);
-        let mut serial = vec![Node8::empty()];
-        collapse_into(&binary, 0, 0, PARALLEL_DEPTHS, &mut serial);
-        assert!(parallel.len() > 500);
-        assert_eq!(parallel, serial);
-    }
 
     /// The SSE and AVX2 node tests agree exactly with the plain lane loops: same entered
     /// children, same interior mask, same entry distances, including axis-parallel rays
