@@ -315,6 +315,11 @@ impl Bvh {
     /// a few primitives, where the node tests are most of a query.
     #[inline]
     pub fn closest<F: PrimTest>(&self, ray: &Ray, t_max: f32, hit: F) -> f32 {
+        // An empty hierarchy (scenes whose shapes are all rectangles, tested without one)
+        // answers here, without the call into the AVX2 code.
+        if self.nodes.is_empty() {
+            return t_max;
+        }
         #[cfg(target_arch = "x86_64")]
         {
             if super::tri_simd::has_avx2() {
@@ -399,6 +404,9 @@ impl Bvh {
     /// AVX2 code where the CPU has it, as [`Bvh::closest`]).
     #[inline]
     pub fn any<F: PrimTest>(&self, ray: &Ray, t_max: f32, hit: F) -> bool {
+        if self.nodes.is_empty() {
+            return false;
+        }
         #[cfg(target_arch = "x86_64")]
         {
             if super::tri_simd::has_avx2() {

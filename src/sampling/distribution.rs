@@ -55,6 +55,11 @@ impl Distribution1D {
     /// Item for the uniform number `u`, and `u` rescaled to [0, 1) within that item, so it
     /// can be reused (one random number picks the item and a position inside it).
     pub fn sample(&self, u: f32) -> (usize, f32) {
+        if self.cdf.len() == 2 {
+            // One item (a scene's only light): the search and the rescaling are the identity
+            // (cdf = [0, 1] and u ∈ [0, 1)).
+            return (0, u.clamp(0.0, 1.0 - f32::EPSILON));
+        }
         // The last i with cdf[i] <= u, skipping zero-probability items.
         let i = self
             .cdf
