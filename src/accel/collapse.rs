@@ -13,10 +13,12 @@
 //! at once). A binary leaf is always one leaf; an interior node with at most B primitives may
 //! become one (its primitives are contiguous in the build's order). Costs are in units of
 //! one block test, with the build's node cost (`build::TRAVERSAL_COST`) for a wide node.
-//! Against the greedy collapse of Wald et al. 2008 (open the largest child until eight), on
-//! the ray sets, best and median of 5 interleaved runs on 1 thread: the generated
-//! sphere +3 % coherent, +5–12 % incoherent; the dragon +4 % coherent, +4–9 % incoherent;
-//! 14 % fewer nodes, builds as fast.
+//! It replaced the greedy collapse of Wald et al. 2008 (open the largest interior child until
+//! there are eight). Measured on the `bench-trace` ray sets with both builds tracing at the
+//! same time, one thread each on the two cores (`bench/trace-ab.sh`, medians of 4 rounds):
+//! the generated sphere of level 7 +6 % coherent and +4 % incoherent, the Stanford dragon
+//! +4 % and +6 %; callgrind counts 3.3 % fewer instructions per coherent ray (level-6 sphere)
+//! and 1.6 % fewer per incoherent one (dragon); 14 % fewer nodes; builds about 2 % longer.
 
 use super::build::TRAVERSAL_COST;
 use super::bvh::Node;
