@@ -201,13 +201,52 @@ impl Bvh {
     pub(crate) fn closest_leaves_with<const AVX2: bool, F: FnMut(u32, u32, f32) -> Option<f32>>(
         &self,
         ray: &Ray,
-        mut t_max: f32,
-        mut leaf: F,
+        t_max: f32,
+        leaf: F,
     ) -> f32 {
         if self.nodes.is_empty() || !WideRay::traceable(ray) {
             return t_max;
         }
         let r = WideRay::new(ray);
+        // The loop in integer order for almost every ray; the float order, for rays with a
+        // zero direction component, out of line (inlined next to the hot loop, or chosen per
+        // node, it cost as much as the integer order saves).
+        if !AVX2 || r.int_order {
+            return self.closest_leaves_in::<AVX2, AVX2, F>(&r, t_max, leaf);
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: `AVX2` is only set in code compiled for AVX2, after run-time detection.
+            unsafe { self.closest_leaves_float_avx2(&r, t_max, leaf) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        self.closest_leaves_in::<false, false, F>(&r, t_max, leaf)
+    }
+
+    /// [`Bvh::closest_leaves_in`] with the AVX2 test in float order (rays with a zero
+    /// direction component), out of the hot loop's way.
+    #[cfg(target_arch = "x86_64")]
+    #[cold]
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn closest_leaves_float_avx2<F: FnMut(u32, u32, f32) -> Option<f32>>(
+        &self,
+        r: &WideRay,
+        t_max: f32,
+        leaf: F,
+    ) -> f32 {
+        self.closest_leaves_in::<true, false, F>(r, t_max, leaf)
+    }
+
+    /// The loop of [`Bvh::closest_leaves_with`], with the node test's order chosen by `INT`
+    /// (see [`Node8::hits`]).
+    #[inline(always)]
+    fn closest_leaves_in<const AVX2: bool, const INT: bool, F: FnMut(u32, u32, f32) -> Option<f32>>(
+        &self,
+        r: &WideRay,
+        mut t_max: f32,
+        mut leaf: F,
+    ) -> f32 {
         let blocks = LeafPrefetch::of(self);
         let mut stack = [const { MaybeUninit::<(f32, u32)>::uninit() }; STACK];
         let mut sp = 0usize;
@@ -219,7 +258,7 @@ impl Bvh {
             // SAFETY: node 0 exists (checked above) and every interior child index written by
             // `collapse::collapse` is the index of a node it pushed.
             let n = unsafe { self.nodes.get_unchecked(node as usize) };
-            let NodeHits { mask, interior, t } = n.hits::<AVX2>(&r, t_max);
+            let NodeHits { mask, interior, t } = n.hits::<AVX2, INT>(r, t_max);
             // The interior children entered, each asked for now (its node and the first leaf
             // blocks at or after it) so that their cache lines load while the leaves are
             // tested and the nearest child is chosen (memory latency dominates).
@@ -365,12 +404,42 @@ impl Bvh {
         &self,
         ray: &Ray,
         t_max: f32,
-        mut leaf: F,
+        leaf: F,
     ) -> bool {
         if self.nodes.is_empty() || !WideRay::traceable(ray) {
             return false;
         }
         let r = WideRay::new(ray);
+        // As in `closest_leaves_with`.
+        if !AVX2 || r.int_order {
+            return self.any_leaves_in::<AVX2, AVX2, F>(&r, t_max, leaf);
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: `AVX2` is only set in code compiled for AVX2, after run-time detection.
+            unsafe { self.any_leaves_float_avx2(&r, t_max, leaf) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        self.any_leaves_in::<false, false, F>(&r, t_max, leaf)
+    }
+
+    /// [`Bvh::any_leaves_in`] with the AVX2 test in float order, out of line.
+    #[cfg(target_arch = "x86_64")]
+    #[cold]
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn any_leaves_float_avx2<F: FnMut(u32, u32, f32) -> bool>(&self, r: &WideRay, t_max: f32, leaf: F) -> bool {
+        self.any_leaves_in::<true, false, F>(r, t_max, leaf)
+    }
+
+    /// The loop of [`Bvh::any_leaves_with`], with the node test's order chosen by `INT`.
+    #[inline(always)]
+    fn any_leaves_in<const AVX2: bool, const INT: bool, F: FnMut(u32, u32, f32) -> bool>(
+        &self,
+        r: &WideRay,
+        t_max: f32,
+        mut leaf: F,
+    ) -> bool {
         let blocks = LeafPrefetch::of(self);
         let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
         stack[0].write(0);
@@ -380,7 +449,7 @@ impl Bvh {
             // SAFETY: entries below the old sp were written; node indices are valid as in
             // `closest_leaves`.
             let n = unsafe { self.nodes.get_unchecked(stack.get_unchecked(sp).assume_init() as usize) };
-            let NodeHits { mask, interior, .. } = n.hits::<AVX2>(&r, t_max);
+            let NodeHits { mask, interior, .. } = n.hits::<AVX2, INT>(r, t_max);
             let mut bits = mask;
             while bits != 0 {
                 let lane = bits.trailing_zeros() as usize;

@@ -63,12 +63,18 @@ impl Node8 {
 
     /// The slab test (Kay & Kajiya) of the ray against the eight child boxes, with ordered
     /// min/max so that NaNs from 0·∞ on a box face drop out. `AVX2` selects the one-register
-    /// version: set it only in code compiled for AVX2 (callers detect it at run time).
+    /// version: set it only in code compiled for AVX2 (callers detect it at run time). `INT`
+    /// (with `AVX2`, for rays that [`WideRay::int_order`] admits) reduces the distances as
+    /// integers, see [`Node8::hits_portable_in`].
     #[inline(always)]
-    pub fn hits<const AVX2: bool>(&self, r: &WideRay, t_max: f32) -> NodeHits {
+    pub fn hits<const AVX2: bool, const INT: bool>(&self, r: &WideRay, t_max: f32) -> NodeHits {
+        debug_assert!(!INT || (AVX2 && r.int_order));
         #[cfg(target_arch = "x86_64")]
         {
-            if AVX2 {
+            if AVX2 && INT {
+                // SAFETY: as below.
+                unsafe { self.hits_avx2_int(r, t_max) }
+            } else if AVX2 {
                 // SAFETY: only instantiated with AVX2 inside functions compiled for AVX2,
                 // which are called after run-time detection; the offsets in `r` keep the loads
                 // inside `min`/`max` (48 floats at offset 0, 32-byte aligned rows).
@@ -113,6 +119,38 @@ impl Node8 {
         NodeHits { mask, interior, t }
     }
 
+    /// [`Node8::hits_avx2`] with integer max/min (one cycle each where the float ones take
+    /// four) and an integer comparison, for rays whose distances are never NaN.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn hits_avx2_int(&self, r: &WideRay, t_max: f32) -> NodeHits {
+        use std::arch::x86_64::*;
+        let base = self as *const Node8 as *const f32;
+        let i = _mm256_castps_si256;
+        let mut t0 = _mm256_setzero_si256();
+        let mut t1 = i(_mm256_set1_ps(t_max));
+        for axis in 0..3 {
+            let o = _mm256_set1_ps(r.o[axis]);
+            let lo = _mm256_load_ps(base.add(r.near[axis]));
+            let hi = _mm256_load_ps(base.add(r.far[axis]));
+            let near = _mm256_mul_ps(_mm256_sub_ps(lo, o), _mm256_set1_ps(r.inv[axis]));
+            let far = _mm256_mul_ps(_mm256_sub_ps(hi, o), _mm256_set1_ps(r.inv_far[axis]));
+            t0 = _mm256_max_epi32(i(near), t0);
+            t1 = _mm256_min_epi32(i(far), t1);
+        }
+        let count = _mm256_load_si256(self.count.as_ptr() as *const __m256i);
+        let interior = _mm256_movemask_ps(_mm256_castsi256_ps(count)) as u32;
+        let out = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(t0, t1))) as u32;
+        let mut t = [0.0f32; WIDTH];
+        _mm256_storeu_ps(t.as_mut_ptr(), _mm256_castsi256_ps(t0));
+        NodeHits {
+            mask: !out & 0xFF,
+            interior,
+            t,
+        }
+    }
+
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     unsafe fn hits_sse(&self, r: &WideRay, t_max: f32) -> NodeHits {
@@ -145,13 +183,39 @@ impl Node8 {
         out
     }
 
-    /// [`Node8::hits`] as plain lane loops (the same operations in the same order).
+    /// [`Node8::hits`] as plain lane loops in float order (the SSE test's operations in the
+    /// same order, and the test on other architectures).
     #[inline(always)]
     #[cfg_attr(all(target_arch = "x86_64", not(test)), allow(dead_code))]
     pub(crate) fn hits_portable(&self, r: &WideRay, t_max: f32) -> NodeHits {
+        self.hits_portable_in(r, t_max, false)
+    }
+
+    /// The lane loops with float reductions (maxps and minps keep their second operand unless
+    /// the first is beyond it, so when either is NaN) or, with `int`, the AVX2 integer ones:
+    /// the float bits compared as `i32` (Embree's trick: one cycle per max or min instead of
+    /// four). In integer order every negative float lies below every non-negative one, and
+    /// non-negative floats keep their order. For rays that [`WideRay::int_order`] admits no
+    /// distance is NaN, and:
+    /// - t0 = max(0, near_x, near_y, near_z) starts at +0, so it is the float maximum;
+    /// - t1 = min(t_max, far_x, far_y, far_z) is the float minimum when every far distance is
+    ///   ≥ +0; otherwise it is negative as an integer, below t0, and the box is missed. Float
+    ///   order misses it too, except when the negative far distance is −0 (a ray leaving the
+    ///   box through the face its origin lies on, with a negative direction component): float
+    ///   order then enters a box that holds no point at t > 0, so integer order loses no hit.
+    #[inline(always)]
+    #[cfg_attr(all(target_arch = "x86_64", not(test)), allow(dead_code))]
+    pub(crate) fn hits_portable_in(&self, r: &WideRay, t_max: f32, int: bool) -> NodeHits {
         let mut t0 = [0.0f32; WIDTH];
         let mut t1 = [t_max; WIDTH];
         let flat = floats(self);
+        let beyond = |a: f32, b: f32| {
+            if int {
+                (a.to_bits() as i32) > (b.to_bits() as i32)
+            } else {
+                a > b
+            }
+        };
         for axis in 0..3 {
             let (o, inv, inv_far) = (r.o[axis], r.inv[axis], r.inv_far[axis]);
             let lo = &flat[r.near[axis]..r.near[axis] + WIDTH];
@@ -159,13 +223,18 @@ impl Node8 {
             for lane in 0..WIDTH {
                 let near = (lo[lane] - o) * inv;
                 let far = (hi[lane] - o) * inv_far;
-                t0[lane] = if near > t0[lane] { near } else { t0[lane] };
-                t1[lane] = if far < t1[lane] { far } else { t1[lane] };
+                t0[lane] = if beyond(near, t0[lane]) { near } else { t0[lane] };
+                t1[lane] = if beyond(t1[lane], far) { far } else { t1[lane] };
             }
         }
         let (mut mask, mut interior) = (0, 0);
         for lane in 0..WIDTH {
-            if t0[lane] <= t1[lane] {
+            // Float order: t0 <= t1 (false for NaN); integer order: not t0 > t1.
+            if if int {
+                !beyond(t0[lane], t1[lane])
+            } else {
+                t0[lane] <= t1[lane]
+            } {
                 mask |= 1 << lane;
             }
             if self.count[lane] & INTERIOR != 0 {
@@ -202,6 +271,10 @@ pub struct WideRay {
     inv_far: [f32; 3],
     near: [usize; 3],
     far: [usize; 3],
+    /// The reciprocals are finite and non-zero (no direction component is zero, subnormal or
+    /// infinite): then no distance (p − o)·inv is NaN (p − o is finite, or ±∞ in unused
+    /// slots), and the AVX2 test may reduce them as integers.
+    pub(crate) int_order: bool,
 }
 
 impl WideRay {
@@ -228,6 +301,7 @@ impl WideRay {
             o: ray.o.to_array(),
             inv: inv.to_array(),
             inv_far: inv_far.to_array(),
+            int_order: (inv_far.abs().cmplt(Vec3A::INFINITY) & inv.cmpne(Vec3A::ZERO)).all(),
             near: [upper * nx, WIDTH + upper * ny, 2 * WIDTH + upper * nz],
             far: [upper * (1 - nx), WIDTH + upper * (1 - ny), 2 * WIDTH + upper * (1 - nz)],
         }
@@ -261,6 +335,7 @@ mod tests {
     fn simd_node_tests_match_the_lane_loops() {
         let mut rng = Rng::new(4, 4);
         let mut u = move || rng.uniform();
+        let mut differ = 0;
         for i in 0..20_000 {
             let mut n = Node8::empty();
             for lane in 0..WIDTH {
@@ -295,7 +370,7 @@ mod tests {
             let want = n.hits_portable(&r, t_max);
             let unused = (0..WIDTH).filter(|&l| n.count[l] == EMPTY).fold(0, |m, l| m | 1 << l);
             assert_eq!(want.mask & unused, 0, "an unused slot was entered, case {i}");
-            let check = |got: NodeHits, what: &str| {
+            let check = |got: NodeHits, want: NodeHits, what: &str| {
                 assert_eq!((got.mask, got.interior), (want.mask, want.interior), "{what}, case {i}");
                 for lane in 0..WIDTH {
                     if want.mask & (1 << lane) != 0 {
@@ -305,13 +380,71 @@ mod tests {
             };
             #[cfg(target_arch = "x86_64")]
             {
-                check(n.hits::<false>(&r, t_max), "SSE");
+                check(n.hits::<false, false>(&r, t_max), want, "SSE");
                 if crate::accel::tri_simd::has_avx2() {
                     // SAFETY: AVX2 was detected.
-                    check(unsafe { n.hits_avx2(&r, t_max) }, "AVX2");
+                    check(unsafe { n.hits_avx2(&r, t_max) }, want, "AVX2");
                 }
             }
-            check(n.hits_portable(&r, t_max), "portable");
+            check(n.hits_portable(&r, t_max), want, "portable");
+            assert_eq!(r.int_order, d.cmpne(Vec3A::ZERO).all(), "case {i}");
+            if r.int_order {
+                // The integer order enters what the float order enters, except boxes that
+                // the ray leaves at t = 0 (its origin on a face, case 11k).
+                let int = n.hits_portable_in(&r, t_max, true);
+                assert_eq!(int.mask & !want.mask, 0, "case {i}");
+                if i % 11 != 0 {
+                    assert_eq!(int.mask, want.mask, "case {i}");
+                }
+                differ += (int.mask != want.mask) as u32;
+                #[cfg(target_arch = "x86_64")]
+                if crate::accel::tri_simd::has_avx2() {
+                    // SAFETY: AVX2 was detected.
+                    check(unsafe { n.hits_avx2_int(&r, t_max) }, int, "AVX2, integer order");
+                }
+            }
         }
+        assert!(
+            differ > 0,
+            "the cases where the two orders differ must be tested: {differ}"
+        );
+    }
+
+    /// Where the orders differ: a ray leaving a box through the face its origin lies on, with
+    /// a negative direction component (far distance −0), enters it in float order and not in
+    /// integer order; leaving with a positive component (+0), or entering through that face,
+    /// it enters in both.
+    #[test]
+    fn integer_order_skips_only_boxes_left_at_t_zero() {
+        let mut n = Node8::empty();
+        for axis in 0..3 {
+            n.min[axis][0] = 0.0;
+            n.max[axis][0] = 1.0;
+        }
+        n.count[0] = 1;
+        let ray = |o: [f32; 3], d: [f32; 3]| WideRay::new(&Ray::new(Vec3A::from(o), Vec3A::from(d).normalize()));
+        let cases = [
+            // (ray, float order enters, integer order enters)
+            (ray([0.0, 0.5, 0.5], [-1.0, 0.1, 0.1]), true, false),
+            (ray([1.0, 0.5, 0.5], [1.0, 0.1, 0.1]), true, true),
+            (ray([0.0, 0.5, 0.5], [1.0, 0.1, 0.1]), true, true),
+            (ray([1.5, 0.5, 0.5], [1.0, 0.1, 0.1]), false, false),
+        ];
+        for (k, (r, float, int)) in cases.iter().enumerate() {
+            assert!(r.int_order);
+            assert_eq!(n.hits_portable(r, f32::INFINITY).mask, *float as u32, "case {k}");
+            assert_eq!(n.hits_portable_in(r, f32::INFINITY, true).mask, *int as u32, "case {k}");
+            #[cfg(target_arch = "x86_64")]
+            if crate::accel::tri_simd::has_avx2() {
+                // SAFETY: AVX2 was detected.
+                assert_eq!(
+                    unsafe { n.hits_avx2_int(r, f32::INFINITY) }.mask,
+                    *int as u32,
+                    "case {k}"
+                );
+            }
+        }
+        // A zero direction component (a ray in a face's plane: 0·∞ = NaN) takes the float order.
+        assert!(!ray([1.0, 0.5, -1.0], [0.0, 0.1, 1.0]).int_order);
     }
 }
