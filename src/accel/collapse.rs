@@ -5,25 +5,31 @@
 //! A wide node's children are a cut of the binary subtree below it: at most eight binary
 //! nodes, each either a leaf or the root of a wide node of its own. For every binary node n
 //! and every i = 1..=8, C(n, i) is the least cost of n's subtree as at most i such roots:
-//! - C(n, 1) = min(A(n)·c_leaf·⌈N/B⌉ if n can be one leaf, A(n)·c_node + D(n, 8)),
+//! - C(n, 1) = A(n)·c_leaf·⌈N/B⌉ for a leaf, A(n)·c_node + D(n, 8) otherwise,
 //! - C(n, i) = min(C(n, 1), D(n, i)) for i ≥ 2,
 //! - D(n, i) = min over k = 1..i−1 of C(left, k) + C(right, i − k),
 //!
 //! with A the surface area, N the primitives under n and B the block size (primitives tested
-//! at once). A binary leaf is always one leaf; an interior node with at most B primitives may
-//! become one (its primitives are contiguous in the build's order). Costs are in units of
-//! one block test, with the build's node cost (`build::TRAVERSAL_COST`) for a wide node.
+//! at once). Only binary leaves can be leaves: the build splits no node of at most B
+//! primitives, so every interior node has more than one leaf test's worth. Costs are in units
+//! of one block test, with the build's node cost (`build::TRAVERSAL_COST`) for a wide node.
+//! A subtree with L < 8 leaves has C(n, i) = C(n, L) for i ≥ L, which spares most of the
+//! work near the leaves. Only the choices are stored per node (9 bytes); the costs go up the
+//! recursion.
+//!
 //! It replaced the greedy collapse of Wald et al. 2008 (open the largest interior child until
 //! there are eight). Measured on the `bench-trace` ray sets with both builds tracing at the
 //! same time, one thread each on the two cores (`bench/trace-ab.sh`, medians of 4 rounds):
 //! the generated sphere of level 7 +6 % coherent and +4 % incoherent, the Stanford dragon
 //! +4 % and +6 %; callgrind counts 3.3 % fewer instructions per coherent ray (level-6 sphere)
-//! and 1.6 % fewer per incoherent one (dragon); 14 % fewer nodes; builds about 2 % longer.
+//! and 1.6 % fewer per incoherent one (dragon); 14 % fewer nodes. It takes about 11 ms of the
+//! generated sphere's 0.25 s build on 2 threads (3 ms solving, 8 ms filling the nodes).
 
 use super::build::TRAVERSAL_COST;
 use super::bvh::Node;
-use super::wide::{Node8, EMPTY, INTERIOR, WIDTH};
+use super::wide::{Node8, INTERIOR, WIDTH};
 use crate::math::Vec3A;
+use std::mem::MaybeUninit;
 
 /// Cost of testing one block of primitives (the build's unit).
 const BLOCK_COST: f32 = 1.0;
@@ -31,25 +37,23 @@ const BLOCK_COST: f32 = 1.0;
 /// Subtrees of more binary nodes than this are solved in parallel.
 const PARALLEL_NODES: usize = 8 * 1024;
 
-/// Wide-tree depths whose children's subtrees are filled in parallel (up to 8 and 64
-/// subtrees; below, the work per subtree is too small to share).
-const PARALLEL_DEPTHS: u32 = 2;
-
-/// The dynamic program's answer for one binary node.
-#[derive(Clone, Copy, Debug, Default)]
-struct Entry {
-    /// C(n, i) at index i − 1.
-    cost: [f32; WIDTH],
+/// The dynamic program's decisions for one binary node (what the wide tree is made from; the
+/// costs themselves are only needed by the parent and travel up the recursion).
+#[derive(Clone, Copy, Debug)]
+struct Choice {
     /// For each i: 0 when n itself is the one root, else k, the roots taken from the left
     /// child (i − k from the right).
     split: [u8; WIDTH],
     /// The split of the eight children of n as a wide node (k from the left).
     wide: u8,
-    /// n as one root is a leaf (else a wide node).
-    leaf: bool,
-    /// First primitive of n's subtree in the build's order, and how many there are.
-    first: u32,
-    count: u32,
+}
+
+/// C(n, i) for i = 1..=8 at index i − 1, and the leaves under n (at most 8: beyond, more
+/// roots change nothing).
+#[derive(Clone, Copy, Debug)]
+struct Costs {
+    cost: [f32; WIDTH],
+    leaves: u8,
 }
 
 fn area(n: &Node) -> f32 {
@@ -64,54 +68,65 @@ pub fn collapse(binary: &[Node], block: u32) -> Vec<Node8> {
     if binary.is_empty() {
         return out;
     }
-    let mut dp = vec![Entry::default(); binary.len()];
-    solve(binary, 0, &mut dp, block.max(1));
     out.reserve(binary.len() / 4 + 1);
     out.push(Node8::empty());
-    if dp[0].leaf {
+    if binary[0].is_leaf() {
         // Everything in one leaf: a root with one leaf child.
-        set_child(&mut out[0], 0, &binary[0], dp[0].first, dp[0].count);
-    } else {
-        fill(binary, &dp, 0, 0, 0, &mut out);
+        set_child(&mut out[0], 0, &binary[0], binary[0].offset, binary[0].prim_count());
+        return out;
     }
+    let dp = solved(binary, block.max(1));
+    fill(binary, &dp, 0, 0, &mut out);
     out
 }
 
-/// Solves the subtree of binary node `base`, whose entries are `dp` (the subtree's nodes are
-/// `base..base + dp.len()`, depth-first: the left child follows its parent, the right
-/// child's subtree comes after the left one's).
-fn solve(binary: &[Node], base: usize, dp: &mut [Entry], block: u32) {
+/// The choices of every binary node, written once each (no zero-filled array first).
+fn solved(binary: &[Node], block: u32) -> Vec<Choice> {
+    let mut dp = Vec::with_capacity(binary.len());
+    solve(binary, 0, &mut dp.spare_capacity_mut()[..binary.len()], block);
+    // SAFETY: `solve` writes the choice of every node of the subtree it is given, and node 0's
+    // subtree is the whole tree.
+    unsafe { dp.set_len(binary.len()) };
+    dp
+}
+
+/// Solves the subtree of binary node `base`, writing its choices `dp` (the subtree's nodes
+/// are `base..base + dp.len()`, depth-first: the left child follows its parent, the right
+/// child's subtree comes after the left one's), and returns the costs of `base`.
+fn solve(binary: &[Node], base: usize, dp: &mut [MaybeUninit<Choice>], block: u32) -> Costs {
     let n = &binary[base];
     let a = area(n);
     if n.is_leaf() {
-        let c = a * BLOCK_COST * n.prim_count().div_ceil(block) as f32;
-        dp[0] = Entry {
-            cost: [c; WIDTH],
+        dp[0].write(Choice {
             split: [0; WIDTH],
             wide: 0,
-            leaf: true,
-            first: n.offset,
-            count: n.prim_count(),
+        });
+        let c = a * BLOCK_COST * n.prim_count().div_ceil(block) as f32;
+        return Costs {
+            cost: [c; WIDTH],
+            leaves: 1,
         };
-        return;
     }
     let r = n.offset as usize - base;
     let (me, rest) = dp.split_at_mut(1);
     let (left, right) = rest.split_at_mut(r - 1);
-    if left.len() + right.len() > PARALLEL_NODES {
+    let (l, r) = if left.len() + right.len() > PARALLEL_NODES {
         rayon::join(
             || solve(binary, base + 1, left, block),
             || solve(binary, base + r, right, block),
-        );
+        )
     } else {
-        solve(binary, base + 1, left, block);
-        solve(binary, base + r, right, block);
-    }
-    let (l, r) = (&left[0], &right[0]);
-    // D(n, i): the best k for i roots.
+        (
+            solve(binary, base + 1, left, block),
+            solve(binary, base + r, right, block),
+        )
+    };
+    // D(n, i), the best k for i roots: k ≤ l.leaves and i − k ≤ r.leaves suffice (more
+    // roots than leaves cost the same as as many roots as leaves), so also i ≤ their sum.
     let split = |i: usize| {
+        let i = i.min(l.leaves as usize + r.leaves as usize);
         let mut best = (f32::INFINITY, 0u8);
-        for k in 1..i {
+        for k in i.saturating_sub(r.leaves as usize).max(1)..=(i - 1).min(l.leaves as usize) {
             let c = l.cost[k - 1] + r.cost[i - k - 1];
             if c < best.0 {
                 best = (c, k as u8);
@@ -119,32 +134,32 @@ fn solve(binary: &[Node], base: usize, dp: &mut [Entry], block: u32) {
         }
         best
     };
+    let leaves = (l.leaves + r.leaves).min(WIDTH as u8);
     let (d8, wide) = split(WIDTH);
-    let count = l.count + r.count;
-    let mut c1 = a * TRAVERSAL_COST + d8;
-    let mut leaf = false;
-    if count <= block {
-        let c = a * BLOCK_COST;
-        if c <= c1 {
-            (c1, leaf) = (c, true);
-        }
-    }
-    let mut e = Entry {
+    let c1 = a * TRAVERSAL_COST + d8;
+    let mut costs = Costs {
         cost: [c1; WIDTH],
+        leaves,
+    };
+    let mut choice = Choice {
         split: [0; WIDTH],
         wide,
-        leaf,
-        first: l.first,
-        count,
     };
-    for i in 2..=WIDTH {
-        let (c, k) = split(i);
+    // i roots for i up to the leaves under n; beyond, the same as for that many.
+    let top = leaves as usize;
+    for i in 2..=top {
+        let (c, k) = if i == WIDTH { (d8, wide) } else { split(i) };
         if c < c1 {
-            e.cost[i - 1] = c;
-            e.split[i - 1] = k;
+            costs.cost[i - 1] = c;
+            choice.split[i - 1] = k;
         }
     }
-    me[0] = e;
+    for i in top + 1..=WIDTH {
+        costs.cost[i - 1] = costs.cost[top - 1];
+        choice.split[i - 1] = choice.split[top - 1];
+    }
+    me[0].write(choice);
+    costs
 }
 
 fn set_child(w: &mut Node8, lane: usize, n: &Node, child: u32, count: u32) {
@@ -157,7 +172,7 @@ fn set_child(w: &mut Node8, lane: usize, n: &Node, child: u32, count: u32) {
 }
 
 /// Appends to `roots` the (at most `i`) roots of the cut chosen for binary node `n`.
-fn cut(binary: &[Node], dp: &[Entry], n: usize, i: usize, roots: &mut [usize; WIDTH], k: &mut usize) {
+fn cut(binary: &[Node], dp: &[Choice], n: usize, i: usize, roots: &mut [usize; WIDTH], k: &mut usize) {
     let s = dp[n].split[i - 1] as usize;
     if s == 0 {
         roots[*k] = n;
@@ -169,8 +184,10 @@ fn cut(binary: &[Node], dp: &[Entry], n: usize, i: usize, roots: &mut [usize; WI
 }
 
 /// Fills wide node `w` from binary node `b` (chosen as a wide node), then the wide nodes
-/// below it (fixed arrays, no allocation per node).
-fn fill(binary: &[Node], dp: &[Entry], b: usize, w: usize, depth: u32, out: &mut Vec<Node8>) {
+/// below it (fixed arrays, no allocation per node). Serial: filling subtrees in parallel and
+/// splicing them took as long on 2 threads (8.3–8.7 ms for the generated sphere's 34,521
+/// nodes) and 1.7 × as long on one (13.5–14.4 against 8.1–8.3 ms).
+fn fill(binary: &[Node], dp: &[Choice], b: usize, w: usize, out: &mut Vec<Node8>) {
     let k = dp[b].wide as usize;
     let mut roots = [0usize; WIDTH];
     let mut n = 0;
@@ -179,9 +196,9 @@ fn fill(binary: &[Node], dp: &[Entry], b: usize, w: usize, depth: u32, out: &mut
     let mut pending = [(0usize, 0usize); WIDTH];
     let mut np = 0;
     for (lane, &c) in roots[..n].iter().enumerate() {
-        let e = &dp[c];
-        if e.leaf {
-            set_child(&mut out[w], lane, &binary[c], e.first, e.count);
+        let node = &binary[c];
+        if node.is_leaf() {
+            set_child(&mut out[w], lane, node, node.offset, node.prim_count());
         } else {
             let idx = out.len();
             out.push(Node8::empty());
@@ -190,44 +207,14 @@ fn fill(binary: &[Node], dp: &[Entry], b: usize, w: usize, depth: u32, out: &mut
             np += 1;
         }
     }
-    if depth >= PARALLEL_DEPTHS {
-        for &(c, idx) in &pending[..np] {
-            fill(binary, dp, c, idx, depth + 1, out);
-        }
-        return;
-    }
-    // Near the root: each child's subtree on its own (in parallel), then spliced in order. Its
-    // root replaces the placeholder at `idx`, the rest is appended; the result is the tree
-    // the serial recursion builds, with the subtrees in the same order.
-    use rayon::prelude::*;
-    let subs: Vec<Vec<Node8>> = pending[..np]
-        .par_iter()
-        .map(|&(c, _)| {
-            let mut sub = vec![Node8::empty()];
-            fill(binary, dp, c, 0, depth + 1, &mut sub);
-            sub
-        })
-        .collect();
-    for (&(_, idx), sub) in pending[..np].iter().zip(subs) {
-        // Sub-node j ≥ 1 lands at base + j − 1 (no child points at the sub-root, j = 0).
-        let base = out.len() as u32;
-        for (j, mut node) in sub.into_iter().enumerate() {
-            for lane in 0..WIDTH {
-                if node.count[lane] != EMPTY && node.count[lane] & INTERIOR != 0 {
-                    node.child[lane] += base - 1;
-                }
-            }
-            if j == 0 {
-                out[idx] = node;
-            } else {
-                out.push(node);
-            }
-        }
+    for &(c, idx) in &pending[..np] {
+        fill(binary, dp, c, idx, out);
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::wide::EMPTY;
     use super::*;
     use crate::math::Aabb;
     use crate::sampling::Rng;
@@ -279,14 +266,6 @@ mod tests {
         all
     }
 
-    fn prims(binary: &[Node], n: usize) -> u32 {
-        if binary[n].is_leaf() {
-            binary[n].prim_count()
-        } else {
-            prims(binary, n + 1) + prims(binary, binary[n].offset as usize)
-        }
-    }
-
     /// The least cost of the subtree of `n` as one root, by trying every cut.
     fn best(binary: &[Node], n: usize, block: u32, memo: &mut Vec<Option<f64>>) -> f64 {
         if let Some(c) = memo[n] {
@@ -304,11 +283,7 @@ mod tests {
                     wide = wide.min(s);
                 }
             }
-            let mut c = a * TRAVERSAL_COST as f64 + wide;
-            if prims(binary, n) <= block {
-                c = c.min(a * BLOCK_COST as f64);
-            }
-            c
+            a * TRAVERSAL_COST as f64 + wide
         };
         memo[n] = Some(c);
         c
@@ -325,15 +300,10 @@ mod tests {
                 let wide = collapse(&binary, block);
                 let got = tree_cost(&binary, &wide, block);
                 let want = if binary.len() == 1 {
+                    // One leaf under a root node.
                     area(&binary[0]) as f64 * (TRAVERSAL_COST + BLOCK_COST * n.div_ceil(block as usize) as f32) as f64
                 } else {
                     best(&binary, 0, block, &mut vec![None; binary.len()])
-                        + if binary.len() > 1 && wide[0].count.iter().filter(|&&c| c != EMPTY).count() == 1 {
-                            // The whole tree as one leaf under a root node.
-                            area(&binary[0]) as f64 * TRAVERSAL_COST as f64
-                        } else {
-                            0.0
-                        }
                 };
                 assert!(
                     (got - want).abs() <= 1e-5 * want,
@@ -355,16 +325,16 @@ mod tests {
         }
     }
 
-    /// The parallel fill near the root gives exactly the serial recursion's nodes.
+    /// The tree does not depend on the thread count (the dynamic program splits its work
+    /// over subtrees of more than `PARALLEL_NODES` nodes).
     #[test]
-    fn parallel_fill_matches_the_serial_one() {
-        let (binary, _) = super::super::build::build(&boxes(8, 20_000, 0.05), 4);
-        let parallel = collapse(&binary, 4);
-        let mut dp = vec![Entry::default(); binary.len()];
-        solve(&binary, 0, &mut dp, 4);
-        let mut serial = vec![Node8::empty()];
-        fill(&binary, &dp, 0, 0, PARALLEL_DEPTHS, &mut serial);
-        assert!(parallel.len() > 500);
-        assert_eq!(parallel, serial);
+    fn the_collapse_is_the_same_on_any_number_of_threads() {
+        let (binary, _) = super::super::build::build(&boxes(8, 60_000, 0.05), 1);
+        assert!(binary.len() > 4 * PARALLEL_NODES, "{} nodes", binary.len());
+        let on = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| collapse(&binary, 1))
+        };
+        assert_eq!(on(1), on(2));
     }
 }
