@@ -64,8 +64,8 @@ impl Node8 {
     /// The slab test (Kay & Kajiya) of the ray against the eight child boxes, with ordered
     /// min/max so that NaNs from 0·∞ on a box face drop out. `AVX2` selects the one-register
     /// version: set it only in code compiled for AVX2 (callers detect it at run time). `INT`
-    /// (with `AVX2`, for rays that [`WideRay::int_order`] admits) reduces the distances as
-    /// integers, see [`Node8::hits_portable_in`].
+    /// (with `AVX2`, for rays whose `int_order` flag is set) reduces the distances as
+    /// integers (the crate-private `hits_portable_in` explains why that is right).
     #[inline(always)]
     pub fn hits<const AVX2: bool, const INT: bool>(&self, r: &WideRay, t_max: f32) -> NodeHits {
         debug_assert!(!INT || (AVX2 && r.int_order));
