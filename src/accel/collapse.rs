@@ -69,6 +69,7 @@ pub fn collapse(binary: &[Node], block: u32) -> Vec<Node8> {
         return out;
     }
     out.reserve(binary.len() / 4 + 1);
+    super::huge_pages::advise(&mut out);
     out.push(Node8::empty());
     if binary[0].is_leaf() {
         // Everything in one leaf: a root with one leaf child.

@@ -87,6 +87,7 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
         }
     }
     let mut blocks: Vec<Tri4> = Vec::with_capacity(total as usize);
+    super::huge_pages::advise(&mut blocks);
     let mut rest = &mut blocks.spare_capacity_mut()[..total as usize];
     let mut jobs = Vec::with_capacity(leaves.len());
     for &(node, lane, _) in &leaves {

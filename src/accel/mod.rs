@@ -3,12 +3,14 @@
 //! and tested in `wide.rs`,
 //! traversed in `bvh.rs`) over the bounded primitives, plus a list of the unbounded ones
 //! (infinite planes). Meshes pack their triangles into SIMD leaf blocks (`leaf.rs`, tested
-//! lane-wise by `tri_simd.rs`).
+//! lane-wise by `tri_simd.rs`). Large node and block arrays ask for huge pages
+//! (`huge_pages.rs`).
 
 mod build;
 mod bvh;
 mod collapse;
 mod flat;
+mod huge_pages;
 pub mod leaf;
 mod tri_simd;
 mod wide;
