@@ -7,7 +7,7 @@
 //! rayon pool's size; its build time is the `rtcCommitScene` call. Every ray is traced with
 //! `rtcIntersect1` over `[0, 1e37]`, in parallel chunks like [`super::trace_all`].
 
-use super::{bench_trace_rays, count_hits, TraceReport};
+use super::{count_hits, Bench, Best, TraceReport};
 use crate::math::Ray;
 use embree3::{
     BufferUsage, BuildQuality, Config, Device, Format, GeometryKind, IntersectContext, RayHit, Scene, SceneFlags,
@@ -59,16 +59,19 @@ pub struct EmbreeComparison {
     pub mismatches_incoherent: u64,
 }
 
-/// Runs lancer's `bench-trace` on `mesh` (see [`super::bench_trace`]), then builds an Embree
-/// scene of the same triangles and traces the same rays through it, both on the current rayon
-/// pool; the best of `repeats` timings of each set is reported for each kernel.
+/// Builds lancer's BVH of `mesh` (as [`super::bench_trace`] does), then an Embree scene of
+/// the same triangles, and traces the same rays through both on the current rayon pool, one
+/// pass of lancer then one of Embree, `repeats` times per ray set; the best pass of each set
+/// is reported for each kernel. Interleaved passes see the same state of a shared machine
+/// (whose speed drifts by 10 % and more within a minute), so the two kernels' figures are
+/// comparable pass for pass.
 pub fn bench_trace(mesh: crate::mesh::TriangleMesh, repeats: usize) -> Result<EmbreeComparison, EmbreeError> {
     if mesh.indices.is_empty() {
         return Err(EmbreeError::Empty);
     }
     let positions = mesh.positions.clone();
     let indices = mesh.indices.clone();
-    let lancer = bench_trace_rays(mesh, repeats);
+    let lancer = Bench::new(mesh);
 
     let threads = rayon::current_num_threads();
     let device = new_device(threads)?;
@@ -107,32 +110,30 @@ pub fn bench_trace(mesh: crate::mesh::TriangleMesh, repeats: usize) -> Result<Em
     check(&device).map_err(EmbreeError::Build)?;
     let bvh_bytes = (allocated.load(Ordering::Relaxed) - before).max(0) as usize;
 
-    let best = |rays: &[Ray], coherent: bool| {
-        let mut ts = Vec::new();
-        let mut seconds = f64::INFINITY;
+    let mut ours = [Best::default(), Best::default()];
+    let mut theirs = [Best::default(), Best::default()];
+    for (set, coherent) in [true, false].into_iter().enumerate() {
+        let rays = if coherent { &lancer.coherent } else { &lancer.incoherent };
         for _ in 0..repeats.max(1) {
-            let (t, s) = trace_embree(&scene, rays, coherent);
-            ts = t;
-            seconds = seconds.min(s);
+            ours[set].add(lancer.trace(coherent));
+            theirs[set].add(trace_embree(&scene, rays, coherent));
         }
-        (ts, rays.len() as f64 / seconds / 1e6)
-    };
-    let (coherent_t, coherent_mrays_per_s) = best(&lancer.coherent, true);
-    let (incoherent_t, incoherent_mrays_per_s) = best(&lancer.incoherent, false);
+    }
+    let [coherent, incoherent] = &theirs;
     let embree = TraceReport {
-        triangles: lancer.report.triangles,
+        triangles: lancer.triangles(),
         build_seconds,
         bvh_bytes,
-        coherent_mrays_per_s,
-        incoherent_mrays_per_s,
+        coherent_mrays_per_s: coherent.mrays_per_s(lancer.coherent.len()),
+        incoherent_mrays_per_s: incoherent.mrays_per_s(lancer.incoherent.len()),
         threads,
-        hits_coherent: count_hits(&coherent_t),
-        hits_incoherent: count_hits(&incoherent_t),
+        hits_coherent: count_hits(&coherent.ts),
+        hits_incoherent: count_hits(&incoherent.ts),
     };
     Ok(EmbreeComparison {
-        mismatches_coherent: mismatches(&lancer.coherent_t, &coherent_t),
-        mismatches_incoherent: mismatches(&lancer.incoherent_t, &incoherent_t),
-        lancer: lancer.report,
+        mismatches_coherent: mismatches(&ours[0].ts, &coherent.ts),
+        mismatches_incoherent: mismatches(&ours[1].ts, &incoherent.ts),
+        lancer: lancer.report(&ours[0], &ours[1]),
         embree,
     })
 }

@@ -52,58 +52,83 @@ pub fn trace_all(mesh: &MeshData, rays: &[Ray], t_max: f32) -> (Vec<f32>, f64) {
 /// Builds the BVH of `mesh` and traces both ray sets on the current rayon pool; the best of
 /// `repeats` timings of each set is reported.
 pub fn bench_trace(mesh: crate::mesh::TriangleMesh, repeats: usize) -> TraceReport {
-    bench_trace_rays(mesh, repeats).report
+    let bench = Bench::new(mesh);
+    let (mut coherent, mut incoherent) = (Best::default(), Best::default());
+    for _ in 0..repeats.max(1) {
+        coherent.add(bench.trace(true));
+    }
+    for _ in 0..repeats.max(1) {
+        incoherent.add(bench.trace(false));
+    }
+    bench.report(&coherent, &incoherent)
 }
 
-/// lancer's run of `bench-trace` with what another kernel needs to be checked against it ray
-/// for ray: the two ray sets and lancer's hit distances.
-pub struct TracedRays {
-    /// The measurements, as [`bench_trace`] returns them.
-    pub report: TraceReport,
+/// lancer's side of a `bench-trace` run: the mesh under its BVH (built when this is made) and
+/// the two ray sets, traced one timed pass at a time so that another kernel's passes can be
+/// interleaved with lancer's.
+pub struct Bench {
+    data: MeshData,
     /// The coherent set.
     pub coherent: Vec<Ray>,
     /// The incoherent set (in the mesh's bounds).
     pub incoherent: Vec<Ray>,
-    /// lancer's closest-hit distance per coherent ray (∞ for a miss).
-    pub coherent_t: Vec<f32>,
-    /// lancer's closest-hit distance per incoherent ray.
-    pub incoherent_t: Vec<f32>,
 }
 
-/// [`bench_trace`], also returning the ray sets and the hit distances of the last timed pass.
-pub fn bench_trace_rays(mesh: crate::mesh::TriangleMesh, repeats: usize) -> TracedRays {
-    let (lo, hi) = mesh.bounds();
-    let data = MeshData::new(mesh);
-    let coherent = coherent_rays();
-    let incoherent = incoherent_rays(lo, hi);
-    let best = |rays: &[Ray]| {
-        let mut ts = Vec::new();
-        let mut seconds = f64::INFINITY;
-        for _ in 0..repeats.max(1) {
-            let (t, s) = trace_all(&data, rays, 1e37);
-            ts = t;
-            seconds = seconds.min(s);
+impl Bench {
+    /// Builds the BVH of `mesh` (timed) and generates the ray sets.
+    pub fn new(mesh: crate::mesh::TriangleMesh) -> Self {
+        let (lo, hi) = mesh.bounds();
+        Self {
+            data: MeshData::new(mesh),
+            coherent: coherent_rays(),
+            incoherent: incoherent_rays(lo, hi),
         }
-        (ts, rays.len() as f64 / seconds / 1e6)
-    };
-    let (coherent_t, coherent_mrays_per_s) = best(&coherent);
-    let (incoherent_t, incoherent_mrays_per_s) = best(&incoherent);
-    let report = TraceReport {
-        triangles: data.mesh.indices.len(),
-        build_seconds: data.build_seconds,
-        bvh_bytes: data.bvh.memory_bytes(),
-        coherent_mrays_per_s,
-        incoherent_mrays_per_s,
-        threads: rayon::current_num_threads(),
-        hits_coherent: count_hits(&coherent_t),
-        hits_incoherent: count_hits(&incoherent_t),
-    };
-    TracedRays {
-        report,
-        coherent,
-        incoherent,
-        coherent_t,
-        incoherent_t,
+    }
+
+    /// One timed pass over the coherent or the incoherent set: hit distances and seconds.
+    pub fn trace(&self, coherent: bool) -> (Vec<f32>, f64) {
+        let rays = if coherent { &self.coherent } else { &self.incoherent };
+        trace_all(&self.data, rays, 1e37)
+    }
+
+    /// Triangles under the BVH (after dropping degenerate ones).
+    pub fn triangles(&self) -> usize {
+        self.data.mesh.indices.len()
+    }
+
+    /// The report of lancer's best passes.
+    pub fn report(&self, coherent: &Best, incoherent: &Best) -> TraceReport {
+        TraceReport {
+            triangles: self.triangles(),
+            build_seconds: self.data.build_seconds,
+            bvh_bytes: self.data.bvh.memory_bytes(),
+            coherent_mrays_per_s: coherent.mrays_per_s(self.coherent.len()),
+            incoherent_mrays_per_s: incoherent.mrays_per_s(self.incoherent.len()),
+            threads: rayon::current_num_threads(),
+            hits_coherent: count_hits(&coherent.ts),
+            hits_incoherent: count_hits(&incoherent.ts),
+        }
+    }
+}
+
+/// The fastest of several timed passes over one ray set, with the hit distances of the last.
+#[derive(Clone, Debug, Default)]
+pub struct Best {
+    /// Hit distances per ray (∞ for misses), from the last pass.
+    pub ts: Vec<f32>,
+    seconds: Option<f64>,
+}
+
+impl Best {
+    /// Takes in one pass: its hit distances and seconds.
+    pub fn add(&mut self, (ts, seconds): (Vec<f32>, f64)) {
+        self.ts = ts;
+        self.seconds = Some(self.seconds.map_or(seconds, |s| s.min(seconds)));
+    }
+
+    /// Millions of rays per second of the fastest pass over `rays` rays (0 before any pass).
+    pub fn mrays_per_s(&self, rays: usize) -> f64 {
+        self.seconds.map_or(0.0, |s| rays as f64 / s / 1e6)
     }
 }
 
