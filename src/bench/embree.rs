@@ -59,8 +59,8 @@ pub struct EmbreeComparison {
     pub mismatches_incoherent: u64,
 }
 
-/// Builds lancer's BVH of `mesh` (as [`super::bench_trace`] does), then an Embree scene of
-/// the same triangles, and traces the same rays through both on the current rayon pool, one
+/// Builds an Embree scene of the triangles of `mesh`, then lancer's BVH of them (as
+/// [`super::bench_trace`] does), and traces the same rays through both on the current rayon pool, one
 /// pass of lancer then one of Embree, `repeats` times per ray set; the best pass of each set
 /// is reported for each kernel. Interleaved passes see the same state of a shared machine
 /// (whose speed drifts by 10 % and more within a minute), so the two kernels' figures are
@@ -69,10 +69,7 @@ pub fn bench_trace(mesh: crate::mesh::TriangleMesh, repeats: usize) -> Result<Em
     if mesh.indices.is_empty() {
         return Err(EmbreeError::Empty);
     }
-    let positions = mesh.positions.clone();
-    let indices = mesh.indices.clone();
-    let lancer = Bench::new(mesh);
-
+    let (positions, indices) = (&mesh.positions, &mesh.indices);
     let threads = rayon::current_num_threads();
     let device = new_device(threads)?;
     let allocated = Arc::new(AtomicIsize::new(0));
@@ -93,15 +90,14 @@ pub fn bench_trace(mesh: crate::mesh::TriangleMesh, repeats: usize) -> Result<Em
     geometry
         .set_new_buffer::<[f32; 3]>(BufferUsage::VERTEX, 0, Format::FLOAT3, 12, positions.len())
         .map_err(EmbreeError::Geometry)?
-        .copy_from_slice(&positions);
+        .copy_from_slice(positions);
     geometry
         .set_new_buffer::<[u32; 3]>(BufferUsage::INDEX, 0, Format::UINT3, 12, indices.len())
         .map_err(EmbreeError::Geometry)?
-        .copy_from_slice(&indices);
+        .copy_from_slice(indices);
     let geometry = geometry.commit();
     scene.attach_geometry(&geometry);
     check(&device).map_err(EmbreeError::Geometry)?;
-    drop((positions, indices));
 
     let before = allocated.load(Ordering::Relaxed);
     let start = Instant::now();
@@ -109,6 +105,11 @@ pub fn bench_trace(mesh: crate::mesh::TriangleMesh, repeats: usize) -> Result<Em
     let build_seconds = start.elapsed().as_secs_f64();
     check(&device).map_err(EmbreeError::Build)?;
     let bvh_bytes = (allocated.load(Ordering::Relaxed) - before).max(0) as usize;
+    // lancer builds second, in a process where Embree's BVH already holds its memory: the
+    // first build of a fresh process can find the machine's memory in a better state (with
+    // lancer's BVH in huge pages first, Embree's build took 0.73-1.13 s instead of
+    // 0.57-0.79 s), and the advantage, if any, goes to Embree.
+    let lancer = Bench::new(mesh);
 
     let mut ours = [Best::default(), Best::default()];
     let mut theirs = [Best::default(), Best::default()];
