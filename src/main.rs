@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use lancer::film::write_image;
-use lancer::render::{render, render_progressive, Progress, RenderOptions};
+use lancer::render::{render_with_aovs, Progress, RenderOptions};
 
 /// Steps of the progress bar.
 const PROGRESS_STEPS: u64 = 1000;
@@ -317,10 +317,21 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         Some(limit) => (opts.spp, limit),
         None => (opts.spp, f64::INFINITY),
     };
-    let out = render_progressive(
+    let aovs: Vec<lancer::integrator::Aov> = args
+        .aov
+        .iter()
+        .map(|kind| match kind {
+            AovArg::Albedo => lancer::integrator::Aov::Albedo,
+            AovArg::Normal => lancer::integrator::Aov::Normal,
+            AovArg::Depth => lancer::integrator::Aov::Depth,
+        })
+        .collect();
+    // The AOV layers (if any) render first, within the same time limit and Ctrl-C.
+    let (out, layers) = render_with_aovs(
         &scene,
         &RenderOptions::new(max, opts.threads, opts.seed),
         limit,
+        &aovs,
         &cancel,
         &progress,
     )
@@ -337,21 +348,19 @@ fn run_render(args: RenderArgs) -> Result<i32> {
     if args.aov.is_empty() {
         write_image(&out.film, &args.output, args.exposure, op)?;
     } else {
-        let mut films = Vec::new();
-        for kind in &args.aov {
-            let (name, channels, aov): (&str, &[&str], _) = match kind {
-                AovArg::Albedo => ("albedo", &["R", "G", "B"], lancer::integrator::Aov::Albedo),
-                AovArg::Normal => ("normal", &["X", "Y", "Z"], lancer::integrator::Aov::Normal),
-                AovArg::Depth => ("depth", &["Z"], lancer::integrator::Aov::Depth),
-            };
-            let mut s = scene.clone();
-            s.integrator = lancer::integrator::IntegratorConfig::Aov(aov);
-            let o = RenderOptions::new(out.spp.clamp(1, 16), opts.threads, opts.seed);
-            let film = render(&s, &o, &AtomicBool::new(false), &|_| {})
-                .context("cannot start the render threads")?
-                .film;
-            films.push((name, channels, film));
-        }
+        let films: Vec<(&str, &[&str], _)> = args
+            .aov
+            .iter()
+            .zip(layers)
+            .map(|(kind, layer)| {
+                let (name, channels): (&str, &[&str]) = match kind {
+                    AovArg::Albedo => ("albedo", &["R", "G", "B"]),
+                    AovArg::Normal => ("normal", &["X", "Y", "Z"]),
+                    AovArg::Depth => ("depth", &["Z"]),
+                };
+                (name, channels, layer.film)
+            })
+            .collect();
         let list: Vec<(&str, &[&str], &lancer::film::Film)> = films.iter().map(|(n, c, f)| (*n, *c, f)).collect();
         lancer::film::write_exr_with_aovs(&out.film, &list, &args.output)?;
     }

@@ -275,6 +275,45 @@ pub fn render_progressive(
     })
 }
 
+/// Samples per pixel of the AOV layers of [`render_with_aovs`] (fewer when the image itself
+/// is asked for fewer): first-hit quantities converge in a few samples.
+pub const AOV_SPP: u32 = 16;
+
+/// The part of a time limit that the AOV layers of [`render_with_aovs`] may take at most
+/// (they take what their [`AOV_SPP`] samples need, usually far less; the image has the rest).
+pub const AOV_TIME_SHARE: f64 = 0.1;
+
+/// An image with AOV layers (`aovs`: albedo, normal, depth of the first hit), under one time
+/// limit and one cancel flag: the layers first, each by [`render_progressive`] with
+/// min(`opts.spp`, [`AOV_SPP`]) samples per pixel, together within [`AOV_TIME_SHARE`] of
+/// `time_limit` (what is left of that share goes equally to the layers still to render), then
+/// the image with `opts` in the time left. Every render does at least its first pass of 1 spp,
+/// so a limit too short for all of them is overrun by those passes only. `cancel` stops each
+/// render after its pass in flight (the later ones do their first pass): every layer and the
+/// image keep whole passes. `on_progress` follows the image. Returns the image's output (its
+/// `seconds` are the image's alone) and the layers' outputs, in the order of `aovs`.
+pub fn render_with_aovs(
+    scene: &Scene,
+    opts: &RenderOptions,
+    time_limit: f64,
+    aovs: &[crate::integrator::Aov],
+    cancel: &AtomicBool,
+    on_progress: &(dyn Fn(Progress) + Sync),
+) -> Result<(RenderOutput, Vec<RenderOutput>), rayon::ThreadPoolBuildError> {
+    let start = Instant::now();
+    let layer_opts = RenderOptions::new(opts.spp.clamp(1, AOV_SPP), opts.threads, opts.seed);
+    let mut layers = Vec::with_capacity(aovs.len());
+    for (i, &aov) in aovs.iter().enumerate() {
+        let mut layer = scene.clone();
+        layer.integrator = IntegratorConfig::Aov(aov);
+        let left = AOV_TIME_SHARE * time_limit - start.elapsed().as_secs_f64();
+        let budget = (left / (aovs.len() - i) as f64).max(0.0);
+        layers.push(render_progressive(&layer, &layer_opts, budget, cancel, &|_| {})?);
+    }
+    let left = (time_limit - start.elapsed().as_secs_f64()).max(0.0);
+    Ok((render_progressive(scene, opts, left, cancel, on_progress)?, layers))
+}
+
 fn render_with<I: Integrator>(
     scene: &Scene,
     integrator: &I,

@@ -145,3 +145,38 @@ fn a_cancelled_render_without_time_limit_keeps_whole_passes() {
     .unwrap();
     assert!(!all.interrupted && all.spp == 40);
 }
+
+#[test]
+fn aov_layers_render_first_within_the_same_limit_and_cancel() {
+    use lancer::integrator::{Aov, IntegratorConfig};
+    use lancer::render::{render_with_aovs, AOV_SPP};
+    let mut s = lancer::scene::builtin::cornell().unwrap();
+    s.set_resolution(24, 20);
+    let aovs = [Aov::Albedo, Aov::Depth];
+    let never = AtomicBool::new(false);
+    // Without a limit: the image at its spp, each layer at min(spp, AOV_SPP), each equal to a
+    // one-shot render of that layer.
+    for spp in [3, 40] {
+        let opts = RenderOptions::new(spp, 2, 9);
+        let (image, layers) = render_with_aovs(&s, &opts, f64::INFINITY, &aovs, &never, &|_| {}).unwrap();
+        assert_eq!(image.spp, spp);
+        assert_eq!(layers.len(), 2);
+        for (layer, aov) in layers.iter().zip(aovs) {
+            assert_eq!(layer.spp, spp.min(AOV_SPP));
+            let mut alone = s.clone();
+            alone.integrator = IntegratorConfig::Aov(aov);
+            let want = render(&alone, &RenderOptions::new(spp.min(AOV_SPP), 2, 9), &never, &|_| {}).unwrap();
+            assert_equal_up_to_rounding(&want.film, &layer.film);
+        }
+    }
+    // Ctrl-C before the start, or a limit already passed: every render keeps its first pass
+    // (1 spp) and stops there.
+    let cancelled = AtomicBool::new(true);
+    let limits = [(f64::INFINITY, &cancelled), (1e-12, &never)];
+    for (limit, cancel) in limits {
+        let opts = RenderOptions::new(500, 2, 9);
+        let (image, layers) = render_with_aovs(&s, &opts, limit, &aovs, cancel, &|_| {}).unwrap();
+        assert_eq!(image.spp, 1, "limit {limit}");
+        assert!(layers.iter().all(|l| l.spp == 1), "limit {limit}");
+    }
+}
