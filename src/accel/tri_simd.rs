@@ -37,8 +37,10 @@ impl SimdRay {
     /// The lane-wise constants of `r`.
     #[inline(always)]
     pub fn new(r: &TriangleRay) -> Self {
+        let axes = r.axes();
+        debug_assert!(axes.iter().all(|&a| a < 3));
         Self {
-            axes: r.axes(),
+            axes,
             o: r.permuted(r.origin()).to_array(),
             s: r.shear_coefficients().to_array(),
         }
@@ -161,6 +163,19 @@ fn scalar_lanes(b: &Tri4, lanes: u32, tr: &TriangleRay, t_max: f32, best: Option
     best
 }
 
+/// What the lane-wise test gives, in registers: the mask of accepted lanes, the mask of lanes
+/// for the scalar test, and per lane t and the barycentrics b1, b2 (meaningful where
+/// accepted).
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+struct Raw<V> {
+    hit: u32,
+    zero: u32,
+    t: V,
+    b1: V,
+    b2: V,
+}
+
 /// What the lane-wise test leaves for choosing the hit: per lane t, b1, b2, the mask of
 /// accepted lanes and the mask of lanes for the scalar test.
 #[cfg(target_arch = "x86_64")]
@@ -211,7 +226,7 @@ unsafe fn closest4_sse(b: &Tri4, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> 
     if l.hit | l.zero == 0 {
         return None;
     }
-    l.resolve([b, b], tr, t_max)
+    l.lanes().resolve([b, b], tr, t_max)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -230,7 +245,7 @@ macro_rules! lane_test {
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = $feature)]
         #[inline]
-        fn $name(blocks: [&Tri4; 2], sr: &SimdRay, t_max: f32) -> Lanes<$n> {
+        fn $name(blocks: [&Tri4; 2], sr: &SimdRay, t_max: f32) -> Raw<$v> {
             let load = $load;
             let (eq, gt, lt) = ($eq, $gt, $lt);
             let [kx, ky, kz] = sr.axes;
@@ -254,16 +269,16 @@ macro_rules! lane_test {
             let pos = $and($and(gt(u, zero), gt(v, zero)), gt(w, zero));
             let neg = $and($and(lt(u, zero), lt(v, zero)), lt(w, zero));
             let zero_bits = $movemask(on_edge) as u32;
-            let mut out = Lanes {
-                t: [0.0; $n],
-                b1: [0.0; $n],
-                b2: [0.0; $n],
-                hit: 0,
-                zero: zero_bits,
-            };
+            let none = $set1(0.0);
             // Most blocks a ray reaches miss entirely: skip the distance and the division.
             if $movemask($or(pos, neg)) as u32 & !zero_bits == 0 {
-                return out;
+                return Raw {
+                    hit: 0,
+                    zero: zero_bits,
+                    t: none,
+                    b1: none,
+                    b2: none,
+                };
             }
             let det = $add($add(u, v), w);
             let tt = $add($add($mul(u, az), $mul(v, bz)), $mul(w, cz));
@@ -273,16 +288,37 @@ macro_rules! lane_test {
             let inv = $div($set1(1.0), det);
             let t = $mul(tt, inv);
             let hit = $and($or(ok_pos, ok_neg), gt(t, zero));
-            out.hit = $movemask(hit) as u32 & !zero_bits;
-            if out.hit != 0 {
+            Raw {
+                hit: $movemask(hit) as u32 & !zero_bits,
+                zero: zero_bits,
+                t,
+                b1: $mul(v, inv),
+                b2: $mul(w, inv),
+            }
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        impl Raw<$v> {
+            /// The lanes in arrays, for choosing the hit (only called when some lane needs it,
+            /// so that the usual miss stores nothing).
+            #[target_feature(enable = $feature)]
+            #[inline]
+            fn lanes(&self) -> Lanes<$n> {
+                let mut out = Lanes {
+                    t: [0.0; $n],
+                    b1: [0.0; $n],
+                    b2: [0.0; $n],
+                    hit: self.hit,
+                    zero: self.zero,
+                };
                 // SAFETY: the arrays hold exactly one register each (unaligned stores).
                 unsafe {
-                    $store(out.t.as_mut_ptr(), t);
-                    $store(out.b1.as_mut_ptr(), $mul(v, inv));
-                    $store(out.b2.as_mut_ptr(), $mul(w, inv));
+                    $store(out.t.as_mut_ptr(), self.t);
+                    $store(out.b1.as_mut_ptr(), self.b1);
+                    $store(out.b2.as_mut_ptr(), self.b2);
                 }
+                out
             }
-            out
         }
     };
 }
@@ -292,8 +328,9 @@ lane_test!(
     4,
     "sse2",
     __m128,
-    // SAFETY (all closures): `p[k][axis]` is an aligned [f32; 4].
-    |b: [&Tri4; 2], k: usize, axis: usize| unsafe { _mm_load_ps(b[0].p[k][axis].as_ptr()) },
+    // SAFETY (all closures): `p[k][axis]` is an aligned [f32; 4]; k is 0, 1 or 2 and axis one
+    // of `SimdRay::axes`, a permutation of 0, 1, 2.
+    |b: [&Tri4; 2], k: usize, axis: usize| unsafe { _mm_load_ps(b[0].p[k].get_unchecked(axis).as_ptr()) },
     _mm_set1_ps,
     _mm_sub_ps,
     _mm_mul_ps,
@@ -315,8 +352,8 @@ lane_test!(
     __m256,
     |b: [&Tri4; 2], k: usize, axis: usize| unsafe {
         _mm256_insertf128_ps::<1>(
-            _mm256_castps128_ps256(_mm_load_ps(b[0].p[k][axis].as_ptr())),
-            _mm_load_ps(b[1].p[k][axis].as_ptr()),
+            _mm256_castps128_ps256(_mm_load_ps(b[0].p[k].get_unchecked(axis).as_ptr())),
+            _mm_load_ps(b[1].p[k].get_unchecked(axis).as_ptr()),
         )
     },
     _mm256_set1_ps,
@@ -335,7 +372,7 @@ lane_test!(
 
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn lanes4_sse(b: &Tri4, sr: &SimdRay, t_max: f32) -> Lanes<4> {
+unsafe fn lanes4_sse(b: &Tri4, sr: &SimdRay, t_max: f32) -> Raw<__m128> {
     lanes4_sse_impl([b, b], sr, t_max)
 }
 
@@ -348,7 +385,7 @@ fn closest8_avx2(b0: &Tri4, b1: &Tri4, tr: &TriangleRay, sr: &SimdRay, t_max: f3
     if l.hit | l.zero == 0 {
         return None;
     }
-    l.resolve([b0, b1], tr, t_max)
+    l.lanes().resolve([b0, b1], tr, t_max)
 }
 
 #[cfg(target_arch = "x86_64")]
