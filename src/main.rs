@@ -317,15 +317,19 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         Some(limit) => (opts.spp, limit),
         None => (opts.spp, f64::INFINITY),
     };
-    let aovs: Vec<lancer::integrator::Aov> = args
+    // Each layer asked for: what renders it, and its name and channels in the EXR file.
+    let layer_kinds: Vec<(lancer::integrator::Aov, &str, &[&str])> = args
         .aov
         .iter()
-        .map(|kind| match kind {
-            AovArg::Albedo => lancer::integrator::Aov::Albedo,
-            AovArg::Normal => lancer::integrator::Aov::Normal,
-            AovArg::Depth => lancer::integrator::Aov::Depth,
+        .map(|kind| -> (_, &str, &[&str]) {
+            match kind {
+                AovArg::Albedo => (lancer::integrator::Aov::Albedo, "albedo", &["R", "G", "B"]),
+                AovArg::Normal => (lancer::integrator::Aov::Normal, "normal", &["X", "Y", "Z"]),
+                AovArg::Depth => (lancer::integrator::Aov::Depth, "depth", &["Z"]),
+            }
         })
         .collect();
+    let aovs: Vec<lancer::integrator::Aov> = layer_kinds.iter().map(|k| k.0).collect();
     // The AOV layers (if any) render first, within the same time limit and Ctrl-C.
     let (out, layers) = render_with_aovs(
         &scene,
@@ -348,18 +352,10 @@ fn run_render(args: RenderArgs) -> Result<i32> {
     if args.aov.is_empty() {
         write_image(&out.film, &args.output, args.exposure, op)?;
     } else {
-        let films: Vec<(&str, &[&str], _)> = args
-            .aov
+        let films: Vec<(&str, &[&str], _)> = layer_kinds
             .iter()
             .zip(layers)
-            .map(|(kind, layer)| {
-                let (name, channels): (&str, &[&str]) = match kind {
-                    AovArg::Albedo => ("albedo", &["R", "G", "B"]),
-                    AovArg::Normal => ("normal", &["X", "Y", "Z"]),
-                    AovArg::Depth => ("depth", &["Z"]),
-                };
-                (name, channels, layer.film)
-            })
+            .map(|(&(_, name, channels), layer)| (name, channels, layer.film))
             .collect();
         let list: Vec<(&str, &[&str], &lancer::film::Film)> = films.iter().map(|(n, c, f)| (*n, *c, f)).collect();
         lancer::film::write_exr_with_aovs(&out.film, &list, &args.output)?;

@@ -303,8 +303,9 @@ pub fn render_with_aovs(
     let start = Instant::now();
     let layer_opts = RenderOptions::new(opts.spp.clamp(1, AOV_SPP), opts.threads, opts.seed);
     let mut layers = Vec::with_capacity(aovs.len());
+    // One copy of the scene for all layers (only its integrator changes).
+    let mut layer = scene.clone();
     for (i, &aov) in aovs.iter().enumerate() {
-        let mut layer = scene.clone();
         layer.integrator = IntegratorConfig::Aov(aov);
         let left = AOV_TIME_SHARE * time_limit - start.elapsed().as_secs_f64();
         let budget = (left / (aovs.len() - i) as f64).max(0.0);
