@@ -97,11 +97,12 @@ impl<T: PrimTest> PrimTest for &mut T {
 /// The triangle blocks of a packed hierarchy, for prefetching the leaves of an interior child
 /// together with the child node. Profiles of incoherent rays show the loads of leaf blocks
 /// as the largest wait (a leaf is tested as soon as its parent is, too soon for a prefetch of
-/// its own to help); the child's count field names the first block at or after it.
+/// its own to help); the child's count field flags whether it has leaves and names their
+/// first block.
 #[derive(Clone, Copy)]
 struct LeafPrefetch {
-    /// The first block; a static dummy when there are none (hierarchies of other primitives,
-    /// whose count fields then name block 0), so that prefetching needs no test.
+    /// The first block (dangling when there are none: hierarchies of other primitives, whose
+    /// count fields never have the flag; prefetches never fault anyway).
     base: *const Tri4,
 }
 
@@ -114,23 +115,18 @@ impl LeafPrefetch {
     #[inline(always)]
     fn of(bvh: &Bvh) -> Self {
         Self {
-            base: if bvh.leaves.is_empty() {
-                &NO_BLOCKS
-            } else {
-                bvh.leaves.as_ptr()
-            },
+            base: bvh.leaves.as_ptr(),
         }
     }
 
-    /// Prefetches the blocks named by the count field of an interior child.
+    /// Prefetches the blocks of an interior child's own leaves, if it has any.
     #[inline(always)]
     fn prefetch(self, count: u32) {
-        prefetch(self.base.wrapping_add((count & !wide::INTERIOR) as usize), Self::LINES);
+        if count & wide::OWN_LEAVES != 0 {
+            prefetch(self.base.wrapping_add((count & wide::BLOCK_BITS) as usize), Self::LINES);
+        }
     }
 }
-
-/// What [`LeafPrefetch`] points at in hierarchies without triangle blocks.
-static NO_BLOCKS: Tri4 = Tri4::PADDING;
 
 /// Hints the CPU to load `lines` cache lines from `p` (no effect where unsupported; never
 /// faults, whatever the address).

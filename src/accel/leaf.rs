@@ -10,7 +10,7 @@
 //! which never hit). The primitive order is then no longer needed and is dropped.
 
 use super::tri_simd::{self, SimdRay};
-use super::wide::INTERIOR;
+use super::wide::{BLOCK_BITS, INTERIOR, OWN_LEAVES};
 use super::Bvh;
 use crate::math::{Ray, Vec2, Vec3A};
 use crate::shape::{Triangle, TriangleRay};
@@ -119,21 +119,22 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
     for &(node, lane, start) in &leaves {
         bvh.nodes[node as usize].child[lane as usize] = start;
     }
-    // Interior children: the first block at or after them in node order, for traversal to
-    // prefetch with the child (blocks follow the node order, so these are the child's own
-    // leaves where it has any, else those of a node just below it).
-    let mut first = vec![total; bvh.nodes.len()];
+    // Interior children with leaves of their own: the first of their blocks, for traversal
+    // to prefetch with the child. Children without (whose blocks would be those of some node
+    // further down) are not flagged: prefetching for them fetched lines that the ray rarely
+    // needed next.
+    let mut first = vec![u32::MAX; bvh.nodes.len()];
     for &(node, _, start) in leaves.iter().rev() {
         first[node as usize] = start;
     }
-    for i in (0..first.len().saturating_sub(1)).rev() {
-        first[i] = first[i].min(first[i + 1]);
-    }
-    if total < INTERIOR {
+    if total <= BLOCK_BITS {
         for n in &mut bvh.nodes {
             for lane in 0..super::WIDTH {
                 if n.count[lane] != super::wide::EMPTY && n.count[lane] & INTERIOR != 0 {
-                    n.count[lane] = INTERIOR | first[n.child[lane] as usize].min(total.saturating_sub(1));
+                    let own = first[n.child[lane] as usize];
+                    if own != u32::MAX {
+                        n.count[lane] = INTERIOR | OWN_LEAVES | own;
+                    }
                 }
             }
         }
@@ -274,9 +275,9 @@ mod tests {
         }
     }
 
-    /// After packing, an interior child's count field keeps the interior flag and names the
-    /// first block at or after that child in node order: its own leaves' first block where it
-    /// has leaves (what traversal prefetches with the child).
+    /// After packing, an interior child's count field keeps the interior flag and, where the
+    /// child has leaves of its own, the `OWN_LEAVES` flag and its first leaf block (what
+    /// traversal prefetches with the child); other interior children have no other bit.
     #[test]
     fn interior_children_name_their_first_leaf_block() {
         let tris = soup(3, 5000, 0.2);
@@ -296,16 +297,19 @@ mod tests {
                 }
                 interior += 1;
                 let child = n.child[lane] as usize;
-                let named = n.count[lane] & !INTERIOR;
-                assert!((named as usize) < bvh.leaves.len());
-                // The first block of the nearest node at or after the child that has leaves.
-                let expected = (child..bvh.nodes.len()).find_map(own_first).unwrap();
-                assert_eq!(named, expected, "child {child}");
-                with_leaves += own_first(child).is_some() as u32;
+                let named = n.count[lane] & BLOCK_BITS;
+                match own_first(child) {
+                    Some(first) => {
+                        assert_eq!(n.count[lane], INTERIOR | OWN_LEAVES | first, "child {child}");
+                        assert!((named as usize) < bvh.leaves.len());
+                        with_leaves += 1;
+                    }
+                    None => assert_eq!(n.count[lane], INTERIOR, "child {child}"),
+                }
             }
         }
         assert!(
-            interior > 100 && with_leaves > 50,
+            interior > 100 && with_leaves > 50 && with_leaves < interior,
             "{interior} interior children, {with_leaves} with leaves"
         );
     }

@@ -21,16 +21,23 @@ pub struct Node8 {
     /// Interior child: node index. Leaf child: first primitive in the order array (or first
     /// triangle block, once packed).
     pub child: [u32; WIDTH],
-    /// Interior child: `INTERIOR` | the first leaf block at or after that child in node
-    /// order (the blocks of its own leaves, where it has any), which traversal prefetches
-    /// with the child node; the low bits are 0 until [`pack`](super::leaf::pack) sets them.
-    /// Leaf child: its primitive count. Unused slot: `EMPTY`.
+    /// Interior child: `INTERIOR`, and once [`pack`](super::leaf::pack)ed, `OWN_LEAVES` |
+    /// its first leaf block when the child has leaf children of its own (which traversal
+    /// prefetches with the child node); the other bits are 0. Leaf child: its primitive
+    /// count. Unused slot: `EMPTY`.
     pub count: [u32; WIDTH],
 }
 
 /// The flag of interior children in [`Node8::count`] (the sign bit, so that one `movemask`
 /// of the counts gives the interior lanes).
 pub const INTERIOR: u32 = 1 << 31;
+
+/// The flag of interior children whose node has leaf children in [`Node8::count`]: the
+/// low bits then name the first of their triangle blocks ([`BLOCK_BITS`]).
+pub const OWN_LEAVES: u32 = 1 << 30;
+
+/// The bits of an interior child's count field that name its first leaf block.
+pub const BLOCK_BITS: u32 = OWN_LEAVES - 1;
 
 /// Marks an unused child slot (its box is empty, so it is never entered).
 pub const EMPTY: u32 = u32::MAX;
