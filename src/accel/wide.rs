@@ -109,10 +109,11 @@ impl Node8 {
             let o = _mm256_set1_ps(r.o[axis]);
             let lo = _mm256_load_ps(base.add(r.near[axis]));
             let hi = _mm256_load_ps(base.add(r.far[axis]));
-            // (p − o)·inv, not p·inv − o·inv: the latter cancels and would lose rays
-            // through box edges (and with them watertightness).
-            let near = _mm256_mul_ps(_mm256_sub_ps(lo, o), _mm256_set1_ps(r.inv[axis]));
-            let far = _mm256_mul_ps(_mm256_sub_ps(hi, o), _mm256_set1_ps(r.inv_far[axis]));
+            // (o − p)·(−inv), not p·inv − o·inv: the latter cancels and would lose rays
+            // through box edges (and with them watertightness). o − p rather than p − o lets
+            // the plane's load fold into the subtraction (see `WideRay::neg_inv`).
+            let near = _mm256_mul_ps(_mm256_sub_ps(o, lo), _mm256_set1_ps(r.neg_inv[axis]));
+            let far = _mm256_mul_ps(_mm256_sub_ps(o, hi), _mm256_set1_ps(r.neg_inv_far[axis]));
             // maxps/minps return their second operand when either is NaN.
             t0 = _mm256_max_ps(near, t0);
             t1 = _mm256_min_ps(far, t1);
@@ -141,8 +142,8 @@ impl Node8 {
             let o = _mm256_set1_ps(r.o[axis]);
             let lo = _mm256_load_ps(base.add(r.near[axis]));
             let hi = _mm256_load_ps(base.add(r.far[axis]));
-            let near = _mm256_mul_ps(_mm256_sub_ps(lo, o), _mm256_set1_ps(r.inv[axis]));
-            let far = _mm256_mul_ps(_mm256_sub_ps(hi, o), _mm256_set1_ps(r.inv_far[axis]));
+            let near = _mm256_mul_ps(_mm256_sub_ps(o, lo), _mm256_set1_ps(r.neg_inv[axis]));
+            let far = _mm256_mul_ps(_mm256_sub_ps(o, hi), _mm256_set1_ps(r.neg_inv_far[axis]));
             t0 = _mm256_max_epi32(i(near), t0);
             t1 = _mm256_min_epi32(i(far), t1);
         }
@@ -175,8 +176,8 @@ impl Node8 {
                 let o = _mm_set1_ps(r.o[axis]);
                 let lo = _mm_load_ps(base.add(r.near[axis] + 4 * half));
                 let hi = _mm_load_ps(base.add(r.far[axis] + 4 * half));
-                let near = _mm_mul_ps(_mm_sub_ps(lo, o), _mm_set1_ps(r.inv[axis]));
-                let far = _mm_mul_ps(_mm_sub_ps(hi, o), _mm_set1_ps(r.inv_far[axis]));
+                let near = _mm_mul_ps(_mm_sub_ps(o, lo), _mm_set1_ps(r.neg_inv[axis]));
+                let far = _mm_mul_ps(_mm_sub_ps(o, hi), _mm_set1_ps(r.neg_inv_far[axis]));
                 t0 = _mm_max_ps(near, t0);
                 t1 = _mm_min_ps(far, t1);
             }
@@ -208,8 +209,9 @@ impl Node8 {
     /// - t1 = min(t_max, far_x, far_y, far_z) is the float minimum when every far distance is
     ///   ≥ +0; otherwise it is negative as an integer, below t0, and the box is missed. Float
     ///   order misses it too, except when the negative far distance is −0 (a ray leaving the
-    ///   box through the face its origin lies on, with a negative direction component): float
-    ///   order then enters a box that holds no point at t > 0, so integer order loses no hit.
+    ///   box through the face its origin lies on, with a positive direction component: the
+    ///   distance is +0·(−1/d)): float order then enters a box that holds no point at t > 0,
+    ///   so integer order loses no hit.
     #[inline(always)]
     #[cfg_attr(all(target_arch = "x86_64", not(test)), allow(dead_code))]
     pub(crate) fn hits_portable_in(&self, r: &WideRay, t_max: f32, int: bool) -> NodeHits {
@@ -224,12 +226,12 @@ impl Node8 {
             }
         };
         for axis in 0..3 {
-            let (o, inv, inv_far) = (r.o[axis], r.inv[axis], r.inv_far[axis]);
+            let (o, neg_inv, neg_inv_far) = (r.o[axis], r.neg_inv[axis], r.neg_inv_far[axis]);
             let lo = &flat[r.near[axis]..r.near[axis] + WIDTH];
             let hi = &flat[r.far[axis]..r.far[axis] + WIDTH];
             for lane in 0..WIDTH {
-                let near = (lo[lane] - o) * inv;
-                let far = (hi[lane] - o) * inv_far;
+                let near = (o - lo[lane]) * neg_inv;
+                let far = (o - hi[lane]) * neg_inv_far;
                 t0[lane] = if beyond(near, t0[lane]) { near } else { t0[lane] };
                 t1[lane] = if beyond(t1[lane], far) { far } else { t1[lane] };
             }
@@ -273,13 +275,17 @@ const ROUND_UP: f32 = 1.0 + 2.0 * crate::math::gamma(4);
 #[derive(Clone, Copy, Debug)]
 pub struct WideRay {
     o: [f32; 3],
-    inv: [f32; 3],
-    /// `inv`·[`ROUND_UP`], for the far planes.
-    inv_far: [f32; 3],
+    /// −1/d: the distance to a plane p is (o − p)·(−1/d), which is exactly (p − o)·(1/d)
+    /// except for the sign of a zero distance (o on the plane: o − p is +0, as p − o is), and
+    /// which lets the plane's load fold into the subtraction (AVX subtracts its memory
+    /// operand, so p − o would need a separate load).
+    neg_inv: [f32; 3],
+    /// `neg_inv`·[`ROUND_UP`], for the far planes.
+    neg_inv_far: [f32; 3],
     near: [usize; 3],
     far: [usize; 3],
     /// The reciprocals are finite and non-zero (no direction component is zero, subnormal or
-    /// infinite): then no distance (p − o)·inv is NaN (p − o is finite, or ±∞ in unused
+    /// infinite): then no distance (o − p)·(−1/d) is NaN (o − p is finite, or ±∞ in unused
     /// slots), and the AVX2 test may reduce them as integers.
     pub(crate) int_order: bool,
 }
@@ -306,8 +312,8 @@ impl WideRay {
         let inv_far = inv * ROUND_UP;
         Self {
             o: ray.o.to_array(),
-            inv: inv.to_array(),
-            inv_far: inv_far.to_array(),
+            neg_inv: (-inv).to_array(),
+            neg_inv_far: (-inv_far).to_array(),
             int_order: (inv_far.abs().cmplt(Vec3A::INFINITY) & inv.cmpne(Vec3A::ZERO)).all(),
             near: [upper * nx, WIDTH + upper * ny, 2 * WIDTH + upper * nz],
             far: [upper * (1 - nx), WIDTH + upper * (1 - ny), 2 * WIDTH + upper * (1 - nz)],
@@ -363,7 +369,7 @@ mod tests {
             }
             let mut o = Vec3A::new(u(), u(), u()) * 6.0 - Vec3A::splat(3.0);
             if i % 11 == 0 {
-                o.x = n.min[0][0]; // on a face
+                o.x = n.max[0][0]; // on a face
             }
             let mut d = crate::sampling::square_to_uniform_sphere(crate::math::Vec2::new(u(), u()));
             match i % 13 {
@@ -418,9 +424,9 @@ mod tests {
     }
 
     /// Where the orders differ: a ray leaving a box through the face its origin lies on, with
-    /// a negative direction component (far distance −0), enters it in float order and not in
-    /// integer order; leaving with a positive component (+0), or entering through that face,
-    /// it enters in both.
+    /// a positive direction component (far distance +0·(−1/d) = −0), enters it in float order
+    /// and not in integer order; leaving with a negative component (+0), or entering through
+    /// that face, it enters in both.
     #[test]
     fn integer_order_skips_only_boxes_left_at_t_zero() {
         let mut n = Node8::empty();
@@ -432,8 +438,8 @@ mod tests {
         let ray = |o: [f32; 3], d: [f32; 3]| WideRay::new(&Ray::new(Vec3A::from(o), Vec3A::from(d).normalize()));
         let cases = [
             // (ray, float order enters, integer order enters)
-            (ray([0.0, 0.5, 0.5], [-1.0, 0.1, 0.1]), true, false),
-            (ray([1.0, 0.5, 0.5], [1.0, 0.1, 0.1]), true, true),
+            (ray([0.0, 0.5, 0.5], [-1.0, 0.1, 0.1]), true, true),
+            (ray([1.0, 0.5, 0.5], [1.0, 0.1, 0.1]), true, false),
             (ray([0.0, 0.5, 0.5], [1.0, 0.1, 0.1]), true, true),
             (ray([1.5, 0.5, 0.5], [1.0, 0.1, 0.1]), false, false),
         ];
