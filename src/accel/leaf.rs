@@ -5,8 +5,8 @@
 //! once with the watertight test of Woop, Benthin & Wald 2013 done lane-wise (`tri_simd.rs`).
 //!
 //! [`pack`] rewrites the leaf children of a [`Bvh`]'s wide nodes so that `child` is the index
-//! of the leaf's first [`Tri4`] block in `Bvh::leaves` and `count` still its number of
-//! triangles; every leaf starts a new block (its last block is padded with NaN triangles,
+//! of the leaf's first [`Tri4`] block in `Bvh::leaves` and `count` its number of blocks;
+//! every leaf starts a new block (its last block is padded with NaN triangles,
 //! which never hit). The primitive order is then no longer needed and is dropped.
 
 use super::tri_simd::{self, SimdRay};
@@ -117,7 +117,9 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
     // slice was written above.
     unsafe { blocks.set_len(total as usize) };
     for &(node, lane, start) in &leaves {
-        bvh.nodes[node as usize].child[lane as usize] = start;
+        let n = &mut bvh.nodes[node as usize];
+        n.child[lane as usize] = start;
+        n.count[lane as usize] = n.count[lane as usize].div_ceil(4);
     }
     // Interior children with leaves of their own: the first of their blocks, for traversal
     // to prefetch with the child. Children without (whose blocks would be those of some node
@@ -174,9 +176,7 @@ fn closest_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: 
     let sr = SimdRay::new(&tr);
     let mut best = None;
     bvh.closest_leaves_with::<WIDE, _>(ray, t_max, |first, count, t_max| {
-        let n = count.div_ceil(4) as usize;
-        let leaf = &blocks[first as usize..first as usize + n];
-        let h = tri_simd::closest_in::<WIDE>(leaf, &tr, &sr, t_max)?;
+        let h = tri_simd::closest_in::<WIDE>(leaf_blocks(blocks, first, count), &tr, &sr, t_max)?;
         best = Some(h);
         Some(h.t)
     });
@@ -209,9 +209,18 @@ fn any_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32)
     let tr = TriangleRay::new(ray);
     let sr = SimdRay::new(&tr);
     bvh.any_leaves_with::<WIDE, _>(ray, t_max, |first, count, t_max| {
-        let n = count.div_ceil(4) as usize;
-        tri_simd::any_in::<WIDE>(&blocks[first as usize..first as usize + n], &tr, &sr, t_max)
+        tri_simd::any_in::<WIDE>(leaf_blocks(blocks, first, count), &tr, &sr, t_max)
     })
+}
+
+/// The `count` blocks of a leaf child from block `first` on (its `child` and `count` fields).
+#[inline(always)]
+fn leaf_blocks(blocks: &[Tri4], first: u32, count: u32) -> &[Tri4] {
+    let range = first as usize..first as usize + count as usize;
+    debug_assert!(range.end <= blocks.len());
+    // SAFETY: `pack` wrote every leaf child's fields to name a range of the blocks it wrote,
+    // and the fields are crate-private (as traversal trusts the child indices).
+    unsafe { blocks.get_unchecked(range) }
 }
 
 #[cfg(test)]
