@@ -294,6 +294,65 @@ fn bins3(f: Vec3A, bins: usize) -> [usize; 3] {
     }
 }
 
+/// Nodes with more primitives than this bin them in parallel, in chunks of `BIN_CHUNK`: the
+/// top nodes, where one thread would otherwise bin while the other waits. The bins are the
+/// same as one pass's (counts add, boxes unite exactly), so the tree is the same.
+const PARALLEL_BIN_ABOVE: usize = 256 * 1024;
+const BIN_CHUNK: usize = 32 * 1024;
+
+/// What binning gives per axis and bin: the primitives' count and the bounds of their boxes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Bins<const BINS: usize> {
+    counts: [[u32; BINS]; 3],
+    mins: [[Vec3A; BINS]; 3],
+    maxs: [[Vec3A; BINS]; 3],
+}
+
+impl<const BINS: usize> Bins<BINS> {
+    fn empty() -> Self {
+        Self {
+            counts: [[0; BINS]; 3],
+            mins: [[Vec3A::INFINITY; BINS]; 3],
+            maxs: [[Vec3A::NEG_INFINITY; BINS]; 3],
+        }
+    }
+
+    /// One pass over `refs`: each centroid binned on every axis at (c − `cmin`)·`scale`.
+    fn of(refs: &[PrimRef], cmin: Vec3A, scale: Vec3A) -> Self {
+        let mut out = Self::empty();
+        for (i, r) in refs.iter().enumerate() {
+            // The references of the top nodes are tens of megabytes: ask for them 1 KiB ahead
+            // (dragon build on 2 threads, median of 8: 0.28 -> 0.24 s; in the partition the
+            // same did nothing).
+            super::bvh::prefetch(refs.as_ptr().wrapping_add(i + 32), 1);
+            let (lo, hi) = (r.lo(), r.hi());
+            // Bin coordinates of all three axes at once, lane by lane the operations of
+            // `bin_of` (which the partition uses).
+            let f = (r.centroid2() - cmin) * scale;
+            let ks = bins3(f, BINS);
+            for axis in 0..3 {
+                let k = ks[axis];
+                out.counts[axis][k] += 1;
+                out.mins[axis][k] = out.mins[axis][k].min(lo);
+                out.maxs[axis][k] = out.maxs[axis][k].max(hi);
+            }
+        }
+        out
+    }
+
+    /// The bins of both passes' primitives together.
+    fn merge(mut self, other: Self) -> Self {
+        for axis in 0..3 {
+            for k in 0..BINS {
+                self.counts[axis][k] += other.counts[axis][k];
+                self.mins[axis][k] = self.mins[axis][k].min(other.mins[axis][k]);
+                self.maxs[axis][k] = self.maxs[axis][k].max(other.maxs[axis][k]);
+            }
+        }
+        self
+    }
+}
+
 /// The best (axis, last bin of the left side, SAH cost in units of block intersections).
 fn find_split<const BINS: usize>(refs: &[PrimRef], b: &Bounds, cost: Cost) -> Option<(usize, usize, f32)> {
     let extent = b.cmax - b.cmin;
@@ -303,26 +362,15 @@ fn find_split<const BINS: usize>(refs: &[PrimRef], b: &Bounds, cost: Cost) -> Op
     }
     // Unusable axes get scale 0: all their primitives land in bin 0 (and are skipped below).
     let scale = Vec3A::from_array([0, 1, 2].map(|a| if usable[a] { BINS as f32 / extent[a] } else { 0.0 }));
-    let mut counts = [[0u32; BINS]; 3];
-    let mut mins = [[Vec3A::INFINITY; BINS]; 3];
-    let mut maxs = [[Vec3A::NEG_INFINITY; BINS]; 3];
-    for (i, r) in refs.iter().enumerate() {
-        // The references of the top nodes are tens of megabytes: ask for them 1 KiB ahead
-        // (dragon build on 2 threads, median of 8: 0.28 -> 0.24 s; in the partition the same
-        // did nothing).
-        super::bvh::prefetch(refs.as_ptr().wrapping_add(i + 32), 1);
-        let (lo, hi) = (r.lo(), r.hi());
-        // Bin coordinates of all three axes at once, lane by lane the operations of `bin_of`
-        // (which the partition uses).
-        let f = (r.centroid2() - b.cmin) * scale;
-        let ks = bins3(f, BINS);
-        for axis in 0..3 {
-            let k = ks[axis];
-            counts[axis][k] += 1;
-            mins[axis][k] = mins[axis][k].min(lo);
-            maxs[axis][k] = maxs[axis][k].max(hi);
-        }
-    }
+    let bins = if refs.len() > PARALLEL_BIN_ABOVE {
+        use rayon::prelude::*;
+        refs.par_chunks(BIN_CHUNK)
+            .map(|c| Bins::<BINS>::of(c, b.cmin, scale))
+            .reduce(Bins::empty, Bins::merge)
+    } else {
+        Bins::of(refs, b.cmin, scale)
+    };
+    let Bins { counts, mins, maxs } = bins;
     let area = half_area(b.bmin, b.bmax).max(f32::MIN_POSITIVE);
     let mut best: Option<(usize, usize, f32)> = None;
     for axis in 0..3 {
@@ -460,6 +508,38 @@ mod tests {
             }
         }
         assert_eq!(build(&[Aabb::EMPTY; 3], 1), (Vec::new(), Vec::new()));
+    }
+
+    /// Binning in chunks and merging gives exactly the bins of one pass (what the parallel
+    /// binning of the top nodes relies on for building the same tree as one thread).
+    #[test]
+    fn bins_of_chunks_merge_into_the_bins_of_one_pass() {
+        let mut rng = Rng::new(8, 3);
+        let refs: Vec<PrimRef> = (0..10_000u32)
+            .map(|i| {
+                let c = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 10.0;
+                let d = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform());
+                PrimRef {
+                    min: c.extend(f32::from_bits(i)),
+                    max: (c + d).extend(0.0),
+                }
+            })
+            .collect();
+        let b = Bounds::of(&refs);
+        let scale = Vec3A::splat(32.0) / (b.cmax - b.cmin);
+        let whole = Bins::<32>::of(&refs, b.cmin, scale);
+        assert_eq!(whole.counts[1].iter().sum::<u32>(), 10_000);
+        assert!(whole
+            .counts
+            .iter()
+            .all(|axis| axis.iter().filter(|&&c| c > 0).count() > 16));
+        for chunk in [1, 7, 1000, 4096] {
+            let merged = refs
+                .chunks(chunk)
+                .map(|c| Bins::<32>::of(c, b.cmin, scale))
+                .fold(Bins::empty(), Bins::merge);
+            assert_eq!(merged, whole, "chunks of {chunk}");
+        }
     }
 
     /// Primitive references hand back their index, and their corners and centroid do not
