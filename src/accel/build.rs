@@ -130,7 +130,11 @@ pub fn build_with(n: u32, bounds_of: impl Fn(u32) -> Aabb + Sync, block: u32) ->
     // One indexed collect (written in place, where a filtered one gathers pieces and copies
     // them: a fifth of a one-thread build), the boxes to leave out kept as placeholders with
     // a NaN corner, and then dropped in the rare case that there are any.
-    let mut refs: Vec<PrimRef> = (0..n)
+    // Written in place into memory asked to be backed by huge pages (like the arrays of the
+    // final hierarchy): each 4 KB page first written costs a page fault.
+    let mut refs: Vec<PrimRef> = Vec::with_capacity(n as usize);
+    super::huge_pages::advise(&mut refs);
+    (0..n)
         .into_par_iter()
         .map(|i| {
             let b = bounds_of(i);
@@ -140,7 +144,7 @@ pub fn build_with(n: u32, bounds_of: impl Fn(u32) -> Aabb + Sync, block: u32) ->
                 max: b.max.extend(0.0),
             }
         })
-        .collect();
+        .collect_into_vec(&mut refs);
     let (b, dropped) = refs
         .par_chunks(PARALLEL_BELOW)
         .map(|chunk| {
@@ -162,6 +166,7 @@ pub fn build_with(n: u32, bounds_of: impl Fn(u32) -> Aabb + Sync, block: u32) ->
         return (Vec::new(), Vec::new());
     }
     let mut nodes = Vec::with_capacity(2 * refs.len() / MAX_LEAF.min(4) + 1);
+    super::huge_pages::advise(&mut nodes);
     let cost = Cost { block: block.max(1) };
     build_node(&mut refs, b, 0, 0, &mut nodes, cost);
     let order = refs.par_iter().map(|r| r.index()).collect();
