@@ -335,8 +335,7 @@ impl<const BINS: usize> Bins<BINS> {
             // `bin_of` (which the partition uses).
             let f = (r.centroid2() - cmin) * scale;
             let ks = bins3(f, BINS);
-            for axis in 0..3 {
-                let k = ks[axis];
+            for (axis, &k) in ks.iter().enumerate() {
                 out.counts[axis][k] += 1;
                 out.mins[axis][k] = out.mins[axis][k].min(lo);
                 out.maxs[axis][k] = out.maxs[axis][k].max(hi);
