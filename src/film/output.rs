@@ -32,8 +32,16 @@ fn write_err(path: &Path, e: impl std::fmt::Display) -> ImageError {
 /// Writes `path` through `write`, which is given a temporary file name in the same folder
 /// that is then renamed to `path`: a write cut short (a second Ctrl-C, a full disk) leaves
 /// any earlier image of that name whole instead of a truncated file. The temporary file is
-/// removed when `write` fails.
+/// removed when `write` fails. An existing file that this process may not write (read-only)
+/// is an error, as writing it in place would be: the rename alone would replace it.
 fn atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), ImageError>) -> Result<(), ImageError> {
+    if path.is_file() {
+        // Opened for writing without truncation: nothing changes, but permissions are checked.
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(|e| write_err(path, e))?;
+    }
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -181,6 +189,32 @@ mod tests {
         let e = write_png(&film, &missing, 0.0).unwrap_err().to_string();
         std::fs::remove_dir_all(&dir).ok();
         assert!(e.starts_with(&format!("cannot write {}", missing.display())), "{e}");
+    }
+
+    /// A read-only earlier image is not replaced (the rename would have): the write fails and
+    /// names the file, which keeps its contents.
+    #[test]
+    fn read_only_images_are_not_replaced() {
+        let dir = std::env::temp_dir().join(format!("lancer-read-only-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("kept.png");
+        std::fs::write(&path, b"an earlier image").unwrap();
+        let mut perms = std::fs::metadata(&path).unwrap().permissions();
+        perms.set_readonly(true);
+        std::fs::set_permissions(&path, perms).unwrap();
+        // Root may write read-only files, and then may replace this one too.
+        let writable = std::fs::OpenOptions::new().write(true).open(&path).is_ok();
+        let result = write_image(&Film::new(2, 2), &path, 0.0, ToneMap::Clamp);
+        let kept = std::fs::read(&path).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        if writable {
+            result.unwrap();
+            assert_ne!(kept, b"an earlier image");
+        } else {
+            let e = result.unwrap_err().to_string();
+            assert!(e.starts_with(&format!("cannot write {}", path.display())), "{e}");
+            assert_eq!(kept, b"an earlier image");
+        }
     }
 
     /// The same image, written several times (tiles compressed in parallel), gives the same
