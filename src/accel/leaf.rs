@@ -149,10 +149,11 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
 /// hit (t, triangle, barycentrics) as testing each triangle with
 /// [`Triangle::intersect_prepared`], except that among hits at exactly the same distance
 /// the block's lowest lane wins. Uses AVX2 (eight triangles per test) where the CPU has it,
-/// detected at run time, SSE elsewhere on x86-64, scalar tests on other targets.
+/// detected at run time, SSE elsewhere on x86-64, scalar tests on other targets. Panics when
+/// `bvh` was not packed.
 #[inline]
 pub fn closest(bvh: &Bvh, ray: &Ray, t_max: f32) -> Option<LeafHit> {
-    let blocks = &bvh.leaves[..];
+    let blocks = packed_blocks(bvh);
     #[cfg(target_arch = "x86_64")]
     {
         if tri_simd::has_avx2() {
@@ -184,10 +185,11 @@ fn closest_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: 
 }
 
 /// True when any triangle of a [`pack`]ed hierarchy is hit with 0 < t < t_max (shadow rays);
-/// the same answer as [`Triangle::intersect_prepared`] on each triangle.
+/// the same answer as [`Triangle::intersect_prepared`] on each triangle. Panics when `bvh`
+/// was not packed.
 #[inline]
 pub fn any(bvh: &Bvh, ray: &Ray, t_max: f32) -> bool {
-    let blocks = &bvh.leaves[..];
+    let blocks = packed_blocks(bvh);
     #[cfg(target_arch = "x86_64")]
     {
         if tri_simd::has_avx2() {
@@ -213,13 +215,26 @@ fn any_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32)
     })
 }
 
+/// The blocks of a [`pack`]ed hierarchy. Panics for a hierarchy that was not packed (its
+/// leaf fields name primitives, not blocks: the unchecked block ranges of [`leaf_blocks`]
+/// rely on this check). A packed hierarchy, or one without nodes, has no primitive order.
+#[inline]
+fn packed_blocks(bvh: &Bvh) -> &[Tri4] {
+    assert!(
+        bvh.order.is_empty(),
+        "the triangle queries need a hierarchy packed by leaf::pack"
+    );
+    &bvh.leaves
+}
+
 /// The `count` blocks of a leaf child from block `first` on (its `child` and `count` fields).
 #[inline(always)]
 fn leaf_blocks(blocks: &[Tri4], first: u32, count: u32) -> &[Tri4] {
     let range = first as usize..first as usize + count as usize;
     debug_assert!(range.end <= blocks.len());
     // SAFETY: `pack` wrote every leaf child's fields to name a range of the blocks it wrote,
-    // and the fields are crate-private (as traversal trusts the child indices).
+    // the fields are crate-private (as traversal trusts the child indices), and the queries
+    // check that the hierarchy was packed (`packed_blocks`).
     unsafe { blocks.get_unchecked(range) }
 }
 
@@ -321,6 +336,17 @@ mod tests {
             interior > 100 && with_leaves > 50 && with_leaves < interior,
             "{interior} interior children, {with_leaves} with leaves"
         );
+    }
+
+    /// The queries refuse a hierarchy that was not packed (whose leaf fields name primitives,
+    /// which the unchecked block ranges would read as blocks).
+    #[test]
+    #[should_panic(expected = "packed by leaf::pack")]
+    fn queries_need_a_packed_hierarchy() {
+        let tris = soup(7, 50, 0.5);
+        let bounds: Vec<_> = tris.iter().map(|t| Triangle { p: *t }.bounds()).collect();
+        let bvh = Bvh::build_blocked(&bounds, LEAF_TRIANGLES);
+        closest(&bvh, &Ray::new(Vec3A::ZERO, Vec3A::X), f32::INFINITY);
     }
 
     use proptest::prelude::*;
