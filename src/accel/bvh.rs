@@ -94,6 +94,37 @@ impl<T: PrimTest> PrimTest for &mut T {
     }
 }
 
+/// The leaf test of [`Bvh::closest_leaves`]: called for each leaf `(first, count)` the ray
+/// reaches with the current t_max, it returns the new closest distance when it finds a nearer
+/// hit. A trait so that an implementation can be `#[inline(always)]` in the traversal loop: a
+/// closure is inlined or not at the compiler's choice, and the triangle leaves' closure was
+/// once compiled out of line after a change elsewhere in the crate, which costs 6–8 % on mesh
+/// rays. Closures implement it.
+pub(crate) trait LeafClosest {
+    /// The closest hit in the leaf below `t_max`, if any.
+    fn closest(&mut self, first: u32, count: u32, t_max: f32) -> Option<f32>;
+}
+
+impl<F: FnMut(u32, u32, f32) -> Option<f32>> LeafClosest for F {
+    #[inline(always)]
+    fn closest(&mut self, first: u32, count: u32, t_max: f32) -> Option<f32> {
+        self(first, count, t_max)
+    }
+}
+
+/// The leaf test of [`Bvh::any_leaves`] (a trait for the reason given at [`LeafClosest`]).
+pub(crate) trait LeafAny {
+    /// True when something in the leaf is hit below `t_max`.
+    fn any(&mut self, first: u32, count: u32, t_max: f32) -> bool;
+}
+
+impl<F: FnMut(u32, u32, f32) -> bool> LeafAny for F {
+    #[inline(always)]
+    fn any(&mut self, first: u32, count: u32, t_max: f32) -> bool {
+        self(first, count, t_max)
+    }
+}
+
 /// The triangle blocks of a packed hierarchy, for prefetching the leaves of an interior child
 /// together with the child node. Profiles of incoherent rays show the loads of leaf blocks
 /// as the largest wait (a leaf is tested as soon as its parent is, too soon for a prefetch of
@@ -194,12 +225,7 @@ impl Bvh {
     /// [`Bvh::closest_leaves`] with the node test chosen by `AVX2`: set it only in code
     /// compiled for AVX2 (`#[target_feature]`), called after run-time detection.
     #[inline(always)]
-    pub(crate) fn closest_leaves_with<const AVX2: bool, F: FnMut(u32, u32, f32) -> Option<f32>>(
-        &self,
-        ray: &Ray,
-        t_max: f32,
-        leaf: F,
-    ) -> f32 {
+    pub(crate) fn closest_leaves_with<const AVX2: bool, F: LeafClosest>(&self, ray: &Ray, t_max: f32, leaf: F) -> f32 {
         if self.nodes.is_empty() || !WideRay::traceable(ray) {
             return t_max;
         }
@@ -225,19 +251,14 @@ impl Bvh {
     #[cold]
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
-    fn closest_leaves_float_avx2<F: FnMut(u32, u32, f32) -> Option<f32>>(
-        &self,
-        r: &WideRay,
-        t_max: f32,
-        leaf: F,
-    ) -> f32 {
+    fn closest_leaves_float_avx2<F: LeafClosest>(&self, r: &WideRay, t_max: f32, leaf: F) -> f32 {
         self.closest_leaves_in::<true, false, F>(r, t_max, leaf)
     }
 
     /// The loop of [`Bvh::closest_leaves_with`], with the node test's order chosen by `INT`
     /// (see [`Node8::hits`]).
     #[inline(always)]
-    fn closest_leaves_in<const AVX2: bool, const INT: bool, F: FnMut(u32, u32, f32) -> Option<f32>>(
+    fn closest_leaves_in<const AVX2: bool, const INT: bool, F: LeafClosest>(
         &self,
         r: &WideRay,
         mut t_max: f32,
@@ -274,7 +295,7 @@ impl Bvh {
                 let lane = leaves.trailing_zeros() as usize;
                 leaves &= leaves - 1;
                 if t[lane] <= t_max {
-                    if let Some(th) = leaf(n.child[lane], n.count[lane], t_max) {
+                    if let Some(th) = leaf.closest(n.child[lane], n.count[lane], t_max) {
                         t_max = th;
                     }
                 }
@@ -396,12 +417,7 @@ impl Bvh {
     /// [`Bvh::any_leaves`] with the node test chosen by `AVX2` (as in
     /// [`Bvh::closest_leaves_with`]).
     #[inline(always)]
-    pub(crate) fn any_leaves_with<const AVX2: bool, F: FnMut(u32, u32, f32) -> bool>(
-        &self,
-        ray: &Ray,
-        t_max: f32,
-        leaf: F,
-    ) -> bool {
+    pub(crate) fn any_leaves_with<const AVX2: bool, F: LeafAny>(&self, ray: &Ray, t_max: f32, leaf: F) -> bool {
         if self.nodes.is_empty() || !WideRay::traceable(ray) {
             return false;
         }
@@ -424,13 +440,13 @@ impl Bvh {
     #[cold]
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
-    fn any_leaves_float_avx2<F: FnMut(u32, u32, f32) -> bool>(&self, r: &WideRay, t_max: f32, leaf: F) -> bool {
+    fn any_leaves_float_avx2<F: LeafAny>(&self, r: &WideRay, t_max: f32, leaf: F) -> bool {
         self.any_leaves_in::<true, false, F>(r, t_max, leaf)
     }
 
     /// The loop of [`Bvh::any_leaves_with`], with the node test's order chosen by `INT`.
     #[inline(always)]
-    fn any_leaves_in<const AVX2: bool, const INT: bool, F: FnMut(u32, u32, f32) -> bool>(
+    fn any_leaves_in<const AVX2: bool, const INT: bool, F: LeafAny>(
         &self,
         r: &WideRay,
         t_max: f32,
@@ -457,7 +473,7 @@ impl Bvh {
                     // SAFETY: sp < STACK (see `STACK`).
                     unsafe { stack.get_unchecked_mut(sp).write(n.child[lane]) };
                     sp += 1;
-                } else if leaf(n.child[lane], n.count[lane], t_max) {
+                } else if leaf.any(n.child[lane], n.count[lane], t_max) {
                     return true;
                 }
             }

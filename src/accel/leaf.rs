@@ -174,14 +174,40 @@ fn closest_avx2(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> Option<Lea
 #[inline(always)]
 fn closest_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> Option<LeafHit> {
     let tr = TriangleRay::new(ray);
-    let sr = SimdRay::new(&tr);
-    let mut best = None;
-    bvh.closest_leaves_with::<WIDE, _>(ray, t_max, |first, count, t_max| {
-        let h = tri_simd::closest_in::<WIDE>(leaf_blocks(blocks, first, count), &tr, &sr, t_max)?;
-        best = Some(h);
+    let mut leaves = Leaves::<WIDE> {
+        blocks,
+        sr: SimdRay::new(&tr),
+        tr,
+        best: None,
+    };
+    bvh.closest_leaves_with::<WIDE, _>(ray, t_max, &mut leaves);
+    leaves.best
+}
+
+/// The leaf tests of the triangle queries, compiled into the traversal loop (see
+/// [`LeafClosest`](super::bvh::LeafClosest)): `WIDE` as in [`tri_simd::closest_in`].
+struct Leaves<'a, const WIDE: bool> {
+    blocks: &'a [Tri4],
+    tr: TriangleRay,
+    sr: SimdRay,
+    /// The closest hit so far.
+    best: Option<LeafHit>,
+}
+
+impl<const WIDE: bool> super::bvh::LeafClosest for &mut Leaves<'_, WIDE> {
+    #[inline(always)]
+    fn closest(&mut self, first: u32, count: u32, t_max: f32) -> Option<f32> {
+        let h = tri_simd::closest_in::<WIDE>(leaf_blocks(self.blocks, first, count), &self.tr, &self.sr, t_max)?;
+        self.best = Some(h);
         Some(h.t)
-    });
-    best
+    }
+}
+
+impl<const WIDE: bool> super::bvh::LeafAny for &mut Leaves<'_, WIDE> {
+    #[inline(always)]
+    fn any(&mut self, first: u32, count: u32, t_max: f32) -> bool {
+        tri_simd::any_in::<WIDE>(leaf_blocks(self.blocks, first, count), &self.tr, &self.sr, t_max)
+    }
 }
 
 /// True when any triangle of a [`pack`]ed hierarchy is hit with 0 < t < t_max (shadow rays);
@@ -209,10 +235,13 @@ fn any_avx2(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> bool {
 #[inline(always)]
 fn any_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> bool {
     let tr = TriangleRay::new(ray);
-    let sr = SimdRay::new(&tr);
-    bvh.any_leaves_with::<WIDE, _>(ray, t_max, |first, count, t_max| {
-        tri_simd::any_in::<WIDE>(leaf_blocks(blocks, first, count), &tr, &sr, t_max)
-    })
+    let mut leaves = Leaves::<WIDE> {
+        blocks,
+        sr: SimdRay::new(&tr),
+        tr,
+        best: None,
+    };
+    bvh.any_leaves_with::<WIDE, _>(ray, t_max, &mut leaves)
 }
 
 /// The blocks of a [`pack`]ed hierarchy. Panics for a hierarchy that was not packed (its
