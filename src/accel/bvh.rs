@@ -98,8 +98,8 @@ impl<T: PrimTest> PrimTest for &mut T {
 /// reaches with the current t_max, it returns the new closest distance when it finds a nearer
 /// hit. A trait so that an implementation can be `#[inline(always)]` in the traversal loop: a
 /// closure is inlined or not at the compiler's choice, and the triangle leaves' closure was
-/// once compiled out of line after a change elsewhere in the crate, which costs 6–8 % on mesh
-/// rays. Closures implement it.
+/// once compiled out of line after a change elsewhere in the crate, which cost about 3 % on
+/// mesh rays. Closures implement it ([`PrimTest`] does the same per primitive).
 pub(crate) trait LeafClosest {
     /// The closest hit in the leaf below `t_max`, if any.
     fn closest(&mut self, first: u32, count: u32, t_max: f32) -> Option<f32>;
