@@ -173,13 +173,7 @@ fn closest_avx2(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> Option<Lea
 /// The traversal, monomorphised for the AVX2 (`WIDE`) and baseline leaf tests.
 #[inline(always)]
 fn closest_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> Option<LeafHit> {
-    let tr = TriangleRay::new(ray);
-    let mut leaves = Leaves::<WIDE> {
-        blocks,
-        sr: SimdRay::new(&tr),
-        tr,
-        best: None,
-    };
+    let mut leaves = Leaves::<WIDE>::new(blocks, ray);
     bvh.closest_leaves_with::<WIDE, _>(ray, t_max, &mut leaves);
     leaves.best
 }
@@ -192,6 +186,20 @@ struct Leaves<'a, const WIDE: bool> {
     sr: SimdRay,
     /// The closest hit so far.
     best: Option<LeafHit>,
+}
+
+impl<'a, const WIDE: bool> Leaves<'a, WIDE> {
+    /// The tests of `ray` against `blocks`, no hit yet.
+    #[inline(always)]
+    fn new(blocks: &'a [Tri4], ray: &Ray) -> Self {
+        let tr = TriangleRay::new(ray);
+        Self {
+            blocks,
+            sr: SimdRay::new(&tr),
+            tr,
+            best: None,
+        }
+    }
 }
 
 impl<const WIDE: bool> super::bvh::LeafClosest for &mut Leaves<'_, WIDE> {
@@ -234,13 +242,7 @@ fn any_avx2(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> bool {
 
 #[inline(always)]
 fn any_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> bool {
-    let tr = TriangleRay::new(ray);
-    let mut leaves = Leaves::<WIDE> {
-        blocks,
-        sr: SimdRay::new(&tr),
-        tr,
-        best: None,
-    };
+    let mut leaves = Leaves::<WIDE>::new(blocks, ray);
     bvh.any_leaves_with::<WIDE, _>(ray, t_max, &mut leaves)
 }
 
