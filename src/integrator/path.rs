@@ -170,8 +170,8 @@ impl Integrator for PathTracer {
             }
             let bsdf = scene.bsdf(&it);
             let wo = it.frame.to_local(it.wo);
-            // This vertex's random numbers: one 4D Sobol set holds the light point and the BSDF
-            // direction (stratified jointly); the next set holds the 1D decisions (light,
+            // This vertex's random numbers: one set of four holds the light point and the BSDF
+            // direction (a 2D Sobol sample each); the next set holds the 1D decisions (light,
             // lobe, Russian roulette), computed only when one of them is needed.
             rng.align4();
             let u_light = rng.uniform2();

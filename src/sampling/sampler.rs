@@ -6,10 +6,12 @@
 //! - `independent`: uniform random numbers (PCG32) in every dimension;
 //! - `stratified`: each dimension (pair) split into `spp` strata visited in a random order per
 //!   pixel and dimension (Kensler 2013 permutations), jittered inside the stratum;
-//! - `sobol` (the default): Owen-scrambled Sobol points (Burley 2020, crate `sobol_burley`),
-//!   scrambled per pixel, whose every prefix of 2^k samples is stratified in each dimension pair.
+//! - `sobol` (the default): padded Owen-scrambled Sobol points (Burley 2020, crate
+//!   `sobol_burley`; pbrt-v4's `PaddedSobolSampler`), scrambled per pixel: every 2D sample is
+//!   the first two dimensions of a sequence of its own, so every prefix of 2^k samples is
+//!   stratified as a (0, k, 2)-net in each dimension pair (see `sobol.rs`).
 
-use super::sobol::SobolPoint;
+use super::sobol::PaddedSobol;
 use super::{hash_u64, Rng};
 use crate::math::Vec2;
 
@@ -35,10 +37,10 @@ pub struct Sampler {
     spp: u32,
     dim: u32,
     key: u64,
-    /// The Sobol sample of the first `NUM_DIMENSION_SETS_4D` dimension sets (its shuffled
-    /// index is computed once per camera sample).
-    point: Option<SobolPoint>,
-    /// Sobol values of the dimension set `set` (four dimensions computed at once with SIMD).
+    /// The Sobol sample (its sequences' seed is the pixel's, and beyond 2^16 samples a fresh
+    /// one per block of 2^16).
+    point: Option<PaddedSobol>,
+    /// Sobol values of the dimension set `set` (two pairs computed at once with SIMD).
     set: u32,
     buf: [f32; 4],
 }
@@ -49,7 +51,7 @@ impl Sampler {
         let key = hash_u64(seed ^ hash_u64(pixel.wrapping_add(0x5851_F42D)));
         let (rng, point) = match kind {
             // The Sobol sampler never draws from the PCG stream: skip seeding it.
-            SamplerKind::Sobol => (Rng::new(0, 0), Some(Self::sobol_point(key, index, 0))),
+            SamplerKind::Sobol => (Rng::new(0, 0), Some(Self::sobol_point(key, index))),
             _ => (Rng::for_sample(seed, pixel, index as u64), None),
         };
         Self {
@@ -65,12 +67,10 @@ impl Sampler {
         }
     }
 
-    /// The Sobol sample for dimension sets `round · NUM_DIMENSION_SETS_4D` onwards: beyond
-    /// 2^16 samples or 256 dimensions, a fresh scramble (seed) continues the sequence.
-    fn sobol_point(key: u64, index: u32, round: u32) -> SobolPoint {
+    /// The Sobol sample: beyond 2^16 samples, a fresh scramble (seed) continues the sequence.
+    fn sobol_point(key: u64, index: u32) -> PaddedSobol {
         let (index, block) = (index & 0xFFFF, index >> 16);
-        let seed = hash_u64(key ^ ((round as u64) << 32) ^ block as u64) as u32;
-        SobolPoint::new(index, seed)
+        PaddedSobol::new(index, hash_u64(key ^ block as u64) as u32)
     }
 
     /// The next number in [0, 1).
@@ -134,8 +134,8 @@ impl Sampler {
     }
 
     /// Moves to the first dimension of the next set of four (nothing when already at one), so
-    /// that the next four numbers come from one 4D Sobol set and are stratified jointly (two
-    /// 2D samples that straddled two sets would be independent of each other's strata).
+    /// that the next two pairs are each a 2D Sobol sample (a 2D sample that straddled two pairs
+    /// would be independent in x and y).
     #[inline]
     pub fn align4(&mut self) {
         self.dim = self.dim.next_multiple_of(4);
@@ -163,13 +163,8 @@ impl Sampler {
 
     #[inline(never)]
     fn fill_set(&mut self, set: u32) {
-        // The values of sobol_burley::sample_4d(index, set, seed), computed by tables.
-        let sets = sobol_burley::NUM_DIMENSION_SETS_4D;
-        let point = match self.point {
-            Some(p) if set < sets => p,
-            _ => Self::sobol_point(self.key, self.index, set / sets),
-        };
-        self.buf = point.set4(set % sets);
+        let point = self.point.unwrap_or_else(|| Self::sobol_point(self.key, self.index));
+        self.buf = point.set4(set);
         self.set = set;
     }
 }
@@ -273,16 +268,15 @@ mod tests {
 
     #[test]
     fn sobol_values_are_those_of_sobol_burley() {
-        // The table-driven sets equal sample_4d under the per-pixel seeds (including the fresh
-        // scrambles beyond 2^16 samples and 256 dimensions), so images are unchanged.
+        // Each pair of dimensions 2k, 2k + 1 is the first two dimensions of sample_4d under a
+        // seed of its own, from the pixel's seed (a fresh one beyond 2^16 samples), in every
+        // dimension (there is no limit of 256 as for consecutive dimensions).
         for (pixel, index) in [(0u64, 0u32), (5, 3), (77, 1000), (9, 70_000)] {
             let mut s = Sampler::new(SamplerKind::Sobol, 11, pixel, index, 100_000);
-            let key = s.key;
+            let point = PaddedSobol::new(index & 0xFFFF, hash_u64(s.key ^ (index >> 16) as u64) as u32);
             for d in 0..1100u32 {
-                let set = d / 4;
-                let sets = sobol_burley::NUM_DIMENSION_SETS_4D;
-                let seed = hash_u64(key ^ ((set / sets) as u64) << 32 ^ (index >> 16) as u64) as u32;
-                let want = sobol_burley::sample_4d(index & 0xFFFF, set % sets, seed)[(d % 4) as usize];
+                let seed = point.seeds(d / 4)[(d % 4 / 2) as usize];
+                let want = sobol_burley::sample_4d(index & 0xFFFF, 0, seed)[(d % 2) as usize];
                 assert_eq!(s.uniform(), want, "pixel {pixel} index {index} dim {d}");
             }
         }
