@@ -14,7 +14,7 @@
 //! the XOR of four table entries, one per nibble of the index (instead of a loop with one
 //! data-dependent branch per set bit), and only the two dimensions used are computed.
 
-use sobol_burley::parts::{hash, hash_int4, owen_scramble_int4_rev, owen_scramble_rev, sobol_rev, Int4};
+use sobol_burley::parts::{hash, owen_scramble_rev, sobol_rev, u32_to_f32_norm};
 use std::sync::OnceLock;
 
 /// `TABLES[k][v]`: dimensions 0 and 1 of the Sobol point (bit-reversed) of the reversed index
@@ -65,9 +65,28 @@ impl PaddedSobol {
     }
 
     /// Dimensions 4·set … 4·set + 3: two 2D points, each `sobol_burley::sample_4d(index, 0,
-    /// s)[0..2]` for its seed s of [`PaddedSobol::seeds`].
+    /// s)[0..2]` for its seed s of [`PaddedSobol::seeds`]. The four lanes' scrambles and bit
+    /// reversals are vectorised with AVX2 where the CPU has it (detected at run time): SSE2
+    /// alone has no 32-bit lane multiply or byte shuffle. On the Cornell box a set costs 148
+    /// instructions so (callgrind), 249 with `sobol_burley`'s SSE2 `Int4`.
     #[inline]
     pub fn set4(&self, set: u32) -> [f32; 4] {
+        #[cfg(target_arch = "x86_64")]
+        if is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked at run time).
+            return unsafe { self.set4_avx2(set) };
+        }
+        self.set4_in(set)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn set4_avx2(&self, set: u32) -> [f32; 4] {
+        self.set4_in(set)
+    }
+
+    #[inline(always)]
+    fn set4_in(&self, set: u32) -> [f32; 4] {
         let seeds = self.seeds(set);
         // The shuffled index; the Sobol matrices use its top 16 bits (reversed).
         let shuffle = |seed: u32| owen_scramble_rev(self.index_rev, hash(seed ^ 0x79c68e4a));
@@ -82,12 +101,11 @@ impl PaddedSobol {
             [a[0] ^ b[0] ^ c[0] ^ d[0], a[1] ^ b[1] ^ c[1] ^ d[1]]
         };
         let ([a0, a1], [b0, b1]) = (sobol(shuffle(seeds[0])), sobol(shuffle(seeds[1])));
-        let sobol = Int4::from([a0, a1, b0, b1]);
+        let sobol = [a0, a1, b0, b1];
         let (sa, sb) = (seeds[0].wrapping_mul(0x9c8f2d3b), seeds[1].wrapping_mul(0x9c8f2d3b));
-        let scramble = Int4::from([sa, sa, sb, sb]) ^ Int4::from([0x912f69ba, 0x174f18ab, 0x912f69ba, 0x174f18ab]);
-        owen_scramble_int4_rev(sobol, hash_int4(scramble))
-            .reverse_bits()
-            .to_f32_norm()
+        let scramble = [sa ^ 0x912f69ba, sa ^ 0x174f18ab, sb ^ 0x912f69ba, sb ^ 0x174f18ab];
+        // Lane by lane, which the compiler vectorises (with AVX2: native 32-bit multiplies).
+        std::array::from_fn(|i| u32_to_f32_norm(owen_scramble_rev(sobol[i], hash(scramble[i])).reverse_bits()))
     }
 }
 
@@ -108,6 +126,7 @@ mod tests {
                     sobol_burley::sample_4d(index, 0, sb),
                 );
                 assert_eq!(p.set4(set), [a[0], a[1], b[0], b[1]], "{index} {seed} {set}");
+                assert_eq!(p.set4_in(set), p.set4(set), "without AVX2: {index} {seed} {set}");
             }
         }
     }
