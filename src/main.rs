@@ -159,6 +159,16 @@ struct RenderArgs {
     /// it) stops after the current pass, so every pixel has the same number of samples.
     #[arg(long, value_parser = parse_seconds)]
     time_limit: Option<f64>,
+    /// Adaptive sampling: a pixel stops getting samples (before --spp, which is then the most
+    /// any pixel gets) once its error estimate, |I − A| summed over R, G, B (A: the estimate of
+    /// its even samples) over √I, is at most this everywhere around it, as Cycles does
+    /// (0.01 is Cycles' default). Slightly biased, as every such stopping rule.
+    #[arg(long, value_parser = parse_threshold)]
+    adaptive_threshold: Option<f32>,
+    /// With --adaptive-threshold: the samples every pixel gets before any stops (a power of two
+    /// keeps the Sobol strata whole).
+    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..))]
+    min_spp: u32,
     /// Exposure in stops for PNG output: pixel values are scaled by 2^exposure before clamping.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     exposure: f32,
@@ -275,7 +285,18 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         scene.set_resolution(w, h);
     }
     let spp = args.spp.unwrap_or(scene.film.spp);
-    let opts = RenderOptions::new(spp, args.threads.unwrap_or(0) as usize, args.seed);
+    let mut opts = RenderOptions::new(spp, args.threads.unwrap_or(0) as usize, args.seed);
+    if let Some(threshold) = args.adaptive_threshold {
+        if matches!(scene.integrator, lancer::integrator::IntegratorConfig::Sppm(_)) {
+            bail!(
+                "--adaptive-threshold does not apply to the sppm integrator, whose passes each trace a new photon map"
+            );
+        }
+        opts.adaptive = Some(lancer::film::Adaptive {
+            threshold,
+            min_spp: args.min_spp,
+        });
+    }
 
     let cancel = Arc::new(AtomicBool::new(false));
     {
@@ -333,7 +354,10 @@ fn run_render(args: RenderArgs) -> Result<i32> {
     // The AOV layers (if any) render first, within the same time limit and Ctrl-C.
     let (out, layers) = render_with_aovs(
         &scene,
-        &RenderOptions::new(max, opts.threads, opts.seed),
+        &RenderOptions {
+            adaptive: opts.adaptive,
+            ..RenderOptions::new(max, opts.threads, opts.seed)
+        },
         limit,
         &aovs,
         &cancel,
@@ -362,9 +386,14 @@ fn run_render(args: RenderArgs) -> Result<i32> {
     }
     let (w, h) = (out.film.width, out.film.height);
     let total = out.stats.total();
+    let mean_spp = out.samples as f64 / (w as f64 * h as f64);
     if !args.quiet {
         eprintln!(
-            "{w}×{h}, {spp} spp, {:.2} s, {:.2} Mrays/s ({} rays on {} threads){}",
+            "{w}×{h}, {spp} spp{}, {:.2} s, {:.2} Mrays/s ({} rays on {} threads){}",
+            match opts.adaptive {
+                Some(_) => format!(" at most (adaptive: {:.1} on average)", mean_spp),
+                None => String::new(),
+            },
             out.seconds,
             total as f64 / out.seconds.max(1e-9) / 1e6,
             total,
@@ -396,6 +425,7 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         let s = &out.stats;
         let json = serde_json::json!({
             "width": w, "height": h, "spp": spp, "threads": out.threads, "seconds": out.seconds,
+            "mean_spp": mean_spp, "adaptive_threshold": opts.adaptive.map(|a| a.threshold),
             "interrupted": out.interrupted,
             "rays": {"camera": s.camera, "shadow": s.shadow, "secondary": s.secondary, "total": total},
             "photons": out.photons,
@@ -540,6 +570,13 @@ fn bench_embree(_: &rayon::ThreadPool, _: lancer::mesh::TriangleMesh, _: usize) 
 }
 
 /// `--time-limit`: a positive, finite number of seconds.
+fn parse_threshold(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("expected a positive error threshold such as 0.01, found `{s}`")),
+    }
+}
+
 fn parse_seconds(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),

@@ -5,7 +5,7 @@
 //! and every sample lands in its own pixel only, so the image is bit-identical whatever the
 //! thread count or tile order, and renders of disjoint sample ranges merge exactly.
 
-use crate::film::Film;
+use crate::film::{adaptive, Adaptive, Film};
 use crate::integrator::{photon::PhotonReport, Integrator, IntegratorConfig, PhotonIntegrator, RayStats};
 use crate::math::Vec2;
 use crate::sampling::{sample_filter_offset, Sampler};
@@ -30,6 +30,9 @@ pub struct RenderOptions {
     pub threads: usize,
     /// Seed of the random numbers.
     pub seed: u64,
+    /// Adaptive sampling ([`render_progressive`] only): pixels stop before `spp` once their
+    /// error estimate is below the threshold (`None`: every pixel gets `spp`).
+    pub adaptive: Option<Adaptive>,
 }
 
 impl RenderOptions {
@@ -41,6 +44,7 @@ impl RenderOptions {
             sample_count: spp,
             threads,
             seed,
+            adaptive: None,
         }
     }
 }
@@ -59,8 +63,11 @@ pub struct RenderOutput {
     /// True when `cancel` stopped the render early: [`render`] leaves the tiles not started
     /// black, [`render_progressive`] keeps the passes finished.
     pub interrupted: bool,
-    /// Samples per pixel rendered (in every finished tile); SPPM: passes.
+    /// Samples per pixel rendered (in every finished tile; adaptive: the most any pixel got);
+    /// SPPM: passes.
     pub spp: u32,
+    /// Camera samples rendered, all pixels together (SPPM: 0).
+    pub samples: u64,
     /// What the photon pass of a photon mapper did.
     pub photons: Option<PhotonReport>,
 }
@@ -133,7 +140,7 @@ pub fn render(
         return Ok(pool.install(|| render_sppm_output(scene, cfg, opts, f64::INFINITY, cancel, on_progress, start)));
     }
     let photons = pool.install(|| prepare_photons(scene, opts.seed));
-    let mut out = pool.install(|| render_prepared(scene, photons.as_ref(), opts, cancel, on_progress));
+    let (mut out, _) = pool.install(|| render_prepared(scene, photons.as_ref(), opts, None, cancel, on_progress));
     out.threads = pool.current_num_threads();
     out.seconds = start.elapsed().as_secs_f64();
     out.photons = photons.map(|p| p.report);
@@ -165,32 +172,42 @@ fn render_sppm_output(
         threads: rayon::current_num_threads(),
         interrupted: cancel.load(Ordering::Relaxed),
         spp: out.passes,
+        samples: 0,
         photons: None,
     }
 }
 
 /// One render of `opts` with the photon maps (if any) already built, in the current pool.
+/// With `mask` (adaptive passes: one flag per pixel, row-major), only the pixels flagged get
+/// samples, and the film of their samples of even index comes back too.
 fn render_prepared(
     scene: &Scene,
     photons: Option<&PhotonIntegrator>,
     opts: &RenderOptions,
+    mask: Option<&[bool]>,
     cancel: &AtomicBool,
     on_progress: &(dyn Fn(Progress) + Sync),
-) -> RenderOutput {
-    let (film, stats, interrupted) = match (&scene.integrator, photons) {
-        (_, Some(p)) => render_with(scene, p, opts, cancel, on_progress),
-        (IntegratorConfig::Whitted(i), _) => render_with(scene, i, opts, cancel, on_progress),
-        (IntegratorConfig::Path(i), _) => render_with(scene, i, opts, cancel, on_progress),
-        (IntegratorConfig::Direct(i), _) => render_with(scene, i, opts, cancel, on_progress),
-        (IntegratorConfig::Ao(i), _) => render_with(scene, i, opts, cancel, on_progress),
-        (IntegratorConfig::Aov(i), _) => render_with(scene, i, opts, cancel, on_progress),
+) -> (RenderOutput, Option<Film>) {
+    let t = Tiles {
+        opts,
+        mask,
+        cancel,
+        on_progress,
+    };
+    let (film, half, stats, interrupted) = match (&scene.integrator, photons) {
+        (_, Some(p)) => render_with(scene, p, &t),
+        (IntegratorConfig::Whitted(i), _) => render_with(scene, i, &t),
+        (IntegratorConfig::Path(i), _) => render_with(scene, i, &t),
+        (IntegratorConfig::Direct(i), _) => render_with(scene, i, &t),
+        (IntegratorConfig::Ao(i), _) => render_with(scene, i, &t),
+        (IntegratorConfig::Aov(i), _) => render_with(scene, i, &t),
         (IntegratorConfig::Photon(cfg), None) => {
             let p = PhotonIntegrator::new(scene, cfg, opts.seed);
-            render_with(scene, &p, opts, cancel, on_progress)
+            render_with(scene, &p, &t)
         }
         (IntegratorConfig::Sppm(cfg), None) => {
             let out = crate::integrator::sppm::render_sppm(scene, cfg, opts, f64::INFINITY, cancel, on_progress);
-            (out.film, out.stats, cancel.load(Ordering::Relaxed))
+            (out.film, None, out.stats, cancel.load(Ordering::Relaxed))
         }
     };
     let spp = opts
@@ -198,15 +215,21 @@ fn render_prepared(
         .saturating_add(opts.sample_count)
         .min(opts.spp)
         .saturating_sub(opts.first_sample);
-    RenderOutput {
+    let pixels = match mask {
+        Some(m) => m.iter().filter(|&&a| a).count() as u64,
+        None => film.width as u64 * film.height as u64,
+    };
+    let out = RenderOutput {
         film,
         stats,
         seconds: 0.0,
         threads: rayon::current_num_threads(),
         interrupted,
         spp,
+        samples: pixels * spp as u64,
         photons: None,
-    }
+    };
+    (out, half)
 }
 
 /// Renders in passes until `opts.spp` samples per pixel are done, `time_limit` seconds have
@@ -232,13 +255,24 @@ pub fn render_progressive(
     }
     let photons = pool.install(|| prepare_photons(scene, opts.seed));
     let never = AtomicBool::new(false);
-    let mut film = Film::new(scene.film.width, scene.film.height);
+    let (w, h) = (scene.film.width, scene.film.height);
+    let mut film = Film::new(w, h);
     let mut stats = RayStats::default();
-    let pixels = scene.film.width as u64 * scene.film.height as u64;
-    let (mut done, mut count) = (0u32, 0u32);
+    let pixels = w as u64 * h as u64;
+    // Adaptive: the pixels still sampled and the film of their even samples.
+    let mut active = opts.adaptive.map(|_| vec![true; pixels as usize]);
+    let mut half = Film::new(w, h);
+    let (mut done, mut count, mut samples) = (0u32, 0u32, 0u64);
     let threads = pool.current_num_threads();
     loop {
-        count = next_pass(done, opts.spp, count, start.elapsed().as_secs_f64(), time_limit, pixels);
+        let elapsed = start.elapsed().as_secs_f64();
+        count = match (&opts.adaptive, &active) {
+            (Some(a), Some(act)) => {
+                let active_pixels = act.iter().filter(|&&x| x).count() as u64;
+                next_adaptive_pass(done, opts.spp, a.min_spp, elapsed, time_limit, active_pixels, samples)
+            }
+            _ => next_pass(done, opts.spp, count, elapsed, time_limit, pixels),
+        };
         if count == 0 {
             break;
         }
@@ -256,23 +290,73 @@ pub fn render_progressive(
                 ..p
             })
         };
-        let out = pool.install(|| render_prepared(scene, photons.as_ref(), &o, &never, &pass_progress));
+        let mask = active.as_deref();
+        let (out, pass_half) =
+            pool.install(|| render_prepared(scene, photons.as_ref(), &o, mask, &never, &pass_progress));
         film.merge(&out.film, 0, 0);
+        if let Some(pass_half) = &pass_half {
+            half.merge(pass_half, 0, 0);
+        }
         stats += out.stats;
+        samples += out.samples;
         done += count;
+        if let (Some(a), Some(act)) = (&opts.adaptive, &mut active) {
+            *act = adaptive::still_active(&film, &half, a.threshold, act);
+            if !act.contains(&true) {
+                break;
+            }
+        }
         if cancel.load(Ordering::Relaxed) {
             break;
         }
     }
+    let finished = done >= opts.spp || active.is_some_and(|a| !a.contains(&true));
     Ok(RenderOutput {
         film,
         stats,
         seconds: start.elapsed().as_secs_f64(),
         threads,
-        interrupted: cancel.load(Ordering::Relaxed) && done < opts.spp,
+        interrupted: cancel.load(Ordering::Relaxed) && !finished,
         spp: done,
+        samples,
         photons: photons.map(|p| p.report),
     })
+}
+
+/// Samples per pixel of the next pass of an adaptive [`render_progressive`], after `done` of
+/// at most `spp` were rendered (`samples` camera samples in all, `elapsed` seconds) and
+/// `active` pixels still need samples; 0 to stop. The first pass gives every pixel
+/// `min_spp`; each next one doubles the samples of the pixels still going (the Sobol
+/// sampler's strata are whole at powers of two), within [`PASS_SAMPLES`] camera samples and,
+/// with a time limit, what fits in the time left at the speed measured so far.
+pub fn next_adaptive_pass(
+    done: u32,
+    spp: u32,
+    min_spp: u32,
+    elapsed: f64,
+    time_limit: f64,
+    active: u64,
+    samples: u64,
+) -> u32 {
+    if done >= spp || active == 0 {
+        return 0;
+    }
+    if done == 0 {
+        return min_spp.clamp(1, spp);
+    }
+    let cap = (PASS_SAMPLES / active).clamp(1, u32::MAX as u64) as u32;
+    let mut pass = done.min(cap);
+    if time_limit.is_finite() {
+        if elapsed >= time_limit || samples == 0 {
+            return 0;
+        }
+        let fits = ((time_limit - elapsed) / (elapsed / samples as f64) / active as f64).floor();
+        if fits < 1.0 {
+            return 0;
+        }
+        pass = pass.min(fits.min(u32::MAX as f64) as u32);
+    }
+    pass.clamp(1, spp - done)
 }
 
 /// Samples per pixel of the AOV layers of [`render_with_aovs`] (fewer when the image itself
@@ -315,14 +399,25 @@ pub fn render_with_aovs(
     Ok((render_progressive(scene, opts, left, cancel, on_progress)?, layers))
 }
 
-fn render_with<I: Integrator>(
-    scene: &Scene,
-    integrator: &I,
-    opts: &RenderOptions,
-    cancel: &AtomicBool,
-    on_progress: &(dyn Fn(Progress) + Sync),
-) -> (Film, RayStats, bool) {
+/// What the tiles of one render share: its options, the adaptive mask (see
+/// [`render_prepared`]), the cancel flag and the progress callback.
+struct Tiles<'a> {
+    opts: &'a RenderOptions,
+    mask: Option<&'a [bool]>,
+    cancel: &'a AtomicBool,
+    on_progress: &'a (dyn Fn(Progress) + Sync),
+}
+
+/// The image, the film of the even samples (with a mask), the rays, and whether `cancel`
+/// left tiles out.
+fn render_with<I: Integrator>(scene: &Scene, integrator: &I, t: &Tiles) -> (Film, Option<Film>, RayStats, bool) {
     use rayon::prelude::*;
+    let Tiles {
+        opts,
+        mask,
+        cancel,
+        on_progress,
+    } = *t;
     let (w, h) = (scene.film.width, scene.film.height);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
     let tiles: Vec<(u32, u32)> = (0..ty)
@@ -330,13 +425,13 @@ fn render_with<I: Integrator>(
         .collect();
     let done = AtomicUsize::new(0);
     let rays = AtomicU64::new(0);
-    let results: Vec<Option<(u32, u32, Film, RayStats)>> = tiles
+    let results: Vec<Option<(u32, u32, TileFilms, RayStats)>> = tiles
         .par_iter()
         .map(|&(x0, y0)| {
             if cancel.load(Ordering::Relaxed) {
                 return None;
             }
-            let (film, stats) = render_tile(scene, integrator, opts, x0, y0);
+            let (films, stats) = render_tile(scene, integrator, opts, mask, x0, y0);
             let r = rays.fetch_add(stats.total(), Ordering::Relaxed) + stats.total();
             let d = done.fetch_add(1, Ordering::Relaxed) + 1;
             on_progress(Progress {
@@ -345,35 +440,45 @@ fn render_with<I: Integrator>(
                 rays: r,
                 done: d as f64 / tiles.len() as f64,
             });
-            Some((x0, y0, film, stats))
+            Some((x0, y0, films, stats))
         })
         .collect();
     let mut film = Film::new(w, h);
+    let mut half = mask.map(|_| Film::new(w, h));
     let mut stats = RayStats::default();
     let mut interrupted = false;
     for r in results {
         match r {
-            Some((x0, y0, tile, s)) => {
+            Some((x0, y0, (tile, tile_half), s)) => {
                 film.merge(&tile, x0, y0);
+                if let (Some(half), Some(tile_half)) = (&mut half, &tile_half) {
+                    half.merge(tile_half, x0, y0);
+                }
                 stats += s;
             }
             None => interrupted = true,
         }
     }
-    (film, stats, interrupted)
+    (film, half, stats, interrupted)
 }
 
-/// Renders the tile whose top-left pixel is (x0, y0).
+/// A tile's film, and with a mask the film of its even samples.
+type TileFilms = (Film, Option<Film>);
+
+/// Renders the tile whose top-left pixel is (x0, y0): with `mask`, only its flagged pixels,
+/// and their samples of even index into a second film.
 fn render_tile<I: Integrator>(
     scene: &Scene,
     integrator: &I,
     opts: &RenderOptions,
+    mask: Option<&[bool]>,
     x0: u32,
     y0: u32,
-) -> (Film, RayStats) {
+) -> (TileFilms, RayStats) {
     let (w, h) = (scene.film.width, scene.film.height);
     let (tw, th) = (TILE.min(w - x0), TILE.min(h - y0));
     let mut film = Film::new(tw, th);
+    let mut half = mask.map(|_| Film::new(tw, th));
     let mut stats = RayStats::default();
     let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
     let end = opts.first_sample.saturating_add(opts.sample_count).min(opts.spp);
@@ -381,6 +486,9 @@ fn render_tile<I: Integrator>(
         for x in 0..tw {
             let (px, py) = (x0 + x, y0 + y);
             let pixel = py as u64 * w as u64 + px as u64;
+            if mask.is_some_and(|m| !m[pixel as usize]) {
+                continue;
+            }
             for s in opts.first_sample..end {
                 let mut rng = Sampler::new(scene.sampler, opts.seed, pixel, s, opts.spp);
                 let jitter = rng.uniform2();
@@ -390,10 +498,13 @@ fn render_tile<I: Integrator>(
                 let ray = scene.camera.generate_ray(film_pos, lens);
                 let l = integrator.li(scene, &ray, &mut rng, &mut stats);
                 film.add_sample(x, y, l, weight);
+                if let (Some(half), 0) = (&mut half, s % 2) {
+                    half.add_sample(x, y, l, weight);
+                }
             }
         }
     }
-    (film, stats)
+    ((film, half), stats)
 }
 
 #[cfg(test)]
@@ -411,6 +522,31 @@ mod tests {
             out.push(last);
             done += last;
         }
+    }
+
+    #[test]
+    fn adaptive_passes_start_at_the_minimum_and_double_the_samples() {
+        let plan = |spp: u32, min: u32| {
+            let (mut done, mut v) = (0, vec![]);
+            loop {
+                let p = next_adaptive_pass(done, spp, min, 0.0, f64::INFINITY, 1000, 0);
+                if p == 0 {
+                    break v;
+                }
+                v.push(p);
+                done += p;
+            }
+        };
+        assert_eq!(plan(256, 16), [16, 16, 32, 64, 128]);
+        assert_eq!(plan(100, 16), [16, 16, 32, 36]);
+        assert_eq!(plan(8, 16), [8]);
+        // No active pixel: done; a pass within PASS_SAMPLES camera samples.
+        assert_eq!(next_adaptive_pass(16, 256, 16, 0.0, f64::INFINITY, 0, 0), 0);
+        assert_eq!(next_adaptive_pass(1024, 4096, 16, 0.0, f64::INFINITY, PASS_SAMPLES / 8, 0), 8);
+        // With a time limit: what fits at the measured speed (1 s for 1000 samples, 10 s left,
+        // 100 pixels going: 100 spp), and nothing once the time is up.
+        assert_eq!(next_adaptive_pass(128, 1024, 16, 1.0, 11.0, 100, 1000), 100);
+        assert_eq!(next_adaptive_pass(128, 1024, 16, 11.0, 11.0, 100, 1000), 0);
     }
 
     #[test]

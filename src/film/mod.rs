@@ -1,10 +1,12 @@
 //! The film: per-pixel sums of weighted radiance samples and of weights, so that renders of
 //! disjoint sample ranges merge exactly; pixel filters; tone mapping and image output.
 
+pub mod adaptive;
 mod filter;
 mod output;
 mod tonemap;
 
+pub use adaptive::Adaptive;
 pub use filter::Filter;
 pub use output::{write_exr, write_exr_with_aovs, write_image, write_png, write_png_with, ImageError};
 pub use tonemap::{linear_to_srgb, tonemap_8bit, tonemap_8bit_with, ToneMap};
@@ -83,6 +85,12 @@ impl Film {
         } else {
             Spectrum::ZERO
         }
+    }
+
+    /// The sum of the filter weights of pixel (x, y)'s samples (with the box filter: its
+    /// number of samples).
+    pub fn weight_sum(&self, x: u32, y: u32) -> f32 {
+        self.weight[(y * self.width + x) as usize]
     }
 
     /// All pixels, row-major.
