@@ -542,7 +542,10 @@ mod tests {
         assert_eq!(plan(8, 16), [8]);
         // No active pixel: done; a pass within PASS_SAMPLES camera samples.
         assert_eq!(next_adaptive_pass(16, 256, 16, 0.0, f64::INFINITY, 0, 0), 0);
-        assert_eq!(next_adaptive_pass(1024, 4096, 16, 0.0, f64::INFINITY, PASS_SAMPLES / 8, 0), 8);
+        assert_eq!(
+            next_adaptive_pass(1024, 4096, 16, 0.0, f64::INFINITY, PASS_SAMPLES / 8, 0),
+            8
+        );
         // With a time limit: what fits at the measured speed (1 s for 1000 samples, 10 s left,
         // 100 pixels going: 100 spp), and nothing once the time is up.
         assert_eq!(next_adaptive_pass(128, 1024, 16, 1.0, 11.0, 100, 1000), 100);
