@@ -165,10 +165,10 @@ struct RenderArgs {
     /// (0.01 is Cycles' default). Slightly biased, as every such stopping rule.
     #[arg(long, value_parser = parse_threshold)]
     adaptive_threshold: Option<f32>,
-    /// With --adaptive-threshold: the samples every pixel gets before any stops (a power of two
-    /// keeps the Sobol strata whole).
-    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..))]
-    min_spp: u32,
+    /// With adaptive sampling: the samples every pixel gets before any stops (overrides
+    /// film.min_spp, default 16; a power of two keeps the Sobol strata whole).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    min_spp: Option<u32>,
     /// Exposure in stops for PNG output: pixel values are scaled by 2^exposure before clamping.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     exposure: f32,
@@ -286,16 +286,20 @@ fn run_render(args: RenderArgs) -> Result<i32> {
     }
     let spp = args.spp.unwrap_or(scene.film.spp);
     let mut opts = RenderOptions::new(spp, args.threads.unwrap_or(0) as usize, args.seed);
-    if let Some(threshold) = args.adaptive_threshold {
-        if matches!(scene.integrator, lancer::integrator::IntegratorConfig::Sppm(_)) {
-            bail!(
-                "--adaptive-threshold does not apply to the sppm integrator, whose passes each trace a new photon map"
-            );
-        }
-        opts.adaptive = Some(lancer::film::Adaptive {
+    // The scene's adaptive sampling, or the command line's (which overrides it).
+    opts.adaptive = match (args.adaptive_threshold, scene.film.adaptive) {
+        (Some(threshold), a) => Some(lancer::film::Adaptive {
             threshold,
-            min_spp: args.min_spp,
-        });
+            min_spp: args.min_spp.or(a.map(|a| a.min_spp)).unwrap_or(16),
+        }),
+        (None, Some(a)) => Some(lancer::film::Adaptive {
+            min_spp: args.min_spp.unwrap_or(a.min_spp),
+            ..a
+        }),
+        (None, None) => None,
+    };
+    if opts.adaptive.is_some() && matches!(scene.integrator, lancer::integrator::IntegratorConfig::Sppm(_)) {
+        bail!("adaptive sampling does not apply to the sppm integrator, whose passes each trace a new photon map");
     }
 
     let cancel = Arc::new(AtomicBool::new(false));

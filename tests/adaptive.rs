@@ -145,3 +145,35 @@ fn adaptive_sampling_lowers_the_error_per_sample() {
     let (ma, mr) = (adaptive.film.mean().0, reference.mean().0);
     assert!(((ma - mr).abs() / mr).max_element() < 0.01, "{ma:?} vs {mr:?}");
 }
+
+#[test]
+fn the_scene_file_sets_adaptive_sampling_and_rejects_bad_thresholds() {
+    let base = |film: &str| {
+        format!(
+            "[camera]\ntype = \"perspective\"\norigin = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n[film]\nwidth = 8\nheight = 8\n{film}\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"sphere\"\nmaterial = \"m\"\n"
+        )
+    };
+    let s = scene(&base("adaptive_threshold = 0.02\nmin_spp = 4"));
+    assert_eq!(
+        s.film.adaptive,
+        Some(Adaptive {
+            threshold: 0.02,
+            min_spp: 4
+        })
+    );
+    let s = scene(&base("adaptive_threshold = 0.5"));
+    assert_eq!(s.film.adaptive.map(|a| a.min_spp), Some(16));
+    assert_eq!(scene(&base("")).film.adaptive, None);
+    for (bad, expected) in [
+        ("adaptive_threshold = 0.0", "positive"),
+        ("adaptive_threshold = -1.0", "positive"),
+        ("adaptive_threshold = \"x\"", "adaptive_threshold"),
+        ("adaptive_threshold = 0.01\nmin_spp = 0", "min_spp"),
+    ] {
+        let err = lancer::scene::load_str(&base(bad), std::path::Path::new("t.toml"))
+            .err()
+            .unwrap_or_else(|| panic!("{bad} was accepted"))
+            .to_string();
+        assert!(err.contains(expected) && err.contains("t.toml"), "{bad}: {err}");
+    }
+}

@@ -113,6 +113,13 @@ pub struct FilmDesc {
     /// Pixel filter (default box).
     #[serde(default)]
     pub filter: Filter,
+    /// Adaptive sampling: the error at which a pixel stops before `spp` (see
+    /// `film::adaptive`; `--adaptive-threshold` overrides it). Off when absent.
+    #[serde(default)]
+    pub adaptive_threshold: Option<Positive>,
+    /// With `adaptive_threshold`: samples every pixel gets first (default 16).
+    #[serde(default = "default_min_spp")]
+    pub min_spp: Bounded<1, MAX_SPP>,
 }
 
 impl Default for FilmDesc {
@@ -122,8 +129,14 @@ impl Default for FilmDesc {
             height: default_height(),
             spp: default_spp(),
             filter: Filter::Box,
+            adaptive_threshold: None,
+            min_spp: default_min_spp(),
         }
     }
+}
+
+fn default_min_spp() -> Bounded<1, MAX_SPP> {
+    Bounded(16)
 }
 
 fn default_width() -> Bounded<1, MAX_IMAGE_SIDE> {

@@ -25,10 +25,17 @@ pub fn describe(scene: &Scene) -> String {
     let f = &scene.film;
     let _ = writeln!(
         s,
-        "film: {} × {}, {} spp, {} filter",
+        "film: {} × {}, {} spp{}, {} filter",
         f.width,
         f.height,
         f.spp,
+        match f.adaptive {
+            Some(a) => format!(
+                " at most (adaptive: threshold {}, at least {} spp)",
+                a.threshold, a.min_spp
+            ),
+            None => String::new(),
+        },
         f.filter.name()
     );
     let params = match &scene.integrator {

@@ -40,6 +40,8 @@ pub struct FilmSettings {
     pub spp: u32,
     /// Pixel filter.
     pub filter: Filter,
+    /// Adaptive sampling (`[film] adaptive_threshold`, `min_spp`), off when `None`.
+    pub adaptive: Option<crate::film::Adaptive>,
 }
 
 /// What the renderer needs to know about each primitive besides its geometry.
