@@ -156,7 +156,8 @@ struct RenderArgs {
     height: Option<u32>,
     /// Render passes sized to the time left until this many seconds have passed (with --spp,
     /// stop at whichever comes first; without it, at most 2^20 spp). Ctrl-C (with or without
-    /// it) stops after the current pass, so every pixel has the same number of samples.
+    /// it) stops after the current pass, so every pixel has the same number of samples (with
+    /// adaptive sampling: every pixel still going).
     #[arg(long, value_parser = parse_seconds)]
     time_limit: Option<f64>,
     /// Adaptive sampling: a pixel stops getting samples (before --spp, which is then the most
@@ -286,18 +287,17 @@ fn run_render(args: RenderArgs) -> Result<i32> {
     }
     let spp = args.spp.unwrap_or(scene.film.spp);
     let mut opts = RenderOptions::new(spp, args.threads.unwrap_or(0) as usize, args.seed);
-    // The scene's adaptive sampling, or the command line's (which overrides it).
-    opts.adaptive = match (args.adaptive_threshold, scene.film.adaptive) {
-        (Some(threshold), a) => Some(lancer::film::Adaptive {
+    // Adaptive sampling: the command line's threshold and minimum override the scene's.
+    opts.adaptive = args
+        .adaptive_threshold
+        .or(scene.film.adaptive_threshold)
+        .map(|threshold| lancer::film::Adaptive {
             threshold,
-            min_spp: args.min_spp.or(a.map(|a| a.min_spp)).unwrap_or(16),
-        }),
-        (None, Some(a)) => Some(lancer::film::Adaptive {
-            min_spp: args.min_spp.unwrap_or(a.min_spp),
-            ..a
-        }),
-        (None, None) => None,
-    };
+            min_spp: args.min_spp.unwrap_or(scene.film.min_spp),
+        });
+    if args.min_spp.is_some() && opts.adaptive.is_none() {
+        eprintln!("warning: --min-spp has no effect without adaptive sampling (--adaptive-threshold or [film] adaptive_threshold)");
+    }
     if opts.adaptive.is_some() && matches!(scene.integrator, lancer::integrator::IntegratorConfig::Sppm(_)) {
         bail!("adaptive sampling does not apply to the sppm integrator, whose passes each trace a new photon map");
     }
@@ -429,7 +429,7 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         let s = &out.stats;
         let json = serde_json::json!({
             "width": w, "height": h, "spp": spp, "threads": out.threads, "seconds": out.seconds,
-            "mean_spp": mean_spp, "adaptive_threshold": opts.adaptive.map(|a| a.threshold),
+            "mean_spp": (out.samples > 0).then_some(mean_spp), "adaptive_threshold": opts.adaptive.map(|a| a.threshold),
             "interrupted": out.interrupted,
             "rays": {"camera": s.camera, "shadow": s.shadow, "secondary": s.secondary, "total": total},
             "photons": out.photons,
@@ -437,7 +437,10 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         std::fs::write(path, format!("{json}\n")).with_context(|| format!("cannot write {}", path.display()))?;
     }
     if out.interrupted {
-        eprintln!("interrupted: the image holds the {spp} samples per pixel of the passes finished before Ctrl-C");
+        let most = if opts.adaptive.is_some() { "at most " } else { "" };
+        eprintln!(
+            "interrupted: the image holds {most}the {spp} samples per pixel of the passes finished before Ctrl-C"
+        );
         return Ok(130);
     }
     Ok(0)
@@ -573,7 +576,7 @@ fn bench_embree(_: &rayon::ThreadPool, _: lancer::mesh::TriangleMesh, _: usize) 
     bail!("{NO_EMBREE}")
 }
 
-/// `--time-limit`: a positive, finite number of seconds.
+/// `--adaptive-threshold`: a positive, finite error.
 fn parse_threshold(s: &str) -> Result<f32, String> {
     match s.parse::<f32>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
@@ -581,6 +584,7 @@ fn parse_threshold(s: &str) -> Result<f32, String> {
     }
 }
 
+/// `--time-limit`: a positive, finite number of seconds.
 fn parse_seconds(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),

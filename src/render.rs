@@ -86,8 +86,9 @@ pub struct Progress {
 }
 
 /// Most camera samples (pixels × spp) in one pass of [`render_progressive`]: 64 spp of a
-/// 256 × 256 image, 2 of a 1920 × 1080 one. Passes always cover the whole image, so what a
-/// stop keeps has the same spp in every pixel.
+/// 256 × 256 image, 2 of a 1920 × 1080 one (adaptive passes: over the pixels still going).
+/// Passes cover the whole image (adaptive ones, every pixel still going), so what a stop
+/// keeps has the same spp in every pixel (adaptive: in every pixel still going).
 pub const PASS_SAMPLES: u64 = 1 << 22;
 
 /// Samples per pixel of the next pass of [`render_progressive`], after `done` of `spp` were
@@ -194,7 +195,13 @@ fn render_prepared(
         cancel,
         on_progress,
     };
-    let (film, half, stats, interrupted) = match (&scene.integrator, photons) {
+    let Rendered {
+        film,
+        half,
+        stats,
+        samples,
+        interrupted,
+    } = match (&scene.integrator, photons) {
         (_, Some(p)) => render_with(scene, p, &t),
         (IntegratorConfig::Whitted(i), _) => render_with(scene, i, &t),
         (IntegratorConfig::Path(i), _) => render_with(scene, i, &t),
@@ -207,7 +214,13 @@ fn render_prepared(
         }
         (IntegratorConfig::Sppm(cfg), None) => {
             let out = crate::integrator::sppm::render_sppm(scene, cfg, opts, f64::INFINITY, cancel, on_progress);
-            (out.film, None, out.stats, cancel.load(Ordering::Relaxed))
+            Rendered {
+                film: out.film,
+                half: None,
+                stats: out.stats,
+                samples: 0,
+                interrupted: cancel.load(Ordering::Relaxed),
+            }
         }
     };
     let spp = opts
@@ -215,10 +228,6 @@ fn render_prepared(
         .saturating_add(opts.sample_count)
         .min(opts.spp)
         .saturating_sub(opts.first_sample);
-    let pixels = match mask {
-        Some(m) => m.iter().filter(|&&a| a).count() as u64,
-        None => film.width as u64 * film.height as u64,
-    };
     let out = RenderOutput {
         film,
         stats,
@@ -226,7 +235,7 @@ fn render_prepared(
         threads: rayon::current_num_threads(),
         interrupted,
         spp,
-        samples: pixels * spp as u64,
+        samples,
         photons: None,
     };
     (out, half)
@@ -234,8 +243,10 @@ fn render_prepared(
 
 /// Renders in passes until `opts.spp` samples per pixel are done, `time_limit` seconds have
 /// passed (∞: none), or `cancel` is set. `cancel` is only looked at between passes, so the
-/// image always holds whole passes: every pixel has the same number of samples. Pass sizes
-/// follow [`next_pass`]: doubling from 1 spp up to [`PASS_SAMPLES`], and with a time limit
+/// image always holds whole passes: every pixel has the same number of samples, except with
+/// `opts.adaptive`, where pixels stop on their own (passes then follow
+/// [`next_adaptive_pass`], and `opts.spp` is the most any pixel gets). Pass sizes follow
+/// [`next_pass`]: doubling from 1 spp up to [`PASS_SAMPLES`], and with a time limit
 /// sized to the measured time per sample so that the last pass ends near the limit. The
 /// samples are those of a single render of `opts.spp` samples, so a progressive render that
 /// reaches `opts.spp` equals the one-shot render up to the rounding of the passes' sums. A
@@ -263,15 +274,18 @@ pub fn render_progressive(
     let mut active = opts.adaptive.map(|_| vec![true; pixels as usize]);
     let mut half = Film::new(w, h);
     let (mut done, mut count, mut samples) = (0u32, 0u32, 0u64);
+    // Adaptive: the samples per pixel at which the stopping test runs next (`min_spp`, then
+    // twice the last), reached in passes of at most `PASS_SAMPLES`.
+    let mut target = opts.adaptive.map_or(opts.spp, |a| a.min_spp.clamp(1, opts.spp));
     let threads = pool.current_num_threads();
     loop {
         let elapsed = start.elapsed().as_secs_f64();
-        count = match (&opts.adaptive, &active) {
-            (Some(a), Some(act)) => {
+        count = match &active {
+            Some(act) => {
                 let active_pixels = act.iter().filter(|&&x| x).count() as u64;
-                next_adaptive_pass(done, opts.spp, a.min_spp, elapsed, time_limit, active_pixels, samples)
+                next_adaptive_pass(done, target, elapsed, time_limit, active_pixels, samples)
             }
-            _ => next_pass(done, opts.spp, count, elapsed, time_limit, pixels),
+            None => next_pass(done, opts.spp, count, elapsed, time_limit, pixels),
         };
         if count == 0 {
             break;
@@ -301,9 +315,15 @@ pub fn render_progressive(
         samples += out.samples;
         done += count;
         if let (Some(a), Some(act)) = (&opts.adaptive, &mut active) {
-            *act = adaptive::still_active(&film, &half, a.threshold, act);
-            if !act.contains(&true) {
-                break;
+            if done == target {
+                // The test needs two samples (one of them even) to compare.
+                if done >= 2 {
+                    *act = adaptive::still_active(&film, &half, a.threshold, act);
+                    if !act.contains(&true) {
+                        break;
+                    }
+                }
+                target = done.saturating_mul(2).min(opts.spp);
             }
         }
         if cancel.load(Ordering::Relaxed) {
@@ -323,26 +343,19 @@ pub fn render_progressive(
     })
 }
 
-/// Samples per pixel of the next pass of an adaptive [`render_progressive`], after `done` of
-/// at most `spp` were rendered (`samples` camera samples in all, `elapsed` seconds) and
-/// `active` pixels still need samples; 0 to stop. The first pass gives every pixel
-/// `min_spp`; each next one doubles the samples of the pixels still going (the Sobol
-/// sampler's strata are whole at powers of two), within [`PASS_SAMPLES`] camera samples and,
+/// Samples per pixel of the next pass of an adaptive [`render_progressive`] towards `target`
+/// (where its stopping test runs next: `min_spp`, then twice the last, so at powers of two
+/// when `min_spp` is one, where the Sobol sampler's strata are whole), after `done` were
+/// rendered (`samples` camera samples in all, `elapsed` seconds) and `active` pixels still
+/// need samples; 0 to stop. As in [`next_pass`]: the first pass is 1 spp, each next one as
+/// many as are done, within [`PASS_SAMPLES`] camera samples (over the active pixels) and,
 /// with a time limit, what fits in the time left at the speed measured so far.
-pub fn next_adaptive_pass(
-    done: u32,
-    spp: u32,
-    min_spp: u32,
-    elapsed: f64,
-    time_limit: f64,
-    active: u64,
-    samples: u64,
-) -> u32 {
-    if done >= spp || active == 0 {
+pub fn next_adaptive_pass(done: u32, target: u32, elapsed: f64, time_limit: f64, active: u64, samples: u64) -> u32 {
+    if done >= target || active == 0 {
         return 0;
     }
     if done == 0 {
-        return min_spp.clamp(1, spp);
+        return 1;
     }
     let cap = (PASS_SAMPLES / active).clamp(1, u32::MAX as u64) as u32;
     let mut pass = done.min(cap);
@@ -356,7 +369,7 @@ pub fn next_adaptive_pass(
         }
         pass = pass.min(fits.min(u32::MAX as f64) as u32);
     }
-    pass.clamp(1, spp - done)
+    pass.clamp(1, target - done)
 }
 
 /// Samples per pixel of the AOV layers of [`render_with_aovs`] (fewer when the image itself
@@ -410,7 +423,21 @@ struct Tiles<'a> {
 
 /// The image, the film of the even samples (with a mask), the rays, and whether `cancel`
 /// left tiles out.
-fn render_with<I: Integrator>(scene: &Scene, integrator: &I, t: &Tiles) -> (Film, Option<Film>, RayStats, bool) {
+/// What the tiles of one render gave.
+struct Rendered {
+    /// The image.
+    film: Film,
+    /// With a mask: the film of the even samples.
+    half: Option<Film>,
+    /// Rays traced.
+    stats: RayStats,
+    /// Camera samples rendered (in the tiles finished).
+    samples: u64,
+    /// True when `cancel` left tiles out.
+    interrupted: bool,
+}
+
+fn render_with<I: Integrator>(scene: &Scene, integrator: &I, t: &Tiles) -> Rendered {
     use rayon::prelude::*;
     let Tiles {
         opts,
@@ -425,13 +452,14 @@ fn render_with<I: Integrator>(scene: &Scene, integrator: &I, t: &Tiles) -> (Film
         .collect();
     let done = AtomicUsize::new(0);
     let rays = AtomicU64::new(0);
-    let results: Vec<Option<(u32, u32, TileFilms, RayStats)>> = tiles
+    let results: Vec<Option<(u32, u32, Rendered)>> = tiles
         .par_iter()
         .map(|&(x0, y0)| {
             if cancel.load(Ordering::Relaxed) {
                 return None;
             }
-            let (films, stats) = render_tile(scene, integrator, opts, mask, x0, y0);
+            let tile = render_tile(scene, integrator, opts, mask, x0, y0);
+            let stats = tile.stats;
             let r = rays.fetch_add(stats.total(), Ordering::Relaxed) + stats.total();
             let d = done.fetch_add(1, Ordering::Relaxed) + 1;
             on_progress(Progress {
@@ -440,30 +468,34 @@ fn render_with<I: Integrator>(scene: &Scene, integrator: &I, t: &Tiles) -> (Film
                 rays: r,
                 done: d as f64 / tiles.len() as f64,
             });
-            Some((x0, y0, films, stats))
+            Some((x0, y0, tile))
         })
         .collect();
     let mut film = Film::new(w, h);
     let mut half = mask.map(|_| Film::new(w, h));
     let mut stats = RayStats::default();
-    let mut interrupted = false;
+    let (mut samples, mut interrupted) = (0, false);
     for r in results {
         match r {
-            Some((x0, y0, (tile, tile_half), s)) => {
-                film.merge(&tile, x0, y0);
-                if let (Some(half), Some(tile_half)) = (&mut half, &tile_half) {
+            Some((x0, y0, tile)) => {
+                samples += tile.samples;
+                film.merge(&tile.film, x0, y0);
+                if let (Some(half), Some(tile_half)) = (&mut half, &tile.half) {
                     half.merge(tile_half, x0, y0);
                 }
-                stats += s;
+                stats += tile.stats;
             }
             None => interrupted = true,
         }
     }
-    (film, half, stats, interrupted)
+    Rendered {
+        film,
+        half,
+        stats,
+        samples,
+        interrupted,
+    }
 }
-
-/// A tile's film, and with a mask the film of its even samples.
-type TileFilms = (Film, Option<Film>);
 
 /// Renders the tile whose top-left pixel is (x0, y0): with `mask`, only its flagged pixels,
 /// and their samples of even index into a second film.
@@ -474,12 +506,13 @@ fn render_tile<I: Integrator>(
     mask: Option<&[bool]>,
     x0: u32,
     y0: u32,
-) -> (TileFilms, RayStats) {
+) -> Rendered {
     let (w, h) = (scene.film.width, scene.film.height);
     let (tw, th) = (TILE.min(w - x0), TILE.min(h - y0));
     let mut film = Film::new(tw, th);
     let mut half = mask.map(|_| Film::new(tw, th));
     let mut stats = RayStats::default();
+    let mut samples = 0u64;
     let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
     let end = opts.first_sample.saturating_add(opts.sample_count).min(opts.spp);
     for y in 0..th {
@@ -489,6 +522,7 @@ fn render_tile<I: Integrator>(
             if mask.is_some_and(|m| !m[pixel as usize]) {
                 continue;
             }
+            samples += end.saturating_sub(opts.first_sample) as u64;
             for s in opts.first_sample..end {
                 let mut rng = Sampler::new(scene.sampler, opts.seed, pixel, s, opts.spp);
                 let jitter = rng.uniform2();
@@ -504,7 +538,13 @@ fn render_tile<I: Integrator>(
             }
         }
     }
-    ((film, half), stats)
+    Rendered {
+        film,
+        half,
+        stats,
+        samples,
+        interrupted: false,
+    }
 }
 
 #[cfg(test)]
@@ -524,32 +564,58 @@ mod tests {
         }
     }
 
-    #[test]
-    fn adaptive_passes_start_at_the_minimum_and_double_the_samples() {
-        let plan = |spp: u32, min: u32| {
-            let (mut done, mut v) = (0, vec![]);
-            loop {
-                let p = next_adaptive_pass(done, spp, min, 0.0, f64::INFINITY, 1000, 0);
-                if p == 0 {
-                    break v;
-                }
-                v.push(p);
-                done += p;
+    /// The passes of an adaptive render of at most `spp` with `active` pixels going, as
+    /// `render_progressive` plans them: each entry (pass size, whether the stopping test runs
+    /// after it).
+    fn adaptive_plan(spp: u32, min_spp: u32, active: u64) -> Vec<(u32, bool)> {
+        let (mut done, mut target, mut v) = (0, min_spp.clamp(1, spp), vec![]);
+        loop {
+            let p = next_adaptive_pass(done, target, 0.0, f64::INFINITY, active, 0);
+            if p == 0 {
+                break v;
             }
+            done += p;
+            let test = done == target && done >= 2;
+            v.push((p, test));
+            if done == target {
+                target = (2 * done).min(spp);
+            }
+        }
+    }
+
+    #[test]
+    fn adaptive_passes_reach_the_minimum_then_double_and_test_at_the_targets() {
+        let sizes = |plan: Vec<(u32, bool)>| plan.iter().map(|p| p.0).collect::<Vec<_>>();
+        let tests_at = |plan: Vec<(u32, bool)>| {
+            let mut done = 0;
+            plan.iter()
+                .filter_map(|&(p, t)| {
+                    done += p;
+                    t.then_some(done)
+                })
+                .collect::<Vec<_>>()
         };
-        assert_eq!(plan(256, 16), [16, 16, 32, 64, 128]);
-        assert_eq!(plan(100, 16), [16, 16, 32, 36]);
-        assert_eq!(plan(8, 16), [8]);
-        // No active pixel: done; a pass within PASS_SAMPLES camera samples.
-        assert_eq!(next_adaptive_pass(16, 256, 16, 0.0, f64::INFINITY, 0, 0), 0);
-        assert_eq!(
-            next_adaptive_pass(1024, 4096, 16, 0.0, f64::INFINITY, PASS_SAMPLES / 8, 0),
-            8
-        );
+        assert_eq!(sizes(adaptive_plan(256, 16, 1000)), [1, 1, 2, 4, 8, 16, 32, 64, 128]);
+        assert_eq!(tests_at(adaptive_plan(256, 16, 1000)), [16, 32, 64, 128, 256]);
+        assert_eq!(tests_at(adaptive_plan(100, 16, 1000)), [16, 32, 64, 100]);
+        // One sample cannot be tested: the first test is at 2.
+        assert_eq!(tests_at(adaptive_plan(8, 1, 1000)), [2, 4, 8]);
+        assert_eq!(tests_at(adaptive_plan(8, 16, 1000)), [8]);
+        // A full image of 1920 × 1080 is capped at 2 spp per pass, and still tests at the
+        // targets only.
+        let big = 1920 * 1080;
+        assert!(adaptive_plan(64, 16, big)
+            .iter()
+            .all(|&(p, _)| p as u64 * big <= PASS_SAMPLES));
+        assert_eq!(tests_at(adaptive_plan(64, 16, big)), [16, 32, 64]);
+        // No active pixel: done.
+        assert_eq!(next_adaptive_pass(16, 32, 0.0, f64::INFINITY, 0, 0), 0);
         // With a time limit: what fits at the measured speed (1 s for 1000 samples, 10 s left,
         // 100 pixels going: 100 spp), and nothing once the time is up.
-        assert_eq!(next_adaptive_pass(128, 1024, 16, 1.0, 11.0, 100, 1000), 100);
-        assert_eq!(next_adaptive_pass(128, 1024, 16, 11.0, 11.0, 100, 1000), 0);
+        assert_eq!(next_adaptive_pass(128, 1024, 1.0, 11.0, 100, 1000), 100);
+        assert_eq!(next_adaptive_pass(128, 1024, 11.0, 11.0, 100, 1000), 0);
+        // The first pass is 1 spp, whatever the minimum, so the speed is known early.
+        assert_eq!(next_adaptive_pass(0, 64, 0.0, 0.5, 1000, 0), 1);
     }
 
     #[test]

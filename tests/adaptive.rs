@@ -54,6 +54,22 @@ fn adaptive_renders_do_not_depend_on_thread_count() {
 }
 
 #[test]
+fn a_minimum_of_one_sample_still_tests_at_two() {
+    // One sample is its own even half (no disagreement to measure): the first test waits for
+    // the second sample, so the render does not stop every pixel at 1 spp.
+    let s = cornell(16);
+    let a = |min_spp| {
+        Some(Adaptive {
+            threshold: 0.1,
+            min_spp,
+        })
+    };
+    let (one, two) = (render(&s, 64, 2, 5, a(1)), render(&s, 64, 2, 5, a(2)));
+    assert!(one.samples > 2 * 16 * 16, "{}", one.samples);
+    assert_eq!(one.film, two.film);
+}
+
+#[test]
 fn samples_go_where_the_noise_is() {
     // A diffuse sphere lit by a small spherical light, on a black background: the background
     // has no noise and stops after the first pass; the lit sphere goes on.
@@ -155,15 +171,17 @@ fn the_scene_file_sets_adaptive_sampling_and_rejects_bad_thresholds() {
     };
     let s = scene(&base("adaptive_threshold = 0.02\nmin_spp = 4"));
     assert_eq!(
-        s.film.adaptive,
+        s.film.adaptive(),
         Some(Adaptive {
             threshold: 0.02,
             min_spp: 4
         })
     );
     let s = scene(&base("adaptive_threshold = 0.5"));
-    assert_eq!(s.film.adaptive.map(|a| a.min_spp), Some(16));
-    assert_eq!(scene(&base("")).film.adaptive, None);
+    assert_eq!(s.film.adaptive().map(|a| a.min_spp), Some(16));
+    assert_eq!(scene(&base("")).film.adaptive(), None);
+    // min_spp alone is kept for a threshold given on the command line.
+    assert_eq!(scene(&base("min_spp = 2")).film.min_spp, 2);
     for (bad, expected) in [
         ("adaptive_threshold = 0.0", "positive"),
         ("adaptive_threshold = -1.0", "positive"),

@@ -1,7 +1,9 @@
 //! Adaptive sampling: which pixels still need samples. Each pixel's error is estimated from
 //! the difference between its estimate I (all samples) and the estimate A of its samples of
-//! even index: I − A = (B − A)/2 with B the odd samples' estimate, so E[(I − A)²] is the
-//! variance of I, and |I − A| estimates its standard error. As in Cycles (Blender's adaptive
+//! even index: I − A = (B − A)/2 with B the odd samples' estimate, so for independent
+//! samples E[(I − A)²] is the variance of I, and |I − A| estimates its standard error. With
+//! the Sobol sampler the even half is less stratified than the whole, so the estimate is
+//! conservative (it overstates I's error), as in Cycles. As in Cycles (Blender's adaptive
 //! sampling, after Dammertz et al. 2010, "A Hierarchical Automatic Stopping Condition for
 //! Monte Carlo Global Illumination"), the error is taken relative to √I, between absolute
 //! and relative error, where the eye sees noise:

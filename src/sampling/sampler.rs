@@ -8,8 +8,9 @@
 //!   pixel and dimension (Kensler 2013 permutations), jittered inside the stratum;
 //! - `sobol` (the default): padded Owen-scrambled Sobol points (Burley 2020, crate
 //!   `sobol_burley`; pbrt-v4's `PaddedSobolSampler`), scrambled per pixel: every 2D sample is
-//!   the first two dimensions of a sequence of its own, so every prefix of 2^k samples is
-//!   stratified as a (0, k, 2)-net in each dimension pair (see `sobol.rs`).
+//!   the first two dimensions of a sequence of its own, so every prefix of 2^k samples
+//!   (k ≤ 16; beyond, each block of 2^16 has a fresh scramble) is stratified as a
+//!   (0, k, 2)-net in each dimension pair (see `sobol.rs`).
 
 use super::sobol::PaddedSobol;
 use super::{hash_u64, Rng};

@@ -131,7 +131,8 @@ mod tests {
         }
     }
 
-    /// Every pair of every set, over the first 2^m samples of a pixel, is a (0, m, 2)-net:
+    /// Every pair of a set (sets 0, 3 and 1000 here), over the first 2^m samples of a pixel,
+    /// is a (0, m, 2)-net:
     /// each elementary interval of area 2^-m (2^i × 2^(m−i) cells) holds exactly one point.
     /// Consecutive dimensions of one sequence, which the sampler took before padding, are not:
     /// over 64 samples, dimensions 2 and 3 of `sample_4d` leave 64 of the 448 cells empty or
@@ -141,15 +142,18 @@ mod tests {
         for m in [4u32, 6] {
             let n = 1u32 << m;
             for seed in [1u32, 99, 12345] {
-                let pts: Vec<[f32; 4]> = (0..n).map(|i| PaddedSobol::new(i, seed).set4(3)).collect();
-                for pair in 0..2 {
+                for (set, pair) in [0u32, 3, 1000].into_iter().flat_map(|s| [(s, 0), (s, 1)]) {
+                    let pts: Vec<[f32; 4]> = (0..n).map(|i| PaddedSobol::new(i, seed).set4(set)).collect();
                     for i in 0..=m {
                         let (nx, ny) = (1u32 << i, 1u32 << (m - i));
                         let mut seen = vec![false; n as usize];
                         for p in &pts {
                             let (x, y) = (p[2 * pair], p[2 * pair + 1]);
                             let cell = (x * nx as f32) as u32 + nx * (y * ny as f32) as u32;
-                            assert!(!seen[cell as usize], "m {m} seed {seed} pair {pair} shape {nx}x{ny}");
+                            assert!(
+                                !seen[cell as usize],
+                                "m {m} seed {seed} set {set} pair {pair} shape {nx}x{ny}"
+                            );
                             seen[cell as usize] = true;
                         }
                     }

@@ -29,7 +29,7 @@ pub fn describe(scene: &Scene) -> String {
         f.width,
         f.height,
         f.spp,
-        match f.adaptive {
+        match f.adaptive() {
             Some(a) => format!(
                 " at most (adaptive: threshold {}, at least {} spp)",
                 a.threshold, a.min_spp

@@ -108,10 +108,8 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
         height,
         spp: film_desc.spp.0,
         filter: film_desc.filter,
-        adaptive: film_desc.adaptive_threshold.map(|t| crate::film::Adaptive {
-            threshold: t.0,
-            min_spp: film_desc.min_spp.0,
-        }),
+        adaptive_threshold: film_desc.adaptive_threshold.map(|t| t.0),
+        min_spp: film_desc.min_spp.0,
     };
     let (camera, fov) = build_camera(&desc.camera, width, height)?;
     let integrator = match &desc.integrator {

@@ -40,8 +40,20 @@ pub struct FilmSettings {
     pub spp: u32,
     /// Pixel filter.
     pub filter: Filter,
-    /// Adaptive sampling (`[film] adaptive_threshold`, `min_spp`), off when `None`.
-    pub adaptive: Option<crate::film::Adaptive>,
+    /// Adaptive sampling's threshold (`[film] adaptive_threshold`), off when `None`.
+    pub adaptive_threshold: Option<f32>,
+    /// Adaptive sampling's first samples per pixel (`[film] min_spp`, default 16).
+    pub min_spp: u32,
+}
+
+impl FilmSettings {
+    /// The scene's adaptive sampling, if it asks for it.
+    pub fn adaptive(&self) -> Option<crate::film::Adaptive> {
+        self.adaptive_threshold.map(|threshold| crate::film::Adaptive {
+            threshold,
+            min_spp: self.min_spp,
+        })
+    }
 }
 
 /// What the renderer needs to know about each primitive besides its geometry.
