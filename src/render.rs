@@ -297,10 +297,22 @@ pub fn render_progressive(
         };
         // The pass's progress as a part of the whole render.
         let (earlier, before) = (stats.total(), done);
+        // Adaptive: the samples done over those done plus what the pixels still going would
+        // take up to `opts.spp` (the most the render can still cost), so the fraction never
+        // runs ahead and grows as pixels stop (the whole image's spp would sit near its first
+        // passes' fraction until the end).
+        let going = active.as_ref().map(|a| a.iter().filter(|&&x| x).count() as f64);
         let pass_progress = |p: Progress| {
+            let done = match going {
+                Some(going) => {
+                    let now = samples as f64 + going * count as f64 * p.done;
+                    now / (samples as f64 + going * (opts.spp - before) as f64).max(1.0)
+                }
+                None => (before as f64 + count as f64 * p.done) / opts.spp as f64,
+            };
             on_progress(Progress {
                 rays: earlier + p.rays,
-                done: (before as f64 + count as f64 * p.done) / opts.spp as f64,
+                done,
                 ..p
             })
         };

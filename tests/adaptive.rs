@@ -14,7 +14,9 @@ fn render(scene: &Scene, spp: u32, threads: usize, seed: u64, adaptive: Option<A
         adaptive,
         ..RenderOptions::new(spp, threads, seed)
     };
-    render_progressive(scene, &opts, f64::INFINITY, &AtomicBool::new(false), &|_| {}).unwrap()
+    // The progress reported stays within [0, 1].
+    let progress = |p: lancer::render::Progress| assert!((0.0..=1.0).contains(&p.done), "{}", p.done);
+    render_progressive(scene, &opts, f64::INFINITY, &AtomicBool::new(false), &progress).unwrap()
 }
 
 fn cornell(size: u32) -> Scene {
