@@ -163,7 +163,8 @@ struct RenderArgs {
     /// Adaptive sampling: a pixel stops getting samples (before --spp, which is then the most
     /// any pixel gets) once its error estimate, |I − A| summed over R, G, B (A: the estimate of
     /// its even samples) over √I, is at most this everywhere around it, as Cycles does
-    /// (0.01 is Cycles' default). Slightly biased, as every such stopping rule.
+    /// (0.01 is Cycles' default; overrides film.adaptive_threshold). Slightly biased, as every
+    /// such stopping rule.
     #[arg(long, value_parser = parse_threshold)]
     adaptive_threshold: Option<f32>,
     /// With adaptive sampling: the samples every pixel gets before any stops (overrides
