@@ -5,9 +5,9 @@
 //! (0, m, 2)-net (one point in each of the 2^m elementary intervals of every shape), and the
 //! seed gives each pair its own index shuffle and scramble, so pairs are decorrelated from
 //! each other. The later dimensions of one sequence stratify their 2D projections less well:
-//! on the Cornell box (`scenes/cornell-box.toml`, four seeds) padding lowered the RMSE against
-//! a 2048-spp reference by 9 % at 16 spp, 2 % at 64 and 4 % at 256 against sets of four
-//! consecutive dimensions (`sobol_burley::sample_4d(index, set, seed)`).
+//! on the Cornell box (`scenes/cornell-box.toml`, mean over 16 seeds, 6 at 256 spp) padding
+//! lowered the RMSE against a 2048-spp reference by 9 % at 16 spp, 2 % at 64 and 3 % at 256
+//! against sets of four consecutive dimensions (`sobol_burley::sample_4d(index, set, seed)`).
 //!
 //! The values equal `sobol_burley::sample_4d(index, 0, seed)[0..2]` but cost less: each
 //! dimension of the (bit-reversed) Sobol point, a product over GF(2) with the 16-bit index, is
@@ -67,8 +67,8 @@ impl PaddedSobol {
     /// Dimensions 4·set … 4·set + 3: two 2D points, each `sobol_burley::sample_4d(index, 0,
     /// s)[0..2]` for its seed s of [`PaddedSobol::seeds`]. The four lanes' scrambles and bit
     /// reversals are vectorised with AVX2 where the CPU has it (detected at run time): SSE2
-    /// alone has no 32-bit lane multiply or byte shuffle. On the Cornell box a set costs 148
-    /// instructions so (callgrind), 249 with `sobol_burley`'s SSE2 `Int4`.
+    /// alone has no 32-bit lane multiply or byte shuffle. A set costs 148 instructions this
+    /// way (callgrind, on the Cornell box), against 249 with `sobol_burley`'s SSE2 `Int4`.
     #[inline]
     pub fn set4(&self, set: u32) -> [f32; 4] {
         #[cfg(target_arch = "x86_64")]
