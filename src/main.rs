@@ -86,6 +86,8 @@ enum AovArg {
     Normal,
     /// Distance to the first hit (depth.Z).
     Depth,
+    /// Samples each pixel of the image got (spp.Y): where adaptive sampling spent them.
+    Spp,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -177,8 +179,9 @@ struct RenderArgs {
     /// Tone curve for PNG output (after --exposure): clamp, reinhard or aces.
     #[arg(long, default_value = "clamp")]
     tonemap: ToneMapArg,
-    /// Extra EXR channels (with a .exr output): any of albedo, normal, depth, comma separated,
-    /// rendered from the first hit of up to 16 samples per pixel.
+    /// Extra EXR channels (with a .exr output): any of albedo, normal, depth (rendered from the
+    /// first hit of up to 16 samples per pixel) and spp (the image's samples per pixel), comma
+    /// separated.
     #[arg(long, value_delimiter = ',')]
     aov: Vec<AovArg>,
     /// Write render statistics (size, spp, threads, seconds, ray counts) as JSON to this file.
@@ -343,19 +346,22 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         Some(limit) => (opts.spp, limit),
         None => (opts.spp, f64::INFINITY),
     };
-    // Each layer asked for: what renders it, and its name and channels in the EXR file.
-    let layer_kinds: Vec<(lancer::integrator::Aov, &str, &[&str])> = args
+    // Each layer asked for: what renders it (none for the image's own sample counts), and its
+    // name and channels in the EXR file.
+    let layer_kinds: Vec<(Option<lancer::integrator::Aov>, &str, &[&str])> = args
         .aov
         .iter()
         .map(|kind| -> (_, &str, &[&str]) {
+            use lancer::integrator::Aov;
             match kind {
-                AovArg::Albedo => (lancer::integrator::Aov::Albedo, "albedo", &["R", "G", "B"]),
-                AovArg::Normal => (lancer::integrator::Aov::Normal, "normal", &["X", "Y", "Z"]),
-                AovArg::Depth => (lancer::integrator::Aov::Depth, "depth", &["Z"]),
+                AovArg::Albedo => (Some(Aov::Albedo), "albedo", &["R", "G", "B"]),
+                AovArg::Normal => (Some(Aov::Normal), "normal", &["X", "Y", "Z"]),
+                AovArg::Depth => (Some(Aov::Depth), "depth", &["Z"]),
+                AovArg::Spp => (None, "spp", &["Y"]),
             }
         })
         .collect();
-    let aovs: Vec<lancer::integrator::Aov> = layer_kinds.iter().map(|k| k.0).collect();
+    let aovs: Vec<lancer::integrator::Aov> = layer_kinds.iter().filter_map(|k| k.0).collect();
     // The AOV layers (if any) render first, within the same time limit and Ctrl-C.
     let (out, layers) = render_with_aovs(
         &scene,
@@ -381,10 +387,21 @@ fn run_render(args: RenderArgs) -> Result<i32> {
     if args.aov.is_empty() {
         write_image(&out.film, &args.output, args.exposure, op)?;
     } else {
+        let mut rendered = layers.into_iter();
         let films: Vec<(&str, &[&str], _)> = layer_kinds
             .iter()
-            .zip(layers)
-            .map(|(&(_, name, channels), layer)| (name, channels, layer.film))
+            .map(|&(kind, name, channels)| {
+                let film = match kind {
+                    // One rendered layer per integrator layer, in order.
+                    Some(_) => rendered.next().map(|l| l.film),
+                    None => Some(out.film.sample_count_image()),
+                };
+                (
+                    name,
+                    channels,
+                    film.unwrap_or_else(|| lancer::film::Film::new(out.film.width, out.film.height)),
+                )
+            })
             .collect();
         let list: Vec<(&str, &[&str], &lancer::film::Film)> = films.iter().map(|(n, c, f)| (*n, *c, f)).collect();
         lancer::film::write_exr_with_aovs(&out.film, &list, &args.output)?;

@@ -197,3 +197,47 @@ fn the_scene_file_sets_adaptive_sampling_and_rejects_bad_thresholds() {
         assert!(err.contains(expected) && err.contains("t.toml"), "{bad}: {err}");
     }
 }
+
+#[test]
+fn the_spp_layer_shows_where_the_samples_went() {
+    let dir = std::env::temp_dir().join(format!("lancer-spp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |extra: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_lancer"))
+            .current_dir(&dir)
+            .args([
+                "-o",
+                "spp.exr",
+                "--aov",
+                "spp,depth",
+                "--width",
+                "24",
+                "--height",
+                "24",
+                "-q",
+            ])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let image = exr::prelude::read_first_flat_layer_from_file(dir.join("spp.exr")).unwrap();
+        let channels = &image.layer_data.channel_data.list;
+        let values = |name: &str| -> Vec<f32> {
+            let c = channels
+                .iter()
+                .find(|c| c.name.to_string() == name)
+                .unwrap_or_else(|| panic!("no {name}"));
+            c.sample_data.values_as_f32().collect()
+        };
+        (values("spp.Y"), values("depth.Z"))
+    };
+    // Uniform: every pixel got --spp; the depth layer beside it is still the depth.
+    let (spp, depth) = run(&["--spp", "8"]);
+    assert!(spp.iter().all(|&n| n == 8.0), "{spp:?}");
+    assert!(depth.iter().all(|d| d.is_finite() && *d > 0.0));
+    // Adaptive: between the minimum and the most, and not the same everywhere.
+    let (spp, _) = run(&["--spp", "64", "--adaptive-threshold", "0.1", "--min-spp", "4"]);
+    assert!(spp.iter().all(|&n| (4.0..=64.0).contains(&n)), "{spp:?}");
+    assert!(spp.iter().any(|&n| n < 64.0) && spp.iter().any(|&n| n > 4.0), "{spp:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -22,6 +22,8 @@ pub struct Film {
     pub height: u32,
     sum: Vec<[f32; 3]>,
     weight: Vec<f32>,
+    /// Samples that reached each pixel.
+    count: Vec<u32>,
     /// Samples rejected because their value was NaN or infinite.
     pub rejected: u64,
 }
@@ -35,6 +37,7 @@ impl Film {
             height,
             sum: vec![[0.0; 3]; n],
             weight: vec![0.0; n],
+            count: vec![0; n],
             rejected: 0,
         }
     }
@@ -54,6 +57,7 @@ impl Film {
         s[1] += w * l.0.y;
         s[2] += w * l.0.z;
         self.weight[i] += w;
+        self.count[i] += 1;
     }
 
     /// Adds another film's sums into this one at offset (x0, y0) (tiles, or a render of other
@@ -71,6 +75,7 @@ impl Film {
                     self.sum[i][c] += other.sum[j][c];
                 }
                 self.weight[i] += other.weight[j];
+                self.count[i] += other.count[j];
             }
         }
         self.rejected += other.rejected;
@@ -91,6 +96,24 @@ impl Film {
     /// number of samples).
     pub fn weight_sum(&self, x: u32, y: u32) -> f32 {
         self.weight[(y * self.width + x) as usize]
+    }
+
+    /// The number of samples that reached pixel (x, y) (non-finite ones, dropped, not
+    /// counted).
+    pub fn sample_count(&self, x: u32, y: u32) -> u32 {
+        self.count[(y * self.width + x) as usize]
+    }
+
+    /// A film whose pixels hold this film's sample counts (in every channel): the `spp` layer
+    /// of an EXR file, which shows where adaptive sampling spent its samples.
+    pub fn sample_count_image(&self) -> Film {
+        let mut out = Film::new(self.width, self.height);
+        for y in 0..self.height {
+            for x in 0..self.width {
+                out.add_sample(x, y, Spectrum::splat(self.sample_count(x, y) as f32), 1.0);
+            }
+        }
+        out
     }
 
     /// All pixels, row-major.
@@ -129,5 +152,12 @@ mod tests {
         m.merge(&b, 0, 0);
         assert_eq!(m.pixel(1, 0), Spectrum::splat(4.0));
         assert_eq!(m.pixel(0, 0), Spectrum::splat(2.5));
+        // Counts: the samples that reached each pixel, merged; the rejected ones are not.
+        assert_eq!((m.sample_count(0, 0), m.sample_count(1, 0)), (2, 1));
+        let c = m.sample_count_image();
+        assert_eq!(
+            (c.pixel(0, 0), c.pixel(1, 0)),
+            (Spectrum::splat(2.0), Spectrum::splat(1.0))
+        );
     }
 }
