@@ -241,3 +241,18 @@ fn the_spp_layer_shows_where_the_samples_went() {
     assert!(spp.iter().any(|&n| n < 64.0) && spp.iter().any(|&n| n > 4.0), "{spp:?}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn sppm_refuses_adaptive_sampling() {
+    // SPPM's passes each trace a new photon map, so there is no per-pixel estimate to stop on:
+    // the command line says so instead of ignoring the flag.
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/caustic-sphere-area.toml");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lancer"))
+        .args(["render", scene, "--adaptive-threshold", "0.01", "--spp", "1", "-q"])
+        .args(["--width", "8", "--height", "8", "-o"])
+        .arg(std::env::temp_dir().join("lancer-sppm-adaptive.png"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("sppm"), "{err}");
+}
