@@ -8,7 +8,9 @@
 #   bench/trace-ab.sh OLD_BINARY NEW_BINARY ROUNDS [bench-trace arguments...]
 #   bench/trace-ab.sh /tmp/lancer-main target/release/lancer 4 --generate-sphere 7
 #
-# Prints each round's Mrays/s and the ratios NEW / OLD, then their medians.
+# Prints each round's Mrays/s and the ratios NEW / OLD (and whether both built the same tree:
+# same BVH bytes and hit counts), then their medians and range. On the 2-core VM the cores drift
+# apart at times: run an A/A series (a binary against itself) beside any A/B before believing it.
 set -euo pipefail
 if [ $# -lt 3 ]; then
   echo "usage: $0 OLD_BINARY NEW_BINARY ROUNDS [bench-trace arguments...]" >&2
@@ -27,13 +29,25 @@ for i in $(seq "$rounds"); do
 import json, sys
 a, b = (json.loads(open(f).readline()) for f in sys.argv[1:3])
 c, i = "coherent_mrays_per_s", "incoherent_mrays_per_s"
-print(f"old {a[c]:.3f} {a[i]:.3f}  new {b[c]:.3f} {b[i]:.3f}  ratio coherent {b[c] / a[c]:.3f} incoherent {b[i] / a[i]:.3f}")
+same = (a["bvh_bytes"], a["hits_coherent"], a["hits_incoherent"]) == (b["bvh_bytes"], b["hits_coherent"], b["hits_incoherent"])
+print(f"old {a[c]:.3f} {a[i]:.3f}  new {b[c]:.3f} {b[i]:.3f}  ratio coherent {b[c] / a[c]:.3f} incoherent {b[i] / a[i]:.3f}  {'same' if same else 'other'}-tree")
 EOF
 done | tee "$out/rounds"
 python3 - "$out/rounds" <<'EOF'
-import statistics, sys
+import math, statistics, sys
 rows = [line.split() for line in open(sys.argv[1])]
 coh = [float(r[8]) for r in rows]
 inc = [float(r[10]) for r in rows]
 print(f"median ratio new/old: coherent {statistics.median(coh):.3f}, incoherent {statistics.median(inc):.3f}")
+# Rounds swap the cores, so over an even number of rounds the geometric mean cancels a steady
+# speed difference between the two cores (the median does not).
+gm = lambda xs: math.exp(sum(math.log(x) for x in xs) / len(xs))
+print(f"geometric mean new/old: coherent {gm(coh):.3f}, incoherent {gm(inc):.3f}"
+      + ("" if len(rows) % 2 == 0 else " (odd number of rounds: one core counts once more)"))
+print(f"per-round coherent ratios from {min(coh):.3f} to {max(coh):.3f}")
+if all(r[-1] == "same-tree" for r in rows):
+    # The same BVH size and hit counts: the builds made the same tree, so any difference is the
+    # traversal code's or the machine's (on the 2-core VM its cores drift apart: an A/A series of
+    # one binary against itself gave rounds from 0.76 to 1.32).
+    print("both builds made the same tree (BVH bytes and hit counts)")
 EOF
