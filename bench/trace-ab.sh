@@ -1,16 +1,17 @@
 #!/bin/bash
 # A/B comparison of two lancer builds on the `bench-trace` ray sets, robust to the drift of a
 # shared machine: both builds trace at the same time, one thread each, pinned to the two
-# cores (swapped every round), so that whatever slows the machine slows both. On the 2-core
-# development VM, two runs of the same build agree within 1 % this way, where runs one after
-# the other scatter by 10 to 30 %.
+# cores (swapped every round), so that whatever slows the machine slows both. On the Intel VM
+# of the first sessions two runs of the same build agreed within 1 % this way, where runs one
+# after the other scattered by 10 to 30 %; on the AMD VM since then its cores drift apart at
+# times, and an A/A series has ranged from 0.75 to 1.32 per round.
 #
 #   bench/trace-ab.sh OLD_BINARY NEW_BINARY ROUNDS [bench-trace arguments...]
 #   bench/trace-ab.sh /tmp/lancer-main target/release/lancer 4 --generate-sphere 7
 #
 # Prints each round's Mrays/s and the ratios NEW / OLD (and whether both built the same tree:
-# same BVH bytes and hit counts), then their medians and range. On the 2-core VM the cores drift
-# apart at times: run an A/A series (a binary against itself) beside any A/B before believing it.
+# same BVH bytes and hit counts), then their medians, geometric means and range. Run an A/A
+# series (a binary against itself) beside any A/B before believing it.
 set -euo pipefail
 if [ $# -lt 3 ]; then
   echo "usage: $0 OLD_BINARY NEW_BINARY ROUNDS [bench-trace arguments...]" >&2
