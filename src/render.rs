@@ -280,11 +280,10 @@ pub fn render_progressive(
     let threads = pool.current_num_threads();
     loop {
         let elapsed = start.elapsed().as_secs_f64();
-        count = match &active {
-            Some(act) => {
-                let active_pixels = act.iter().filter(|&&x| x).count() as u64;
-                next_adaptive_pass(done, target, elapsed, time_limit, active_pixels, samples)
-            }
+        // Adaptive: the pixels still going (the pass samples them alone).
+        let going = active.as_ref().map(|a| a.iter().filter(|&&x| x).count() as u64);
+        count = match going {
+            Some(going) => next_adaptive_pass(done, target, elapsed, time_limit, going, samples),
             None => next_pass(done, opts.spp, count, elapsed, time_limit, pixels),
         };
         if count == 0 {
@@ -301,12 +300,11 @@ pub fn render_progressive(
         // take up to `opts.spp` (the most the render can still cost), so the fraction never
         // runs ahead and grows as pixels stop (the whole image's spp would sit near its first
         // passes' fraction until the end).
-        let going = active.as_ref().map(|a| a.iter().filter(|&&x| x).count() as f64);
         let pass_progress = |p: Progress| {
             let done = match going {
                 Some(going) => {
-                    let now = samples as f64 + going * count as f64 * p.done;
-                    now / (samples as f64 + going * (opts.spp - before) as f64).max(1.0)
+                    let now = samples as f64 + going as f64 * count as f64 * p.done;
+                    now / (samples as f64 + going as f64 * (opts.spp - before) as f64).max(1.0)
                 }
                 None => (before as f64 + count as f64 * p.done) / opts.spp as f64,
             };
