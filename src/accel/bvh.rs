@@ -8,7 +8,7 @@
 //! [`PrimTest`]) that intersects primitive `i`, so the same code serves the scene's shapes and
 //! each mesh's triangles, monomorphised (no dynamic dispatch).
 
-use super::leaf::Tri4;
+use super::leaf::Tri8;
 use super::wide::{self, Node8, NodeHits, WideRay, WIDTH};
 use crate::math::{Aabb, Ray, Vec3A};
 use std::mem::MaybeUninit;
@@ -64,7 +64,7 @@ pub struct Bvh {
     /// Primitive indices in the order leaves reference them (emptied by [`pack`](super::leaf::pack)).
     pub(crate) order: Vec<u32>,
     /// For triangles: the SIMD blocks the leaves reference once [`pack`](super::leaf::pack)ed (else empty).
-    pub(crate) leaves: Vec<Tri4>,
+    pub(crate) leaves: Vec<Tri8>,
 }
 
 /// Entries of the traversal stack: each wide node visited pushes at most seven more than it
@@ -134,14 +134,14 @@ impl<F: FnMut(u32, u32, f32) -> bool> LeafAny for F {
 struct LeafPrefetch {
     /// The first block (dangling when there are none: hierarchies of other primitives, whose
     /// count fields never have the flag; prefetches never fault anyway).
-    base: *const Tri4,
+    base: *const Tri8,
 }
 
 impl LeafPrefetch {
-    /// Cache lines prefetched: the first two blocks (2 × 160 bytes lie within six lines from
-    /// the line where the first starts, whatever its alignment). On the incoherent rays of the
-    /// generated sphere, 3, 5 and 6 lines were within noise of each other (+6 to +12 %).
-    const LINES: usize = 6;
+    /// Cache lines prefetched: the first block (a 64-aligned [`Tri8`] is five lines), a whole
+    /// leaf of up to eight triangles. With blocks of four, 3, 5 and 6 lines were within noise of
+    /// each other on the incoherent rays of the generated sphere (+6 to +12 %).
+    const LINES: usize = 5;
 
     #[inline(always)]
     fn of(bvh: &Bvh) -> Self {

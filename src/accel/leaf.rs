@@ -1,11 +1,12 @@
 //! Triangle leaves pre-gathered for SIMD tests, after Embree's `Triangle4` (Wald et al. 2014,
-//! "Embree: A Kernel Framework for Efficient CPU Ray Tracing"): the vertices of four triangles
-//! of one leaf stored as structure of arrays, so that a leaf costs no index indirection and no
-//! scattered vertex loads, and four (two blocks: eight, with AVX2) triangles are tested at
-//! once with the watertight test of Woop, Benthin & Wald 2013 done lane-wise (`tri_simd.rs`).
+//! "Embree: A Kernel Framework for Efficient CPU Ray Tracing"), eight lanes wide: the vertices
+//! of up to eight triangles of one leaf stored as structure of arrays, so that a leaf costs no
+//! index indirection and no scattered vertex loads, and its triangles are tested at once (one
+//! AVX2 register per coordinate, or two SSE halves) with the watertight test of Woop, Benthin
+//! & Wald 2013 done lane-wise (`tri_simd.rs`).
 //!
 //! [`pack`] rewrites the leaf children of a [`Bvh`]'s wide nodes so that `child` is the index
-//! of the leaf's first [`Tri4`] block in `Bvh::leaves` and `count` its number of blocks;
+//! of the leaf's first [`Tri8`] block in `Bvh::leaves` and `count` its number of blocks;
 //! every leaf starts a new block (its last block is padded with NaN triangles,
 //! which never hit). The primitive order is then no longer needed and is dropped.
 
@@ -15,30 +16,33 @@ use super::Bvh;
 use crate::math::{Ray, Vec2, Vec3A};
 use crate::shape::{Triangle, TriangleRay};
 
-/// Triangles that one leaf test takes at once: two [`Tri4`] blocks in AVX2 registers (one
-/// block, four lanes, costs about as much). Triangle hierarchies are built with this block
+/// Triangles that one leaf test takes at once: one [`Tri8`] block in AVX2 registers (four
+/// lanes cost about as much). Triangle hierarchies are built with this block
 /// size ([`Bvh::build_blocked`]), so the SAH costs a leaf of up to eight triangles as one test
 /// and no longer bins or splits such nodes. Against blocks of four (1.5 blocks per leaf on
 /// average), best of 4 interleaved runs on 1 thread: generated sphere coherent +3.5 %, dragon
 /// coherent +3.5 % and incoherent +4.5 %, builds 14 % faster.
 pub const LEAF_TRIANGLES: u32 = 8;
 
-/// Four triangles in SIMD layout (Embree's `Triangle4`, without precomputed edges: the
-/// watertight test needs the vertices themselves).
+/// Eight triangles in SIMD layout (Embree's `Triangle4` eight lanes wide, without precomputed
+/// edges: the watertight test needs the vertices themselves). Each coordinate lane is one
+/// aligned AVX2 load (or two SSE loads); a block is five cache lines (320 bytes, 64-aligned).
+/// Before, a leaf of up to eight triangles was two blocks of four, whose lanes AVX2 loaded
+/// as two halves joined in a register: a load and an insert more per coordinate lane.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(C, align(16))]
-pub struct Tri4 {
+#[repr(C, align(64))]
+pub struct Tri8 {
     /// Vertex coordinates: `p[vertex][axis][lane]`; NaN in padding lanes.
-    pub p: [[[f32; 4]; 3]; 3],
-    /// The triangle of each lane (`u32::MAX` in padding lanes).
-    pub prim: [u32; 4],
+    pub p: [[[f32; 8]; 3]; 3],
+    /// The triangle of each lane (`u32::MAX` in padding lanes, which come after the others).
+    pub prim: [u32; 8],
 }
 
-impl Tri4 {
+impl Tri8 {
     /// A block of padding (NaN vertices never hit).
-    pub const PADDING: Tri4 = Tri4 {
-        p: [[[f32::NAN; 4]; 3]; 3],
-        prim: [u32::MAX; 4],
+    pub const PADDING: Tri8 = Tri8 {
+        p: [[[f32::NAN; 8]; 3]; 3],
+        prim: [u32::MAX; 8],
     };
 
     /// The triangle in `lane`.
@@ -69,7 +73,7 @@ pub struct LeafHit {
     pub prim: u32,
 }
 
-/// Gathers the triangles of every leaf of `bvh` into [`Tri4`] blocks in `Bvh::leaves` (in
+/// Gathers the triangles of every leaf of `bvh` into [`Tri8`] blocks in `Bvh::leaves` (in
 /// the order of the nodes, so that the leaves of one node lie side by side in memory), points
 /// the leaf children at them and drops `Bvh::order`. `triangle(prim)` gives the vertices of
 /// primitive `prim`. The blocks are written once, in parallel (no serial pre-fill).
@@ -82,18 +86,18 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
         for lane in 0..super::WIDTH {
             if n.count[lane] & INTERIOR == 0 {
                 leaves.push((i as u32, lane as u8, total));
-                total += n.count[lane].div_ceil(4);
+                total += n.count[lane].div_ceil(8);
             }
         }
     }
-    let mut blocks: Vec<Tri4> = Vec::with_capacity(total as usize);
+    let mut blocks: Vec<Tri8> = Vec::with_capacity(total as usize);
     super::huge_pages::advise(&mut blocks);
     let mut rest = &mut blocks.spare_capacity_mut()[..total as usize];
     let mut jobs = Vec::with_capacity(leaves.len());
     for &(node, lane, _) in &leaves {
         let n = &bvh.nodes[node as usize];
         let (first, count) = (n.child[lane as usize], n.count[lane as usize]);
-        let (mine, tail) = rest.split_at_mut(count.div_ceil(4) as usize);
+        let (mine, tail) = rest.split_at_mut(count.div_ceil(8) as usize);
         rest = tail;
         jobs.push((first, count, mine));
     }
@@ -102,9 +106,9 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
         .with_min_len(1024)
         .for_each(|(first, count, mine)| {
             for (k, slot) in mine.iter_mut().enumerate() {
-                let mut block = Tri4::PADDING;
-                for lane in 0..4 {
-                    let i = 4 * k as u32 + lane as u32;
+                let mut block = Tri8::PADDING;
+                for lane in 0..8 {
+                    let i = 8 * k as u32 + lane as u32;
                     if i < count {
                         let prim = order[(first + i) as usize];
                         block.set(lane, prim, triangle(prim));
@@ -119,7 +123,7 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
     for &(node, lane, start) in &leaves {
         let n = &mut bvh.nodes[node as usize];
         n.child[lane as usize] = start;
-        n.count[lane as usize] = n.count[lane as usize].div_ceil(4);
+        n.count[lane as usize] = n.count[lane as usize].div_ceil(8);
     }
     // Interior children with leaves of their own: the first of their blocks, for traversal
     // to prefetch with the child. Children without (whose blocks would be those of some node
@@ -166,13 +170,13 @@ pub fn closest(bvh: &Bvh, ray: &Ray, t_max: f32) -> Option<LeafHit> {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn closest_avx2(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> Option<LeafHit> {
+fn closest_avx2(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> Option<LeafHit> {
     closest_with::<true>(bvh, blocks, ray, t_max)
 }
 
 /// The traversal, monomorphised for the AVX2 (`WIDE`) and baseline leaf tests.
 #[inline(always)]
-fn closest_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> Option<LeafHit> {
+fn closest_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> Option<LeafHit> {
     let mut leaves = Leaves::<WIDE>::new(blocks, ray);
     bvh.closest_leaves_with::<WIDE, _>(ray, t_max, &mut leaves);
     leaves.best
@@ -181,7 +185,7 @@ fn closest_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: 
 /// The leaf tests of the triangle queries, compiled into the traversal loop (see
 /// [`LeafClosest`](super::bvh::LeafClosest)): `WIDE` as in [`tri_simd::closest_in`].
 struct Leaves<'a, const WIDE: bool> {
-    blocks: &'a [Tri4],
+    blocks: &'a [Tri8],
     tr: TriangleRay,
     sr: SimdRay,
     /// The closest hit so far.
@@ -191,7 +195,7 @@ struct Leaves<'a, const WIDE: bool> {
 impl<'a, const WIDE: bool> Leaves<'a, WIDE> {
     /// The tests of `ray` against `blocks`, no hit yet.
     #[inline(always)]
-    fn new(blocks: &'a [Tri4], ray: &Ray) -> Self {
+    fn new(blocks: &'a [Tri8], ray: &Ray) -> Self {
         let tr = TriangleRay::new(ray);
         Self {
             blocks,
@@ -236,12 +240,12 @@ pub fn any(bvh: &Bvh, ray: &Ray, t_max: f32) -> bool {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn any_avx2(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> bool {
+fn any_avx2(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> bool {
     any_with::<true>(bvh, blocks, ray, t_max)
 }
 
 #[inline(always)]
-fn any_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32) -> bool {
+fn any_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> bool {
     let mut leaves = Leaves::<WIDE>::new(blocks, ray);
     bvh.any_leaves_with::<WIDE, _>(ray, t_max, &mut leaves)
 }
@@ -250,7 +254,7 @@ fn any_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri4], ray: &Ray, t_max: f32)
 /// leaf fields name primitives, not blocks: the unchecked block ranges of [`leaf_blocks`]
 /// rely on this check). A packed hierarchy, or one without nodes, has no primitive order.
 #[inline]
-fn packed_blocks(bvh: &Bvh) -> &[Tri4] {
+fn packed_blocks(bvh: &Bvh) -> &[Tri8] {
     assert!(
         bvh.order.is_empty(),
         "the triangle queries need a hierarchy packed by leaf::pack"
@@ -260,7 +264,7 @@ fn packed_blocks(bvh: &Bvh) -> &[Tri4] {
 
 /// The `count` blocks of a leaf child from block `first` on (its `child` and `count` fields).
 #[inline(always)]
-fn leaf_blocks(blocks: &[Tri4], first: u32, count: u32) -> &[Tri4] {
+fn leaf_blocks(blocks: &[Tri8], first: u32, count: u32) -> &[Tri8] {
     let range = first as usize..first as usize + count as usize;
     debug_assert!(range.end <= blocks.len());
     // SAFETY: `pack` wrote every leaf child's fields to name a range of the blocks it wrote,
@@ -320,7 +324,7 @@ mod tests {
         seen.sort_unstable();
         assert_eq!(seen, (0..1000).collect::<Vec<_>>());
         for b in blocks {
-            for lane in 0..4 {
+            for lane in 0..8 {
                 if b.prim[lane] == u32::MAX {
                     assert!(b.p.iter().flatten().all(|a| a[lane].is_nan()));
                 } else {

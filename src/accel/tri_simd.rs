@@ -1,6 +1,6 @@
 //! The watertight ray/triangle test of Woop, Benthin & Wald 2013 ("Watertight Ray/Triangle
-//! Intersection"), done lane-wise on [`Tri4`] blocks: four triangles per SSE register, or two
-//! blocks (eight triangles) per AVX2 register. The axis permutation and the shear depend only
+//! Intersection"), done lane-wise on [`Tri8`] blocks: eight triangles per AVX2 register, or
+//! four per SSE register (a block in two halves). The axis permutation and the shear depend only
 //! on the ray, so they are the same for all lanes: each sheared coordinate is one load of a
 //! whole coordinate lane, one subtraction and one multiply-subtract.
 //!
@@ -10,7 +10,7 @@
 //! edge function rounds to exactly zero (the ray goes through an edge or a vertex, where the
 //! scalar test redoes it in f64 and applies its top-left rule) are handed to the scalar test.
 
-use super::leaf::{LeafHit, Tri4};
+use super::leaf::{LeafHit, Tri8};
 use crate::shape::TriangleRay;
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
@@ -48,37 +48,33 @@ impl SimdRay {
 }
 
 /// The closest hit in the blocks of one leaf (consecutive blocks), shrinking t_max block by
-/// block; `WIDE` tests two blocks at a time with AVX2 (only call it with `WIDE` from code
-/// compiled for AVX2).
+/// block; `WIDE` tests a block at once with AVX2 (only call it with `WIDE` from code compiled
+/// for AVX2), otherwise in two SSE halves.
 #[inline(always)]
 pub fn closest_in<const WIDE: bool>(
-    blocks: &[Tri4],
+    blocks: &[Tri8],
     tr: &TriangleRay,
     sr: &SimdRay,
     mut t_max: f32,
 ) -> Option<LeafHit> {
     let mut best = None;
-    let mut i = 0;
-    while i < blocks.len() {
+    for b in blocks {
         let h;
         #[cfg(target_arch = "x86_64")]
         {
-            if WIDE && i + 1 < blocks.len() {
+            h = if WIDE {
                 // SAFETY: `WIDE` is only set in functions compiled for AVX2, called after
                 // run-time detection (see `leaf::closest`).
-                h = unsafe { closest8_avx2(&blocks[i], &blocks[i + 1], tr, sr, t_max) };
-                i += 2;
+                unsafe { closest8_avx2(b, tr, sr, t_max) }
             } else {
                 // SAFETY: SSE2 is part of the x86-64 baseline.
-                h = unsafe { closest4_sse(&blocks[i], tr, sr, t_max) };
-                i += 1;
-            }
+                unsafe { closest8_sse(b, tr, sr, t_max) }
+            };
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
             let _ = sr;
-            h = closest4_scalar(&blocks[i], tr, t_max);
-            i += 1;
+            h = closest8_scalar(b, tr, t_max);
         }
         if let Some(h) = h {
             t_max = h.t;
@@ -90,32 +86,26 @@ pub fn closest_in<const WIDE: bool>(
 
 /// True when a triangle of the leaf's blocks is hit with 0 < t < t_max.
 #[inline(always)]
-pub fn any_in<const WIDE: bool>(blocks: &[Tri4], tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> bool {
-    let mut i = 0;
-    while i < blocks.len() {
+pub fn any_in<const WIDE: bool>(blocks: &[Tri8], tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> bool {
+    for b in blocks {
         #[cfg(target_arch = "x86_64")]
         {
-            if WIDE && i + 1 < blocks.len() {
-                // SAFETY: as in `closest_in`.
-                if unsafe { any8_avx2(&blocks[i], &blocks[i + 1], tr, sr, t_max) } {
-                    return true;
-                }
-                i += 2;
-                continue;
+            // SAFETY: as in `closest_in`.
+            if WIDE && unsafe { any8_avx2(b, tr, sr, t_max) } {
+                return true;
             }
             // SAFETY: SSE2 is part of the x86-64 baseline.
-            if unsafe { any4_sse(&blocks[i], tr, sr, t_max) } {
+            if !WIDE && unsafe { any8_sse(b, tr, sr, t_max) } {
                 return true;
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
             let _ = sr;
-            if closest4_scalar(&blocks[i], tr, t_max).is_some() {
+            if closest8_scalar(b, tr, t_max).is_some() {
                 return true;
             }
         }
-        i += 1;
     }
     false
 }
@@ -124,9 +114,9 @@ pub fn any_in<const WIDE: bool>(blocks: &[Tri4], tr: &TriangleRay, sr: &SimdRay,
 /// the tests' reference).
 #[inline]
 #[cfg_attr(all(target_arch = "x86_64", not(test)), allow(dead_code))]
-pub fn closest4_scalar(b: &Tri4, tr: &TriangleRay, mut t_max: f32) -> Option<LeafHit> {
+pub fn closest8_scalar(b: &Tri8, tr: &TriangleRay, mut t_max: f32) -> Option<LeafHit> {
     let mut best = None;
-    for lane in 0..4 {
+    for lane in 0..8 {
         if b.prim[lane] == u32::MAX {
             continue;
         }
@@ -145,9 +135,9 @@ pub fn closest4_scalar(b: &Tri4, tr: &TriangleRay, mut t_max: f32) -> Option<Lea
 /// The scalar test on the lanes of `lanes` (bit i: lane i of block `b`), merged into `best`.
 #[cold]
 #[inline(never)]
-fn scalar_lanes(b: &Tri4, lanes: u32, tr: &TriangleRay, t_max: f32, best: Option<LeafHit>) -> Option<LeafHit> {
+fn scalar_lanes(b: &Tri8, lanes: u32, tr: &TriangleRay, t_max: f32, best: Option<LeafHit>) -> Option<LeafHit> {
     let mut best = best;
-    for lane in 0..4 {
+    for lane in 0..8 {
         if lanes & (1 << lane) == 0 || b.prim[lane] == u32::MAX {
             continue;
         }
@@ -189,9 +179,10 @@ struct Lanes<const N: usize> {
 
 #[cfg(target_arch = "x86_64")]
 impl<const N: usize> Lanes<N> {
-    /// The nearest accepted lane (the lowest among equals), then the scalar lanes.
+    /// The nearest accepted lane (the lowest among equals), then the scalar lanes; the lanes
+    /// are those of block `b` from lane `first` on (4 for an SSE test of its upper half).
     #[inline(always)]
-    fn resolve(&self, blocks: [&Tri4; 2], tr: &TriangleRay, t_max: f32) -> Option<LeafHit> {
+    fn resolve(&self, b: &Tri8, first: usize, tr: &TriangleRay, t_max: f32) -> Option<LeafHit> {
         let mut best: Option<(f32, usize)> = None;
         let mut bits = self.hit;
         while bits != 0 {
@@ -201,51 +192,65 @@ impl<const N: usize> Lanes<N> {
                 best = Some((self.t[lane], lane));
             }
         }
-        let mut hit = best.map(|(t, lane)| LeafHit {
+        let hit = best.map(|(t, lane)| LeafHit {
             t,
             uv: crate::math::Vec2::new(self.b1[lane], self.b2[lane]),
-            prim: blocks[lane / 4].prim[lane % 4],
+            prim: b.prim[first + lane],
         });
         if self.zero != 0 {
-            for (k, b) in blocks.iter().enumerate().take(N / 4) {
-                let lanes = (self.zero >> (4 * k)) & 0xF;
-                if lanes != 0 {
-                    hit = scalar_lanes(b, lanes, tr, t_max, hit);
-                }
-            }
+            return scalar_lanes(b, self.zero << first, tr, t_max, hit);
         }
         hit
     }
 }
 
-/// Lane-wise watertight test of one block with SSE: the closest hit in it.
+/// Lane-wise watertight test of one block in two SSE halves: the closest hit in it (the upper
+/// half only when it holds triangles).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn closest4_sse(b: &Tri4, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> Option<LeafHit> {
-    let l = lanes4_sse(b, sr, t_max);
-    if l.hit | l.zero == 0 {
-        return None;
+unsafe fn closest8_sse(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> Option<LeafHit> {
+    let mut best = None;
+    let mut t_max = t_max;
+    for first in [0, 4] {
+        if first == 4 && b.prim[4] == u32::MAX {
+            break;
+        }
+        let l = lanes4_sse_impl(b, first, sr, t_max);
+        if l.hit | l.zero != 0 {
+            if let Some(h) = l.lanes().resolve(b, first, tr, t_max) {
+                t_max = h.t;
+                best = Some(h);
+            }
+        }
     }
-    l.lanes().resolve([b, b], tr, t_max)
+    best
 }
 
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn any4_sse(b: &Tri4, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> bool {
-    let l = lanes4_sse(b, sr, t_max);
-    l.hit != 0 || (l.zero != 0 && scalar_lanes(b, l.zero, tr, t_max, None).is_some())
+unsafe fn any8_sse(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> bool {
+    for first in [0, 4] {
+        if first == 4 && b.prim[4] == u32::MAX {
+            break;
+        }
+        let l = lanes4_sse_impl(b, first, sr, t_max);
+        if l.hit != 0 || (l.zero != 0 && scalar_lanes(b, l.zero << first, tr, t_max, None).is_some()) {
+            return true;
+        }
+    }
+    false
 }
 
 /// The lane-wise test itself, one instantiation per register width: `$v` is the vector type,
-/// `$load(block, vertex, axis)` loads a coordinate lane, and the remaining names are that
-/// width's intrinsics.
+/// `$load(block, first, vertex, axis)` loads a coordinate lane from lane `first` on, and the
+/// remaining names are that width's intrinsics.
 macro_rules! lane_test {
     ($name:ident, $n:literal, $feature:literal, $v:ty, $load:expr, $set1:ident, $sub:ident, $mul:ident, $add:ident,
      $div:ident, $and:ident, $or:ident, $eq:expr, $gt:expr, $lt:expr, $movemask:ident, $store:ident) => {
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = $feature)]
         #[inline]
-        fn $name(blocks: [&Tri4; 2], sr: &SimdRay, t_max: f32) -> Raw<$v> {
+        fn $name(b: &Tri8, first: usize, sr: &SimdRay, t_max: f32) -> Raw<$v> {
             let load = $load;
             let (eq, gt, lt) = ($eq, $gt, $lt);
             let [kx, ky, kz] = sr.axes;
@@ -253,9 +258,9 @@ macro_rules! lane_test {
             let (sx, sy, sz) = ($set1(sr.s[0]), $set1(sr.s[1]), $set1(sr.s[2]));
             // The vertex in the sheared ray space: (x − sx·z, y − sy·z, sz·z) of q = p − o.
             let shear = |k: usize| -> ($v, $v, $v) {
-                let qx = $sub(load(blocks, k, kx), ox);
-                let qy = $sub(load(blocks, k, ky), oy);
-                let qz = $sub(load(blocks, k, kz), oz);
+                let qx = $sub(load(b, first, k, kx), ox);
+                let qy = $sub(load(b, first, k, ky), oy);
+                let qz = $sub(load(b, first, k, kz), oz);
                 ($sub(qx, $mul(sx, qz)), $sub(qy, $mul(sy, qz)), $mul(sz, qz))
             };
             let (ax, ay, az) = shear(0);
@@ -328,9 +333,13 @@ lane_test!(
     4,
     "sse2",
     __m128,
-    // SAFETY (all closures): `p[k][axis]` is an aligned [f32; 4]; k is 0, 1 or 2 and axis one
-    // of `SimdRay::axes`, a permutation of 0, 1, 2.
-    |b: [&Tri4; 2], k: usize, axis: usize| unsafe { _mm_load_ps(b[0].p[k].get_unchecked(axis).as_ptr()) },
+    // SAFETY (both closures): `p[k][axis]` is an [f32; 8] aligned to 32 bytes (`Tri8` is
+    // 64-aligned, its rows 32 bytes), and `first` is 0 or 4; k is 0, 1 or 2 and axis one of
+    // `SimdRay::axes`, a permutation of 0, 1, 2.
+    |b: &Tri8, first: usize, k: usize, axis: usize| unsafe {
+        debug_assert!(first == 0 || first == 4);
+        _mm_load_ps(b.p[k].get_unchecked(axis).as_ptr().add(first))
+    },
     _mm_set1_ps,
     _mm_sub_ps,
     _mm_mul_ps,
@@ -350,12 +359,7 @@ lane_test!(
     8,
     "avx2,fma",
     __m256,
-    |b: [&Tri4; 2], k: usize, axis: usize| unsafe {
-        _mm256_insertf128_ps::<1>(
-            _mm256_castps128_ps256(_mm_load_ps(b[0].p[k].get_unchecked(axis).as_ptr())),
-            _mm_load_ps(b[1].p[k].get_unchecked(axis).as_ptr()),
-        )
-    },
+    |b: &Tri8, _first: usize, k: usize, axis: usize| unsafe { _mm256_load_ps(b.p[k].get_unchecked(axis).as_ptr()) },
     _mm256_set1_ps,
     _mm256_sub_ps,
     _mm256_mul_ps,
@@ -370,32 +374,24 @@ lane_test!(
     _mm256_storeu_ps
 );
 
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn lanes4_sse(b: &Tri4, sr: &SimdRay, t_max: f32) -> Raw<__m128> {
-    lanes4_sse_impl([b, b], sr, t_max)
-}
-
-/// Two blocks with AVX2: the closest hit in them.
+/// One block with AVX2: the closest hit in it.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn closest8_avx2(b0: &Tri4, b1: &Tri4, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> Option<LeafHit> {
-    let l = lanes8_avx2_impl([b0, b1], sr, t_max);
+fn closest8_avx2(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> Option<LeafHit> {
+    let l = lanes8_avx2_impl(b, 0, sr, t_max);
     if l.hit | l.zero == 0 {
         return None;
     }
-    l.lanes().resolve([b0, b1], tr, t_max)
+    l.lanes().resolve(b, 0, tr, t_max)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn any8_avx2(b0: &Tri4, b1: &Tri4, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> bool {
-    let l = lanes8_avx2_impl([b0, b1], sr, t_max);
-    l.hit != 0
-        || (l.zero & 0xF != 0 && scalar_lanes(b0, l.zero & 0xF, tr, t_max, None).is_some())
-        || (l.zero >> 4 != 0 && scalar_lanes(b1, l.zero >> 4, tr, t_max, None).is_some())
+fn any8_avx2(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> bool {
+    let l = lanes8_avx2_impl(b, 0, sr, t_max);
+    l.hit != 0 || (l.zero != 0 && scalar_lanes(b, l.zero, tr, t_max, None).is_some())
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
@@ -404,8 +400,8 @@ mod tests {
     use crate::math::{Ray, Vec3A};
     use crate::sampling::Rng;
 
-    fn random_block(rng: &mut Rng, lanes: usize) -> Tri4 {
-        let mut b = Tri4::PADDING;
+    fn random_block(rng: &mut Rng, lanes: usize) -> Tri8 {
+        let mut b = Tri8::PADDING;
         for lane in 0..lanes {
             let c = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - Vec3A::ONE;
             for k in 0..3 {
@@ -418,17 +414,17 @@ mod tests {
         b
     }
 
-    /// SSE and AVX2 lanes give bit-identical hits to the scalar test, block by block,
-    /// including rays through shared vertices (edge functions of exactly zero).
+    /// SSE halves and AVX2 blocks give the hits of the scalar test on each lane in turn,
+    /// including rays through shared vertices (edge functions of exactly zero, which go to
+    /// the scalar test), for blocks of one to eight triangles.
     #[test]
     fn sse_and_avx2_blocks_match_the_scalar_test() {
         let mut rng = Rng::new(77, 3);
-        let (mut hits, mut on_edge) = (0, 0);
+        let (mut hits, mut on_edge, mut upper) = (0, 0, 0);
         for i in 0..20_000 {
-            let b0 = random_block(&mut rng, 1 + i % 4);
-            let b1 = random_block(&mut rng, 1 + (i / 4) % 4);
+            let b = random_block(&mut rng, 1 + i % 8);
             let o = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 6.0 - Vec3A::splat(3.0);
-            let t0 = b0.triangle(0);
+            let t0 = b.triangle(i % (1 + i % 8));
             let d = if i % 5 == 0 {
                 (t0.p[1] - o).normalize()
             } else if i % 5 == 1 {
@@ -440,29 +436,31 @@ mod tests {
             let tr = TriangleRay::new(&ray);
             let sr = SimdRay::new(&tr);
             let t_max = if i % 3 == 0 { rng.uniform() * 4.0 } else { f32::INFINITY };
-            let expected = closest4_scalar(&b0, &tr, t_max);
-            // SAFETY: SSE2 is baseline.
-            let sse = unsafe { closest4_sse(&b0, &tr, &sr, t_max) };
-            assert_eq!(sse, expected, "ray {i}");
-            assert_eq!(unsafe { any4_sse(&b0, &tr, &sr, t_max) }, expected.is_some());
-            hits += expected.is_some() as u32;
-            // SAFETY: SSE2 is baseline.
-            on_edge += (unsafe { lanes4_sse(&b0, &sr, t_max) }.zero != 0) as u32;
-            if has_avx2() {
-                let t_max1 = expected.map_or(t_max, |h| h.t);
-                let expected2 = closest4_scalar(&b1, &tr, t_max1).or(expected);
-                // SAFETY: AVX2 and FMA were detected.
-                let avx = unsafe { closest8_avx2(&b0, &b1, &tr, &sr, t_max) };
-                let near = |h: Option<LeafHit>| h.map(|h| h.t);
-                assert_eq!(near(avx), near(expected2), "ray {i}");
-                if avx.is_some() && avx != expected2 {
-                    // Only an exact tie between the blocks may pick the other triangle.
-                    panic!("ray {i}: {avx:?} vs {expected2:?}");
+            let expected = closest8_scalar(&b, &tr, t_max);
+            // Hits at exactly the same distance may pick another triangle (the vector lanes'
+            // lowest before the scalar lanes); anything else must be the same hit.
+            let same = |got: Option<LeafHit>, what: &str| {
+                assert_eq!(got.map(|h| h.t), expected.map(|h| h.t), "{what}, ray {i}");
+                if got != expected {
+                    let (g, e) = (got.unwrap(), expected.unwrap());
+                    assert!(g.prim != e.prim, "{what}, ray {i}: {g:?} vs {e:?}");
                 }
-                assert_eq!(unsafe { any8_avx2(&b0, &b1, &tr, &sr, t_max) }, expected2.is_some());
+            };
+            // SAFETY: SSE2 is baseline.
+            same(unsafe { closest8_sse(&b, &tr, &sr, t_max) }, "SSE");
+            assert_eq!(unsafe { any8_sse(&b, &tr, &sr, t_max) }, expected.is_some(), "ray {i}");
+            hits += expected.is_some() as u32;
+            upper += expected.is_some_and(|h| h.prim >= 4 * 7) as u32;
+            // SAFETY: SSE2 is baseline.
+            on_edge += (unsafe { lanes4_sse_impl(&b, 0, &sr, t_max) }.zero != 0) as u32;
+            if has_avx2() {
+                // SAFETY: AVX2 and FMA were detected.
+                same(unsafe { closest8_avx2(&b, &tr, &sr, t_max) }, "AVX2");
+                assert_eq!(unsafe { any8_avx2(&b, &tr, &sr, t_max) }, expected.is_some(), "ray {i}");
             }
         }
         assert!(hits > 2000, "the test must hit something: {hits}");
+        assert!(upper > 500, "the test must hit the upper half's lanes: {upper}");
         assert!(on_edge > 100, "the test must go through vertices: {on_edge}");
     }
 }
