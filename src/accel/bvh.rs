@@ -239,7 +239,7 @@ impl Bvh {
         #[cfg(target_arch = "x86_64")]
         {
             // SAFETY: `AVX2` is only set in code compiled for AVX2, after run-time detection.
-            unsafe { self.closest_leaves_float_avx2(&r, t_max, leaf) }
+            unsafe { self.closest_leaves_float_avx2(ray, t_max, leaf) }
         }
         #[cfg(not(target_arch = "x86_64"))]
         self.closest_leaves_in::<false, false, F>(&r, t_max, leaf)
@@ -251,8 +251,8 @@ impl Bvh {
     #[cold]
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
-    fn closest_leaves_float_avx2<F: LeafClosest>(&self, r: &WideRay, t_max: f32, leaf: F) -> f32 {
-        self.closest_leaves_in::<true, false, F>(r, t_max, leaf)
+    fn closest_leaves_float_avx2<F: LeafClosest>(&self, ray: &Ray, t_max: f32, leaf: F) -> f32 {
+        self.closest_leaves_in::<true, false, F>(&WideRay::new(ray), t_max, leaf)
     }
 
     /// The loop of [`Bvh::closest_leaves_with`], with the node test's order chosen by `INT`
@@ -429,7 +429,7 @@ impl Bvh {
         #[cfg(target_arch = "x86_64")]
         {
             // SAFETY: `AVX2` is only set in code compiled for AVX2, after run-time detection.
-            unsafe { self.any_leaves_float_avx2(&r, t_max, leaf) }
+            unsafe { self.any_leaves_float_avx2(ray, t_max, leaf) }
         }
         #[cfg(not(target_arch = "x86_64"))]
         self.any_leaves_in::<false, false, F>(&r, t_max, leaf)
@@ -440,8 +440,8 @@ impl Bvh {
     #[cold]
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
-    fn any_leaves_float_avx2<F: LeafAny>(&self, r: &WideRay, t_max: f32, leaf: F) -> bool {
-        self.any_leaves_in::<true, false, F>(r, t_max, leaf)
+    fn any_leaves_float_avx2<F: LeafAny>(&self, ray: &Ray, t_max: f32, leaf: F) -> bool {
+        self.any_leaves_in::<true, false, F>(&WideRay::new(ray), t_max, leaf)
     }
 
     /// The loop of [`Bvh::any_leaves_with`], with the node test's order chosen by `INT`.
