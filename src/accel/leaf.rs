@@ -155,17 +155,35 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
 /// the block's lowest lane wins. Uses AVX2 (eight triangles per test) where the CPU has it,
 /// detected at run time, SSE elsewhere on x86-64, scalar tests on other targets. Panics when
 /// `bvh` was not packed.
+///
+/// Where the CPU also has AVX-512 (F and VL), the same AVX2 code runs compiled with it: the
+/// same operations on the same 256-bit vectors, so the same hits, but with 32 vector
+/// registers instead of 16, so that the traversal loop keeps the ray's broadcast constants
+/// (node and triangle tests together need about 15) in registers instead of spilling them.
+/// In one process alternating the two (30 rounds each, AMD Zen 4, 1 thread, a slow phase of
+/// the machine): coherent rays +3.8 % (generated sphere) and +6.1 % (dragon), incoherent
+/// +4.2 % and +3.6 % (medians of the paired ratios; 1 to 3 % on the same machine earlier).
 #[inline]
 pub fn closest(bvh: &Bvh, ray: &Ray, t_max: f32) -> Option<LeafHit> {
     let blocks = packed_blocks(bvh);
     #[cfg(target_arch = "x86_64")]
     {
+        if tri_simd::has_avx512() {
+            // SAFETY: the CPU supports AVX-512 F and VL, AVX2 and FMA (checked at run time).
+            return unsafe { closest_avx512(bvh, blocks, ray, t_max) };
+        }
         if tri_simd::has_avx2() {
             // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
             return unsafe { closest_avx2(bvh, blocks, ray, t_max) };
         }
     }
     closest_with::<false>(bvh, blocks, ray, t_max)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+fn closest_avx512(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> Option<LeafHit> {
+    closest_with::<true>(bvh, blocks, ray, t_max)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -224,18 +242,28 @@ impl<const WIDE: bool> super::bvh::LeafAny for &mut Leaves<'_, WIDE> {
 
 /// True when any triangle of a [`pack`]ed hierarchy is hit with 0 < t < t_max (shadow rays);
 /// the same answer as [`Triangle::intersect_prepared`] on each triangle. Panics when `bvh`
-/// was not packed.
+/// was not packed. Chooses its code as [`closest`] does.
 #[inline]
 pub fn any(bvh: &Bvh, ray: &Ray, t_max: f32) -> bool {
     let blocks = packed_blocks(bvh);
     #[cfg(target_arch = "x86_64")]
     {
+        if tri_simd::has_avx512() {
+            // SAFETY: the CPU supports AVX-512 F and VL, AVX2 and FMA (checked at run time).
+            return unsafe { any_avx512(bvh, blocks, ray, t_max) };
+        }
         if tri_simd::has_avx2() {
             // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
             return unsafe { any_avx2(bvh, blocks, ray, t_max) };
         }
     }
     any_with::<false>(bvh, blocks, ray, t_max)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+fn any_avx512(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> bool {
+    any_with::<true>(bvh, blocks, ray, t_max)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -415,6 +443,13 @@ mod tests {
                 prop_assert_eq!(closest_with::<false>(&bvh, blocks, &ray, t_max), expected);
                 prop_assert_eq!(super::any(&bvh, &ray, t_max), expected.is_some());
                 prop_assert_eq!(super::any_with::<false>(&bvh, blocks, &ray, t_max), expected.is_some());
+                // The AVX2 code also where `closest` and `any` chose its AVX-512 build.
+                #[cfg(target_arch = "x86_64")]
+                if tri_simd::has_avx2() {
+                    // SAFETY: AVX2 and FMA were detected.
+                    prop_assert_eq!(unsafe { closest_avx2(&bvh, blocks, &ray, t_max) }, expected);
+                    prop_assert_eq!(unsafe { any_avx2(&bvh, blocks, &ray, t_max) }, expected.is_some());
+                }
             }
         }
     }

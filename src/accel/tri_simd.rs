@@ -22,6 +22,14 @@ pub fn has_avx2() -> bool {
     is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
 }
 
+/// True when the CPU also has AVX-512 F and VL (detected once, then a cached flag): the
+/// triangle queries then run the AVX2 code compiled with them (see `leaf::closest`).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub fn has_avx512() -> bool {
+    has_avx2() && is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512vl")
+}
+
 /// The per-ray constants of the lane-wise test: permuted origin and shear.
 #[derive(Clone, Copy, Debug)]
 pub struct SimdRay {
