@@ -265,10 +265,17 @@ macro_rules! lane_test {
             let (ox, oy, oz) = ($set1(sr.o[0]), $set1(sr.o[1]), $set1(sr.o[2]));
             let (sx, sy, sz) = ($set1(sr.s[0]), $set1(sr.s[1]), $set1(sr.s[2]));
             // The vertex in the sheared ray space: (x − sx·z, y − sy·z, sz·z) of q = p − o.
+            // The vertex in the sheared ray space, negated: with o − p for p − o (so that the
+            // coordinate's load folds into the subtraction, which takes its memory operand
+            // second) every sheared coordinate is exactly the negation of the scalar test's
+            // (round to nearest is symmetric), the edge functions U, V, W (products of two
+            // negated coordinates) are exactly the scalar test's, and the distance's
+            // numerator below is exactly its negation, which the comparisons and the
+            // reciprocal take into account.
             let shear = |k: usize| -> ($v, $v, $v) {
-                let qx = $sub(load(b, first, k, kx), ox);
-                let qy = $sub(load(b, first, k, ky), oy);
-                let qz = $sub(load(b, first, k, kz), oz);
+                let qx = $sub(ox, load(b, first, k, kx));
+                let qy = $sub(oy, load(b, first, k, ky));
+                let qz = $sub(oz, load(b, first, k, kz));
                 ($sub(qx, $mul(sx, qz)), $sub(qy, $mul(sy, qz)), $mul(sz, qz))
             };
             let (ax, ay, az) = shear(0);
@@ -294,12 +301,16 @@ macro_rules! lane_test {
                 };
             }
             let det = $add($add(u, v), w);
-            let tt = $add($add($mul(u, az), $mul(v, bz)), $mul(w, cz));
-            let tmd = $mul($set1(t_max), det);
-            let ok_pos = $and(pos, $and(gt(tt, zero), lt(tt, tmd)));
-            let ok_neg = $and(neg, $and(lt(tt, zero), gt(tt, tmd)));
+            // −T of the scalar test (its T = U·az + V·bz + W·cz with the coordinates negated),
+            // and −t_max·det = (−t_max)·det: the tests 0 < T < t_max·det (det > 0) and
+            // t_max·det < T < 0 (det < 0) with both sides negated.
+            let neg_tt = $add($add($mul(u, az), $mul(v, bz)), $mul(w, cz));
+            let neg_tmd = $mul($set1(-t_max), det);
+            let ok_pos = $and(pos, $and(lt(neg_tt, zero), gt(neg_tt, neg_tmd)));
+            let ok_neg = $and(neg, $and(gt(neg_tt, zero), lt(neg_tt, neg_tmd)));
             let inv = $div($set1(1.0), det);
-            let t = $mul(tt, inv);
+            // (−T)·(−1/det) = T·(1/det), exactly.
+            let t = $mul(neg_tt, $sub(zero, inv));
             let hit = $and($or(ok_pos, ok_neg), gt(t, zero));
             Raw {
                 hit: $movemask(hit) as u32 & !zero_bits,
