@@ -162,7 +162,8 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
 /// (node and triangle tests together need about 15) in registers instead of spilling them.
 /// In one process alternating the two (30 rounds each, AMD Zen 4, 1 thread, a slow phase of
 /// the machine): coherent rays +3.8 % (generated sphere) and +6.1 % (dragon), incoherent
-/// +4.2 % and +3.6 % (medians of the paired ratios; 1 to 3 % on the same machine earlier).
+/// +4.2 % and +3.6 % (medians of the paired ratios). Before the blocks of 8, in a faster
+/// phase, the same comparison gave coherent +1.4 % and +0.2 %, incoherent −1.3 % and −1.7 %.
 #[inline]
 pub fn closest(bvh: &Bvh, ray: &Ray, t_max: f32) -> Option<LeafHit> {
     let blocks = packed_blocks(bvh);
