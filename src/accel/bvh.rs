@@ -219,13 +219,21 @@ impl Bvh {
     /// finds a nearer intersection, which then shrinks the search. Returns the final t_max.
     #[inline(always)]
     pub fn closest_leaves<F: FnMut(u32, u32, f32) -> Option<f32>>(&self, ray: &Ray, t_max: f32, leaf: F) -> f32 {
-        self.closest_leaves_with::<false, F>(ray, t_max, leaf)
+        self.closest_leaves_with::<false, F>(ray, t_max, move || leaf)
     }
 
     /// [`Bvh::closest_leaves`] with the node test chosen by `AVX2`: set it only in code
-    /// compiled for AVX2 (`#[target_feature]`), called after run-time detection.
+    /// compiled for AVX2 (`#[target_feature]`), called after run-time detection. The leaf
+    /// test is made by `make`, called once the ray is known to enter one of the root's
+    /// children (not at all for rays that miss them), so that a leaf test with per-ray setup
+    /// (the triangles' shear) costs nothing for rays that miss everything.
     #[inline(always)]
-    pub(crate) fn closest_leaves_with<const AVX2: bool, F: LeafClosest>(&self, ray: &Ray, t_max: f32, leaf: F) -> f32 {
+    pub(crate) fn closest_leaves_with<const AVX2: bool, F: LeafClosest>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        make: impl FnOnce() -> F,
+    ) -> f32 {
         if self.nodes.is_empty() || !WideRay::traceable(ray) {
             return t_max;
         }
@@ -234,15 +242,15 @@ impl Bvh {
         // zero direction component, out of line (inlined next to the hot loop, or chosen per
         // node, it cost as much as the integer order saves).
         if !AVX2 || r.int_order {
-            return self.closest_leaves_in::<AVX2, AVX2, F>(&r, t_max, leaf);
+            return self.closest_leaves_in::<AVX2, AVX2, F>(&r, t_max, make);
         }
         #[cfg(target_arch = "x86_64")]
         {
             // SAFETY: `AVX2` is only set in code compiled for AVX2, after run-time detection.
-            unsafe { self.closest_leaves_float_avx2(ray, t_max, leaf) }
+            unsafe { self.closest_leaves_float_avx2(ray, t_max, make) }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        self.closest_leaves_in::<false, false, F>(&r, t_max, leaf)
+        self.closest_leaves_in::<false, false, F>(&r, t_max, make)
     }
 
     /// [`Bvh::closest_leaves_in`] with the AVX2 test in float order (rays with a zero
@@ -251,31 +259,42 @@ impl Bvh {
     #[cold]
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
-    fn closest_leaves_float_avx2<F: LeafClosest>(&self, ray: &Ray, t_max: f32, leaf: F) -> f32 {
-        self.closest_leaves_in::<true, false, F>(&WideRay::new(ray), t_max, leaf)
+    fn closest_leaves_float_avx2<F: LeafClosest>(&self, ray: &Ray, t_max: f32, make: impl FnOnce() -> F) -> f32 {
+        self.closest_leaves_in::<true, false, F>(&WideRay::new(ray), t_max, make)
     }
 
     /// The loop of [`Bvh::closest_leaves_with`], with the node test's order chosen by `INT`
     /// (see [`Node8::hits`]).
+    ///
+    /// The loop is rotated: the root's test comes before it (the leaf test is made only when
+    /// that enters a child) and each visit ends with the test of the next node, its one
+    /// node-test site. With the test at the loop's head and the leaf test made before it, one
+    /// process alternating the two (30 rounds, 1 thread, AVX-512 build, AMD Zen 4) measured
+    /// this form +6.7 % on the dragon's coherent rays (a quarter of which miss its box, and
+    /// so no longer pay for the triangles' setup), +1.8 % on its incoherent rays and +0.9 %
+    /// and +1.5 % on the generated sphere's (paired medians); with the leaf test still made
+    /// before the root's test, the rotation alone gave +3.4 %, +0.8 %, +2.0 % and +0.3 %.
     #[inline(always)]
     fn closest_leaves_in<const AVX2: bool, const INT: bool, F: LeafClosest>(
         &self,
         r: &WideRay,
         mut t_max: f32,
-        mut leaf: F,
+        make: impl FnOnce() -> F,
     ) -> f32 {
         let blocks = LeafPrefetch::of(self);
         let mut stack = [const { MaybeUninit::<(f32, u32)>::uninit() }; STACK];
         let mut sp = 0usize;
-        let mut node = 0u32;
+        // SAFETY: node 0 exists (checked by the callers).
+        let mut n = unsafe { self.nodes.get_unchecked(0) };
+        let mut hits = n.hits::<AVX2, INT>(r, t_max);
+        if hits.mask == 0 {
+            return t_max;
+        }
+        let mut leaf = make();
         // The interior children of the node being visited (entries from k on are stale).
         let mut near = [(0.0f32, 0u32); WIDTH];
-        'visit: loop {
-            debug_assert!((node as usize) < self.nodes.len());
-            // SAFETY: node 0 exists (checked above) and every interior child index written by
-            // `collapse::collapse` is the index of a node it pushed.
-            let n = unsafe { self.nodes.get_unchecked(node as usize) };
-            let NodeHits { mask, interior, t } = n.hits::<AVX2, INT>(r, t_max);
+        loop {
+            let NodeHits { mask, interior, t } = hits;
             // The interior children entered, each asked for now (its node and the first leaf
             // blocks at or after it) so that their cache lines load while the leaves are
             // tested and the nearest child is chosen (memory latency dominates).
@@ -304,63 +323,66 @@ impl Bvh {
             // deepest (entries beyond t_max are dropped when popped). One and two children,
             // the usual cases, take no sort (among equal distances the later lane goes first,
             // as the sort does).
-            match k {
-                0 => {}
-                1 => {
-                    if near[0].0 <= t_max {
-                        node = near[0].1;
-                        continue 'visit;
+            let node = 'next: {
+                match k {
+                    0 => {}
+                    1 => {
+                        if near[0].0 <= t_max {
+                            break 'next near[0].1;
+                        }
                     }
-                }
-                2 => {
-                    let (a, b) = if near[0].0 < near[1].0 {
-                        (near[0], near[1])
-                    } else {
-                        (near[1], near[0])
-                    };
-                    if a.0 <= t_max {
-                        if b.0 <= t_max {
+                    2 => {
+                        let (a, b) = if near[0].0 < near[1].0 {
+                            (near[0], near[1])
+                        } else {
+                            (near[1], near[0])
+                        };
+                        if a.0 <= t_max {
+                            if b.0 <= t_max {
+                                debug_assert!(sp < STACK);
+                                // SAFETY: sp < STACK (see `STACK`).
+                                unsafe { stack.get_unchecked_mut(sp).write(b) };
+                                sp += 1;
+                            }
+                            break 'next a.1;
+                        }
+                    }
+                    _ => {
+                        let v = &mut near[..k];
+                        for i in 1..v.len() {
+                            let mut j = i;
+                            while j > 0 && v[j - 1].0 < v[j].0 {
+                                v.swap(j - 1, j);
+                                j -= 1;
+                            }
+                        }
+                        for &e in &v[..k - 1] {
                             debug_assert!(sp < STACK);
                             // SAFETY: sp < STACK (see `STACK`).
-                            unsafe { stack.get_unchecked_mut(sp).write(b) };
+                            unsafe { stack.get_unchecked_mut(sp).write(e) };
                             sp += 1;
                         }
-                        node = a.1;
-                        continue 'visit;
-                    }
-                }
-                _ => {
-                    let v = &mut near[..k];
-                    for i in 1..v.len() {
-                        let mut j = i;
-                        while j > 0 && v[j - 1].0 < v[j].0 {
-                            v.swap(j - 1, j);
-                            j -= 1;
+                        if near[k - 1].0 <= t_max {
+                            break 'next near[k - 1].1;
                         }
                     }
-                    for &e in &v[..k - 1] {
-                        debug_assert!(sp < STACK);
-                        // SAFETY: sp < STACK (see `STACK`).
-                        unsafe { stack.get_unchecked_mut(sp).write(e) };
-                        sp += 1;
-                    }
-                    if near[k - 1].0 <= t_max {
-                        node = near[k - 1].1;
-                        continue 'visit;
+                }
+                // Pop the nearest pending node still in reach.
+                while sp > 0 {
+                    sp -= 1;
+                    // SAFETY: entries below sp were written above.
+                    let (te, ne) = unsafe { stack.get_unchecked(sp).assume_init() };
+                    if te <= t_max {
+                        break 'next ne;
                     }
                 }
-            }
-            // Pop the nearest pending node still in reach.
-            while sp > 0 {
-                sp -= 1;
-                // SAFETY: entries below sp were written above.
-                let (te, ne) = unsafe { stack.get_unchecked(sp).assume_init() };
-                if te <= t_max {
-                    node = ne;
-                    continue 'visit;
-                }
-            }
-            return t_max;
+                return t_max;
+            };
+            debug_assert!((node as usize) < self.nodes.len());
+            // SAFETY: every interior child index written by `collapse::collapse` is the index
+            // of a node it pushed.
+            n = unsafe { self.nodes.get_unchecked(node as usize) };
+            hits = n.hits::<AVX2, INT>(r, t_max);
         }
     }
 
@@ -395,7 +417,7 @@ impl Bvh {
     #[inline(always)]
     fn closest_prims<const AVX2: bool, F: PrimTest>(&self, ray: &Ray, t_max: f32, mut hit: F) -> f32 {
         let order = &self.order;
-        self.closest_leaves_with::<AVX2, _>(ray, t_max, |first, count, mut t_max| {
+        let leaf = move |first: u32, count: u32, mut t_max: f32| {
             let mut found = None;
             for &prim in &order[first as usize..(first + count) as usize] {
                 if let Some(th) = hit.closest(prim, t_max) {
@@ -404,35 +426,41 @@ impl Bvh {
                 }
             }
             found
-        })
+        };
+        self.closest_leaves_with::<AVX2, _>(ray, t_max, move || leaf)
     }
 
     /// Any hit: true as soon as `leaf(first, count, t_max)` reports an intersection in a leaf
     /// the ray reaches (shadow rays); no ordering.
     #[inline(always)]
     pub fn any_leaves<F: FnMut(u32, u32, f32) -> bool>(&self, ray: &Ray, t_max: f32, leaf: F) -> bool {
-        self.any_leaves_with::<false, F>(ray, t_max, leaf)
+        self.any_leaves_with::<false, F>(ray, t_max, move || leaf)
     }
 
-    /// [`Bvh::any_leaves`] with the node test chosen by `AVX2` (as in
-    /// [`Bvh::closest_leaves_with`]).
+    /// [`Bvh::any_leaves`] with the node test chosen by `AVX2`, the leaf test made by `make`
+    /// once the ray enters one of the root's children (as in [`Bvh::closest_leaves_with`]).
     #[inline(always)]
-    pub(crate) fn any_leaves_with<const AVX2: bool, F: LeafAny>(&self, ray: &Ray, t_max: f32, leaf: F) -> bool {
+    pub(crate) fn any_leaves_with<const AVX2: bool, F: LeafAny>(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        make: impl FnOnce() -> F,
+    ) -> bool {
         if self.nodes.is_empty() || !WideRay::traceable(ray) {
             return false;
         }
         let r = WideRay::new(ray);
         // As in `closest_leaves_with`.
         if !AVX2 || r.int_order {
-            return self.any_leaves_in::<AVX2, AVX2, F>(&r, t_max, leaf);
+            return self.any_leaves_in::<AVX2, AVX2, F>(&r, t_max, make);
         }
         #[cfg(target_arch = "x86_64")]
         {
             // SAFETY: `AVX2` is only set in code compiled for AVX2, after run-time detection.
-            unsafe { self.any_leaves_float_avx2(ray, t_max, leaf) }
+            unsafe { self.any_leaves_float_avx2(ray, t_max, make) }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        self.any_leaves_in::<false, false, F>(&r, t_max, leaf)
+        self.any_leaves_in::<false, false, F>(&r, t_max, make)
     }
 
     /// [`Bvh::any_leaves_in`] with the AVX2 test in float order, out of line.
@@ -440,28 +468,32 @@ impl Bvh {
     #[cold]
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
-    fn any_leaves_float_avx2<F: LeafAny>(&self, ray: &Ray, t_max: f32, leaf: F) -> bool {
-        self.any_leaves_in::<true, false, F>(&WideRay::new(ray), t_max, leaf)
+    fn any_leaves_float_avx2<F: LeafAny>(&self, ray: &Ray, t_max: f32, make: impl FnOnce() -> F) -> bool {
+        self.any_leaves_in::<true, false, F>(&WideRay::new(ray), t_max, make)
     }
 
-    /// The loop of [`Bvh::any_leaves_with`], with the node test's order chosen by `INT`.
+    /// The loop of [`Bvh::any_leaves_with`], with the node test's order chosen by `INT`;
+    /// rotated as [`Bvh::closest_leaves_in`] is (the root's test first, then the leaf test
+    /// made, then each visit ending with the test of the next node).
     #[inline(always)]
     fn any_leaves_in<const AVX2: bool, const INT: bool, F: LeafAny>(
         &self,
         r: &WideRay,
         t_max: f32,
-        mut leaf: F,
+        make: impl FnOnce() -> F,
     ) -> bool {
         let blocks = LeafPrefetch::of(self);
         let mut stack = [const { MaybeUninit::<u32>::uninit() }; STACK];
-        stack[0].write(0);
-        let mut sp = 1usize;
-        while sp > 0 {
-            sp -= 1;
-            // SAFETY: entries below the old sp were written; node indices are valid as in
-            // `closest_leaves`.
-            let n = unsafe { self.nodes.get_unchecked(stack.get_unchecked(sp).assume_init() as usize) };
-            let NodeHits { mask, interior, .. } = n.hits::<AVX2, INT>(r, t_max);
+        let mut sp = 0usize;
+        // SAFETY: node 0 exists (checked by the callers).
+        let mut n = unsafe { self.nodes.get_unchecked(0) };
+        let mut hits = n.hits::<AVX2, INT>(r, t_max);
+        if hits.mask == 0 {
+            return false;
+        }
+        let mut leaf = make();
+        loop {
+            let NodeHits { mask, interior, .. } = hits;
             let mut bits = mask;
             while bits != 0 {
                 let lane = bits.trailing_zeros() as usize;
@@ -477,8 +509,15 @@ impl Bvh {
                     return true;
                 }
             }
+            if sp == 0 {
+                return false;
+            }
+            sp -= 1;
+            // SAFETY: entries below the old sp were written; node indices are valid as in
+            // `closest_leaves_in`.
+            n = unsafe { self.nodes.get_unchecked(stack.get_unchecked(sp).assume_init() as usize) };
+            hits = n.hits::<AVX2, INT>(r, t_max);
         }
-        false
     }
 
     /// Any hit, one primitive at a time: true as soon as `hit.occludes(prim, t_max)` reports one (in
@@ -507,10 +546,11 @@ impl Bvh {
     #[inline(always)]
     fn any_prims<const AVX2: bool, F: PrimTest>(&self, ray: &Ray, t_max: f32, mut hit: F) -> bool {
         let order = &self.order;
-        self.any_leaves_with::<AVX2, _>(ray, t_max, |first, count, t_max| {
+        let leaf = move |first: u32, count: u32, t_max: f32| {
             order[first as usize..(first + count) as usize]
                 .iter()
                 .any(|&p| hit.occludes(p, t_max))
-        })
+        };
+        self.any_leaves_with::<AVX2, _>(ray, t_max, move || leaf)
     }
 }

@@ -196,9 +196,11 @@ fn closest_avx2(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> Option<Lea
 /// The traversal, monomorphised for the AVX2 (`WIDE`) and baseline leaf tests.
 #[inline(always)]
 fn closest_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> Option<LeafHit> {
-    let mut leaves = Leaves::<WIDE>::new(blocks, ray);
-    bvh.closest_leaves_with::<WIDE, _>(ray, t_max, &mut leaves);
-    leaves.best
+    // The triangles' setup is made only for rays that enter one of the root's children.
+    let mut leaves = None;
+    let made = &mut leaves;
+    bvh.closest_leaves_with::<WIDE, _>(ray, t_max, || made.insert(Leaves::<WIDE>::new(blocks, ray)));
+    leaves.and_then(|l| l.best)
 }
 
 /// The leaf tests of the triangle queries, compiled into the traversal loop (see
@@ -275,8 +277,9 @@ fn any_avx2(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> bool {
 
 #[inline(always)]
 fn any_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> bool {
-    let mut leaves = Leaves::<WIDE>::new(blocks, ray);
-    bvh.any_leaves_with::<WIDE, _>(ray, t_max, &mut leaves)
+    let mut leaves = None;
+    let made = &mut leaves;
+    bvh.any_leaves_with::<WIDE, _>(ray, t_max, || made.insert(Leaves::<WIDE>::new(blocks, ray)))
 }
 
 /// The blocks of a [`pack`]ed hierarchy. Panics for a hierarchy that was not packed (its
