@@ -173,6 +173,11 @@ struct RenderArgs {
     /// film.min_spp, default 16; a power of two keeps the Sobol strata whole).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     min_spp: Option<u32>,
+    /// Spectral rendering (overrides film.spectral = false): each camera sample carries four
+    /// wavelengths (hero wavelength sampling), for dispersion and thin-film interference; the
+    /// film turns them into XYZ (CIE 1931) and linear sRGB. See docs/spectral.md.
+    #[arg(long)]
+    spectral: bool,
     /// Exposure in stops for PNG output: pixel values are scaled by 2^exposure before clamping.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     exposure: f32,
@@ -289,6 +294,7 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         }
         scene.set_resolution(w, h);
     }
+    scene.film.spectral |= args.spectral;
     let spp = args.spp.unwrap_or(scene.film.spp);
     let mut opts = RenderOptions::new(spp, args.threads.unwrap_or(0) as usize, args.seed);
     // Adaptive sampling: the command line's threshold and minimum override the scene's.

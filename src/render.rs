@@ -3,18 +3,24 @@
 //!
 //! Every camera sample draws its random numbers from `Sampler::new(kind, seed, pixel, index)`,
 //! and every sample lands in its own pixel only, so the image is bit-identical whatever the
-//! thread count or tile order, and renders of disjoint sample ranges merge exactly.
+//! thread count or tile order, and renders of disjoint sample ranges merge exactly. A
+//! spectral sample draws its wavelengths from a second sampler of its own (seed
+//! `seed ^ SPECTRAL_SEED`), so the path's random numbers are those of the RGB render.
 
 use crate::film::{adaptive, Adaptive, Film};
 use crate::integrator::{photon::PhotonReport, Integrator, IntegratorConfig, PhotonIntegrator, RayStats};
 use crate::math::Vec2;
 use crate::sampling::{sample_filter_offset, Sampler};
 use crate::scene::Scene;
+use crate::spectrum::Wavelengths;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Edge length of a square tile in pixels.
 pub const TILE: u32 = 16;
+
+/// Mixed into the seed of the sampler that draws a spectral sample's wavelengths.
+pub const SPECTRAL_SEED: u64 = 0x5350_4543_5452_414C;
 
 /// What to render beyond the scene itself.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -412,6 +418,8 @@ pub fn render_with_aovs(
     let mut layers = Vec::with_capacity(aovs.len());
     // One copy of the scene for all layers (only its integrator changes).
     let mut layer = scene.clone();
+    // The layers are RGB first-hit values (albedo, normal, depth, spp) in either mode.
+    layer.film.spectral = false;
     for (i, &aov) in aovs.iter().enumerate() {
         layer.integrator = IntegratorConfig::Aov(aov);
         let left = AOV_TIME_SHARE * time_limit - start.elapsed().as_secs_f64();
@@ -525,6 +533,9 @@ fn render_tile<I: Integrator>(
     let mut samples = 0u64;
     let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
     let end = opts.first_sample.saturating_add(opts.sample_count).min(opts.spp);
+    // Views of first-hit values (normals, albedo, depth, occlusion) stay RGB.
+    let spectral =
+        scene.film.spectral && !matches!(scene.integrator, IntegratorConfig::Aov(_) | IntegratorConfig::Ao(_));
     for y in 0..th {
         for x in 0..tw {
             let (px, py) = (x0 + x, y0 + y);
@@ -540,7 +551,14 @@ fn render_tile<I: Integrator>(
                 let film_pos = (Vec2::new(px as f32 + 0.5, py as f32 + 0.5) + offset) * inv;
                 let lens = rng.uniform2();
                 let ray = scene.camera.generate_ray(film_pos, lens);
-                let l = integrator.li(scene, &ray, &mut rng, &mut stats);
+                let mut wl = if spectral {
+                    let mut r = Sampler::new(scene.sampler, opts.seed ^ SPECTRAL_SEED, pixel, s, opts.spp);
+                    Wavelengths::sample(r.uniform())
+                } else {
+                    Wavelengths::Rgb
+                };
+                let l = integrator.li(scene, &ray, &mut rng, &mut stats, &mut wl);
+                let l = wl.to_rgb(l);
                 film.add_sample(x, y, l, weight);
                 if let (Some(half), 0) = (&mut half, s % 2) {
                     half.add_sample(x, y, l, weight);

@@ -255,7 +255,7 @@ mod tests {
         let back = back.unwrap();
         assert_eq!((back.width, back.height), (300, 200));
         for (x, y) in [(0, 0), (100, 7), (299, 199), (64, 130)] {
-            assert_eq!(back.texel(x, y), film.pixel(x as u32, y as u32).0.to_array());
+            assert_eq!(back.texel(x, y), film.pixel(x as u32, y as u32).to_array());
         }
     }
 }

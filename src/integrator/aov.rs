@@ -4,7 +4,7 @@ use super::{Integrator, RayStats};
 use crate::math::Ray;
 use crate::sampling::{square_to_cosine_hemisphere, Sampler};
 use crate::scene::Scene;
-use crate::spectrum::Spectrum;
+use crate::spectrum::{Spectrum, Wavelengths};
 
 /// Ambient occlusion: the cosine-weighted fraction of the hemisphere (on the side of the
 /// viewer) not blocked within `max_distance`; 1 on open ground, darker in creases.
@@ -17,7 +17,7 @@ pub struct AmbientOcclusion {
 }
 
 impl Integrator for AmbientOcclusion {
-    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats) -> Spectrum {
+    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats, _wl: &mut Wavelengths) -> Spectrum {
         stats.camera += 1;
         let Some(hit) = scene.intersect(ray, f32::INFINITY) else {
             return Spectrum::ZERO;
@@ -52,16 +52,23 @@ pub enum Aov {
 }
 
 impl Integrator for Aov {
-    fn li(&self, scene: &Scene, ray: &Ray, _rng: &mut Sampler, stats: &mut RayStats) -> Spectrum {
+    fn li(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        _rng: &mut Sampler,
+        stats: &mut RayStats,
+        _wl: &mut Wavelengths,
+    ) -> Spectrum {
         stats.camera += 1;
         let Some(hit) = scene.intersect(ray, f32::INFINITY) else {
             return Spectrum::ZERO;
         };
         let it = scene.interaction(ray, &hit);
         match self {
-            Aov::Normals => Spectrum((it.geo.ns + crate::math::Vec3A::ONE) * 0.5),
-            Aov::Albedo => scene.bsdf(&it).albedo(),
-            Aov::Normal => Spectrum(it.geo.ns),
+            Aov::Normals => Spectrum::from_vec3a((it.geo.ns + crate::math::Vec3A::ONE) * 0.5),
+            Aov::Albedo => scene.bsdf(&it, &mut Wavelengths::Rgb).albedo(),
+            Aov::Normal => Spectrum::from_vec3a(it.geo.ns),
             Aov::Depth => Spectrum::splat(hit.t * ray.d.length()),
         }
     }

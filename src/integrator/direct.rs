@@ -8,7 +8,7 @@ use crate::material::TransportMode;
 use crate::math::Ray;
 use crate::sampling::Sampler;
 use crate::scene::Scene;
-use crate::spectrum::Spectrum;
+use crate::spectrum::{Spectrum, Wavelengths};
 
 /// Parameters of the direct-lighting integrator.
 #[derive(Clone, Debug, PartialEq)]
@@ -20,14 +20,14 @@ pub struct Direct {
 }
 
 impl Integrator for Direct {
-    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats) -> Spectrum {
+    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats, wl: &mut Wavelengths) -> Spectrum {
         stats.camera += 1;
         let Some(hit) = scene.intersect(ray, f32::INFINITY) else {
-            return scene.escaped(ray);
+            return scene.escaped(ray, wl);
         };
         let it = scene.interaction(ray, &hit);
-        let mut l = scene.emitted(&it);
-        let bsdf = scene.bsdf(&it);
+        let mut l = scene.emitted(&it, wl);
+        let bsdf = scene.bsdf(&it, wl);
         let wo = it.frame.to_local(it.wo);
         if !bsdf.has_smooth_part() {
             return l;
@@ -35,7 +35,7 @@ impl Integrator for Direct {
         // Light sampling (MIS weights already include the BSDF strategy at its own count).
         let (ne, nb) = (self.emitter_samples as f32, self.bsdf_samples as f32);
         for _ in 0..self.emitter_samples {
-            l += sample_one_light(scene, &it, &bsdf, wo, rng, stats) / ne;
+            l += sample_one_light(scene, &it, &bsdf, wo, rng, stats, wl) / ne;
         }
         // BSDF sampling: emission reached by the sampled rays, weighted against light sampling.
         for _ in 0..self.bsdf_samples {
@@ -50,14 +50,14 @@ impl Integrator for Direct {
             match scene.intersect(&next, f32::INFINITY) {
                 Some(h) => {
                     let e = scene.interaction(&next, &h);
-                    let le = scene.emitted(&e);
+                    let le = scene.emitted(&e, wl);
                     if let (false, Some(light)) = (le.is_black(), e.light) {
                         let w = emission_weight(scene, light, it.geo.p, e.geo.p, e.geo.n, bs.pdf);
                         l += bs.weight * le * (w / nb);
                     }
                 }
                 None => {
-                    let le = scene.escaped(&next);
+                    let le = scene.escaped(&next, wl);
                     if let (false, Some(env)) = (le.is_black(), scene.environment) {
                         let w = emission_weight(scene, env, it.geo.p, it.geo.p + next.d, next.d, bs.pdf);
                         l += bs.weight * le * (w / nb);

@@ -22,13 +22,14 @@ pub use whitted::Whitted;
 use crate::math::Ray;
 use crate::sampling::Sampler;
 use crate::scene::Scene;
-use crate::spectrum::Spectrum;
+use crate::spectrum::{Spectrum, Wavelengths};
 
 /// A light-transport algorithm.
 pub trait Integrator: Sync {
-    /// Radiance arriving at the camera along `ray`, using `rng` for every random decision
-    /// and counting the rays it traces in `stats` (the camera ray included).
-    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats) -> Spectrum;
+    /// Radiance arriving at the camera along `ray` at the sample's wavelengths `wl` (RGB or
+    /// spectral; a dispersive interface may keep only the hero), using `rng` for every random
+    /// decision and counting the rays it traces in `stats` (the camera ray included).
+    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats, wl: &mut Wavelengths) -> Spectrum;
 }
 
 /// The integrator chosen in a scene's `[integrator]` table.

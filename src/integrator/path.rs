@@ -9,7 +9,7 @@ use crate::material::TransportMode;
 use crate::math::{Ray, Vec2, Vec3A};
 use crate::sampling::Sampler;
 use crate::scene::{Interaction, Scene};
-use crate::spectrum::Spectrum;
+use crate::spectrum::{Spectrum, Wavelengths};
 
 /// Parameters of the path tracer.
 #[derive(Clone, Debug, PartialEq)]
@@ -43,9 +43,10 @@ pub fn sample_one_light(
     wo: Vec3A,
     rng: &mut Sampler,
     stats: &mut RayStats,
+    wl: &Wavelengths,
 ) -> Spectrum {
     let u_select = rng.uniform();
-    light_sample(scene, it, bsdf, wo, u_select, rng.uniform2(), stats, true)
+    light_sample(scene, it, bsdf, wo, u_select, rng.uniform2(), stats, true, wl)
 }
 
 /// One light sample at `it` by the scene's light distribution, without MIS: Σ f·Li·|cos|/p,
@@ -57,9 +58,10 @@ pub fn sample_one_light_unweighted(
     wo: Vec3A,
     rng: &mut Sampler,
     stats: &mut RayStats,
+    wl: &Wavelengths,
 ) -> Spectrum {
     let u_select = rng.uniform();
-    light_sample(scene, it, bsdf, wo, u_select, rng.uniform2(), stats, false)
+    light_sample(scene, it, bsdf, wo, u_select, rng.uniform2(), stats, false, wl)
 }
 
 /// One light sample: `u_select` picks the light, `u` the point on it.
@@ -74,6 +76,7 @@ fn light_sample(
     u: Vec2,
     stats: &mut RayStats,
     mis: bool,
+    wl: &Wavelengths,
 ) -> Spectrum {
     let Some(dist) = &scene.light_distribution else {
         return Spectrum::ZERO;
@@ -81,7 +84,7 @@ fn light_sample(
     let (index, _) = dist.sample(u_select);
     let pmf = dist.pmf(index);
     let light = &scene.lights[index];
-    let Some(ls) = light.sample_li(&scene.shapes, it.geo.p, u) else {
+    let Some(ls) = light.sample_li(&scene.shapes, it.geo.p, u, wl) else {
         return Spectrum::ZERO;
     };
     if ls.li.is_black() || ls.pdf <= 0.0 {
@@ -130,7 +133,14 @@ fn draw_if(rng: &mut Sampler, needed: bool) -> f32 {
 }
 
 impl Integrator for PathTracer {
-    fn li(&self, scene: &Scene, camera_ray: &Ray, rng: &mut Sampler, stats: &mut RayStats) -> Spectrum {
+    fn li(
+        &self,
+        scene: &Scene,
+        camera_ray: &Ray,
+        rng: &mut Sampler,
+        stats: &mut RayStats,
+        wl: &mut Wavelengths,
+    ) -> Spectrum {
         stats.camera += 1;
         let mut l = Spectrum::ZERO;
         let mut beta = Spectrum::ONE;
@@ -142,7 +152,7 @@ impl Integrator for PathTracer {
         loop {
             let Some(hit) = scene.intersect(&ray, f32::INFINITY) else {
                 // Escaped: the environment, MIS-weighted unless reached by a delta bounce.
-                let le = scene.escaped(&ray);
+                let le = scene.escaped(&ray, wl);
                 if !le.is_black() {
                     let w = match scene.environment {
                         Some(e) if !specular_bounce => {
@@ -156,7 +166,7 @@ impl Integrator for PathTracer {
             };
             let it = scene.interaction(&ray, &hit);
             // Emission at the hit, weighted against the light sampling of the previous vertex.
-            let le = scene.emitted(&it);
+            let le = scene.emitted(&it, wl);
             if let (false, Some(light)) = (le.is_black(), it.light) {
                 let w = if specular_bounce {
                     1.0
@@ -168,7 +178,7 @@ impl Integrator for PathTracer {
             if self.max_depth.is_some_and(|m| depth >= m) {
                 break;
             }
-            let bsdf = scene.bsdf(&it);
+            let bsdf = scene.bsdf(&it, wl);
             let wo = it.frame.to_local(it.wo);
             // This vertex's random numbers: one set of four holds the light point and the BSDF
             // direction (a 2D Sobol sample each); the next set holds the 1D decisions (light,
@@ -180,7 +190,7 @@ impl Integrator for PathTracer {
             let u_select = draw_if(rng, several_lights);
             let uc = draw_if(rng, bsdf.uses_uc());
             if bsdf.has_smooth_part() {
-                l += beta * light_sample(scene, &it, &bsdf, wo, u_select, u_light, stats, true);
+                l += beta * light_sample(scene, &it, &bsdf, wo, u_select, u_light, stats, true, wl);
             }
             let Some(bs) = bsdf.sample(wo, uc, u_bsdf, TransportMode::Radiance) else {
                 break;

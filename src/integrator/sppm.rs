@@ -23,7 +23,7 @@ use crate::math::{Frame, Vec2, Vec3A, PI};
 use crate::render::{Progress, RenderOptions};
 use crate::sampling::Sampler;
 use crate::scene::Scene;
-use crate::spectrum::Spectrum;
+use crate::spectrum::{Spectrum, Wavelengths};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -48,6 +48,7 @@ struct VisiblePoint {
     frame: Frame,
     bsdf: Bsdf,
     beta: Spectrum,
+    wl: Wavelengths,
 }
 
 /// What a pixel accumulates over the passes.
@@ -110,8 +111,21 @@ pub fn render_sppm(
                 let lens = rng.uniform2();
                 let ray = scene.camera.generate_ray(film_pos, lens);
                 let mut s = RayStats::default();
-                let (ld, vp) = camera_path(scene, cfg, ray, &mut rng, &mut s);
-                (ld, vp, s)
+                // Spectral passes draw each pixel's wavelengths from a stream of their own.
+                let mut wl = if scene.film.spectral {
+                    let mut r = Sampler::new(
+                        scene.sampler,
+                        opts.seed ^ crate::render::SPECTRAL_SEED,
+                        pixel,
+                        pass,
+                        opts.spp,
+                    );
+                    Wavelengths::sample(r.uniform())
+                } else {
+                    Wavelengths::Rgb
+                };
+                let (ld, vp) = camera_path(scene, cfg, ray, &mut rng, &mut s, &mut wl);
+                (wl.to_rgb(ld), vp, s)
             })
             .collect();
         // 2. Photon pass: photons that bounced at least once.
@@ -138,14 +152,14 @@ pub fn render_sppm(
                 let wi = vp.frame.to_local(ph.incoming());
                 let f = vp.bsdf.eval(wo, wi, TransportMode::Radiance);
                 if !f.is_black() {
-                    phi += f * ph.flux();
+                    phi += f * vp.wl.illuminant(ph.flux());
                 }
                 m += 1;
             });
             if m > 0 {
                 let n_new = px.n + cfg.alpha * m as f32;
                 let r_new = px.r * (n_new / (px.n + m as f32)).sqrt();
-                px.tau = (px.tau + vp.beta * phi) * ((r_new * r_new) / (px.r * px.r));
+                px.tau = (px.tau + vp.wl.to_rgb(vp.beta * phi)) * ((r_new * r_new) / (px.r * px.r));
                 px.n = n_new;
                 px.r = r_new;
             }
@@ -187,22 +201,23 @@ fn camera_path(
     mut ray: crate::math::Ray,
     rng: &mut Sampler,
     stats: &mut RayStats,
+    wl: &mut Wavelengths,
 ) -> (Spectrum, Option<VisiblePoint>) {
     stats.camera += 1;
     let mut l = Spectrum::ZERO;
     let mut beta = Spectrum::ONE;
     for depth in 0..=cfg.max_depth {
         let Some(hit) = scene.intersect(&ray, f32::INFINITY) else {
-            l += beta * scene.escaped(&ray);
+            l += beta * scene.escaped(&ray, wl);
             break;
         };
         let it = scene.interaction(&ray, &hit);
-        l += beta * scene.emitted(&it);
-        let bsdf = scene.bsdf(&it);
+        l += beta * scene.emitted(&it, wl);
+        let bsdf = scene.bsdf(&it, wl);
         let wo = it.frame.to_local(it.wo);
         let smooth = bsdf.has_smooth_part();
         if smooth {
-            l += beta * super::path::sample_one_light_unweighted(scene, &it, &bsdf, wo, rng, stats);
+            l += beta * super::path::sample_one_light_unweighted(scene, &it, &bsdf, wo, rng, stats, wl);
         }
         let u = rng.uniform();
         let lobes = bsdf.specular(wo, TransportMode::Radiance);
@@ -221,6 +236,7 @@ fn camera_path(
                 frame: it.frame,
                 bsdf,
                 beta: beta / p_stop,
+                wl: *wl,
             };
             return (l, Some(vp));
         }

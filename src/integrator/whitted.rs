@@ -8,7 +8,7 @@ use crate::material::{Bsdf, TransportMode};
 use crate::math::Ray;
 use crate::sampling::Sampler;
 use crate::scene::{Interaction, Scene};
-use crate::spectrum::Spectrum;
+use crate::spectrum::{Spectrum, Wavelengths};
 
 /// Parameters of the Whitted integrator.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,15 +25,16 @@ pub struct Whitted {
 const ROULETTE_BELOW: f32 = 0.05;
 
 impl Integrator for Whitted {
-    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats) -> Spectrum {
+    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats, wl: &mut Wavelengths) -> Spectrum {
         stats.camera += 1;
-        self.trace(scene, ray, 0, 1.0, rng, stats)
+        self.trace(scene, ray, 0, 1.0, rng, stats, wl)
     }
 }
 
 impl Whitted {
     /// Radiance along `ray`, `depth` specular bounces after the camera, with path throughput
     /// `beta` (used only to decide Russian roulette).
+    #[allow(clippy::too_many_arguments)]
     fn trace(
         &self,
         scene: &Scene,
@@ -42,17 +43,18 @@ impl Whitted {
         beta: f32,
         rng: &mut Sampler,
         stats: &mut RayStats,
+        wl: &mut Wavelengths,
     ) -> Spectrum {
         let Some(hit) = scene.intersect(ray, f32::INFINITY) else {
-            return scene.escaped(ray);
+            return scene.escaped(ray, wl);
         };
         let it = scene.interaction(ray, &hit);
         // Emission seen directly (camera rays and specular chains).
-        let mut l = scene.emitted(&it);
-        let bsdf = scene.bsdf(&it);
+        let mut l = scene.emitted(&it, wl);
+        let bsdf = scene.bsdf(&it, wl);
         let wo = it.frame.to_local(it.wo);
         if bsdf.has_smooth_part() {
-            l += self.direct(scene, &it, &bsdf, rng, stats);
+            l += self.direct(scene, &it, &bsdf, rng, stats, wl);
         }
         if depth >= self.max_depth {
             return l;
@@ -78,7 +80,7 @@ impl Whitted {
             let wi = it.frame.to_world(lobe.wi);
             stats.secondary += 1;
             let next = it.spawn_ray(wi);
-            l += weight * self.trace(scene, &next, depth + 1, b, rng, stats);
+            l += weight * self.trace(scene, &next, depth + 1, b, rng, stats, wl);
         }
         l
     }
@@ -91,6 +93,7 @@ impl Whitted {
         bsdf: &Bsdf,
         rng: &mut Sampler,
         stats: &mut RayStats,
+        wl: &Wavelengths,
     ) -> Spectrum {
         let wo = it.frame.to_local(it.wo);
         let mut l = Spectrum::ZERO;
@@ -99,7 +102,7 @@ impl Whitted {
             let mut sum = Spectrum::ZERO;
             for _ in 0..n {
                 let u = rng.uniform2();
-                let Some(ls) = light.sample_li(&scene.shapes, it.geo.p, u) else {
+                let Some(ls) = light.sample_li(&scene.shapes, it.geo.p, u, wl) else {
                     continue;
                 };
                 let wi = it.frame.to_local(ls.wi);

@@ -5,16 +5,18 @@ use super::LightSample;
 use crate::math::{Frame, Vec2, Vec3A};
 use crate::sampling::{square_to_cone, square_to_cone_pdf, SphericalRectangle};
 use crate::shape::Shape;
-use crate::spectrum::Spectrum;
+use crate::spectrum::{EmissionSpectrum, Spectrum, Wavelengths};
 
 /// The emitter on primitive `prim`, with constant radiance `emission` (W/(m²·sr)) leaving the
 /// side its normal faces, or both sides when `two_sided`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct AreaLight {
     /// Index of the emissive primitive in the scene.
     pub prim: u32,
-    /// Emitted radiance Le.
+    /// Emitted radiance Le (linear RGB; for a spectral emitter, its colour).
     pub emission: Spectrum,
+    /// Its spectrum, for spectral renders.
+    pub spectrum: EmissionSpectrum,
     /// Emit from both sides.
     pub two_sided: bool,
 }
@@ -22,9 +24,9 @@ pub struct AreaLight {
 impl AreaLight {
     /// Radiance leaving a point with normal `n` in direction `w`.
     #[inline]
-    pub fn le(&self, n: Vec3A, w: Vec3A) -> Spectrum {
+    pub fn le(&self, n: Vec3A, w: Vec3A, wl: &Wavelengths) -> Spectrum {
         if self.two_sided || n.dot(w) > 0.0 {
-            self.emission
+            wl.emission(self.emission, &self.spectrum)
         } else {
             Spectrum::ZERO
         }
@@ -33,8 +35,8 @@ impl AreaLight {
     /// The sample of direction `wi` reaching the light at `dist` where its normal is `n`, drawn
     /// with solid-angle density `pdf`; `None` where the light does not emit towards the point.
     #[inline]
-    fn solid_angle_sample(&self, n: Vec3A, wi: Vec3A, dist: f32, pdf: f32) -> Option<LightSample> {
-        let li = self.le(n, -wi);
+    fn solid_angle_sample(&self, n: Vec3A, wi: Vec3A, dist: f32, pdf: f32, wl: &Wavelengths) -> Option<LightSample> {
+        let li = self.le(n, -wi, wl);
         if li.is_black() {
             return None;
         }
@@ -53,7 +55,7 @@ impl AreaLight {
     /// `spherical_rectangle` allows it; other shapes uniformly by area, converted to solid
     /// angle by pdf_ω = pdf_A · r² / |cos θ_light|.
     #[inline]
-    pub fn sample_li(&self, shape: &Shape, p: Vec3A, u: Vec2) -> Option<LightSample> {
+    pub fn sample_li(&self, shape: &Shape, p: Vec3A, u: Vec2, wl: &Wavelengths) -> Option<LightSample> {
         if let Shape::Rectangle(r) = shape {
             // The back of a one-sided emitter sends nothing: no need to sample it.
             if !self.two_sided && r.n.dot(p - r.center) <= 0.0 {
@@ -66,7 +68,7 @@ impl AreaLight {
                     return None;
                 }
                 let wi = d / dist;
-                return self.solid_angle_sample(r.n, wi, dist, 1.0 / sr.solid_angle);
+                return self.solid_angle_sample(r.n, wi, dist, 1.0 / sr.solid_angle, wl);
             }
         }
         if let Shape::Sphere(s) = shape {
@@ -84,7 +86,7 @@ impl AreaLight {
                 let disc = (r2 - (dc2 - b * b)).max(0.0);
                 let dist = b - disc.sqrt();
                 let n = (p + dist * wi - s.center).normalize();
-                return self.solid_angle_sample(n, wi, dist, square_to_cone_pdf(cos_max));
+                return self.solid_angle_sample(n, wi, dist, square_to_cone_pdf(cos_max), wl);
             }
         }
         let a = shape.sample_area(u)?;
@@ -99,7 +101,7 @@ impl AreaLight {
         if cos_l == 0.0 {
             return None;
         }
-        self.solid_angle_sample(a.n, wi, dist, a.pdf_area * dist2 / cos_l)
+        self.solid_angle_sample(a.n, wi, dist, a.pdf_area * dist2 / cos_l, wl)
     }
 }
 
@@ -177,13 +179,14 @@ mod tests {
         let light = AreaLight {
             prim: 0,
             emission: Spectrum::ONE,
+            spectrum: EmissionSpectrum::Rgb,
             two_sided: false,
         };
         let mut rng = Rng::new(17, 1);
         let count = 200_000;
         let (mut s, mut s2) = (0.0f64, 0.0f64);
         for _ in 0..count {
-            if let Some(ls) = light.sample_li(shape, p, rng.uniform2()) {
+            if let Some(ls) = light.sample_li(shape, p, rng.uniform2(), &Wavelengths::Rgb) {
                 let v = (ls.li.0.x * ls.wi.dot(n).max(0.0) / ls.pdf) as f64;
                 s += v;
                 s2 += v * v;
@@ -238,6 +241,7 @@ mod tests {
         let light = AreaLight {
             prim: 0,
             emission: Spectrum::ONE,
+            spectrum: EmissionSpectrum::Rgb,
             two_sided: true,
         };
         let square =
@@ -259,7 +263,7 @@ mod tests {
                 Vec3A::new(2.0, 1.0, -3.0),
             ] {
                 for _ in 0..200 {
-                    let ls = light.sample_li(&shape, p, rng.uniform2()).unwrap();
+                    let ls = light.sample_li(&shape, p, rng.uniform2(), &Wavelengths::Rgb).unwrap();
                     let pl = p + ls.wi * ls.dist;
                     let pdf = light.pdf_li(&shape, p, pl, rect.n);
                     assert!((pdf - ls.pdf).abs() <= 2e-3 * ls.pdf, "{p:?}: {pdf} vs {}", ls.pdf);

@@ -10,7 +10,7 @@ use crate::math::{Frame, Vec2, Vec3A, PI};
 use crate::sampling::square_to_uniform_sphere;
 use crate::sampling::{square_to_cone, square_to_cone_pdf, square_to_cosine_hemisphere, square_to_disk_concentric};
 use crate::shape::Shape;
-use crate::spectrum::Spectrum;
+use crate::spectrum::{Spectrum, Wavelengths};
 
 /// A ray of light leaving a source.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,11 +50,11 @@ pub struct SceneSphere {
 
 impl PointLight {
     /// A uniformly distributed direction from the position.
-    pub fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {
+    pub fn sample_le(&self, u: Vec2, wl: &Wavelengths) -> Option<EmissionSample> {
         Some(EmissionSample {
             origin: self.position,
             dir: square_to_uniform_sphere(u),
-            le: self.intensity,
+            le: wl.emission(self.intensity, &self.spectrum),
             pdf_pos: 1.0,
             pdf_dir: 1.0 / (4.0 * PI),
             cos: 1.0,
@@ -64,7 +64,7 @@ impl PointLight {
 
 impl SpotLight {
     /// A direction uniform inside the cutoff cone, scaled by the falloff.
-    pub fn sample_le(&self, u: Vec2) -> Option<EmissionSample> {
+    pub fn sample_le(&self, u: Vec2, wl: &Wavelengths) -> Option<EmissionSample> {
         let dir = self.frame.to_world(square_to_cone(u, self.cos_cutoff));
         let s = self.falloff(dir);
         if s == 0.0 {
@@ -73,7 +73,7 @@ impl SpotLight {
         Some(EmissionSample {
             origin: self.position,
             dir,
-            le: self.intensity * s,
+            le: wl.emission(self.intensity, &self.spectrum) * s,
             pdf_pos: 1.0,
             pdf_dir: square_to_cone_pdf(self.cos_cutoff),
             cos: 1.0,
@@ -84,7 +84,14 @@ impl SpotLight {
 impl AreaLight {
     /// A point uniform by area on the emitter, a cosine-distributed direction about its
     /// normal (on a side chosen with `uc` when two-sided).
-    pub fn sample_le(&self, shape: &Shape, u_pos: Vec2, u_dir: Vec2, uc: f32) -> Option<EmissionSample> {
+    pub fn sample_le(
+        &self,
+        shape: &Shape,
+        u_pos: Vec2,
+        u_dir: Vec2,
+        uc: f32,
+        wl: &Wavelengths,
+    ) -> Option<EmissionSample> {
         let a = shape.sample_area(u_pos)?;
         if !(a.pdf_area > 0.0 && a.pdf_area.is_finite()) {
             return None;
@@ -104,7 +111,7 @@ impl AreaLight {
         Some(EmissionSample {
             origin: crate::math::offset_ray_origin(a.p, err, a.n, dir),
             dir,
-            le: self.emission,
+            le: wl.emission(self.emission, &self.spectrum),
             pdf_pos: a.pdf_area,
             pdf_dir: local.z / PI * side_pdf,
             cos: local.z,
@@ -123,12 +130,12 @@ fn disk_origin(sphere: &SceneSphere, dir: Vec3A, u: Vec2) -> (Vec3A, f32) {
 
 impl DirectionalLight {
     /// A parallel ray through the disk that covers the scene sphere.
-    pub fn sample_le(&self, sphere: &SceneSphere, u: Vec2) -> Option<EmissionSample> {
+    pub fn sample_le(&self, sphere: &SceneSphere, u: Vec2, wl: &Wavelengths) -> Option<EmissionSample> {
         let (origin, pdf_pos) = disk_origin(sphere, self.direction, u);
         Some(EmissionSample {
             origin,
             dir: self.direction,
-            le: self.irradiance,
+            le: wl.emission(self.irradiance, &self.spectrum),
             pdf_pos,
             pdf_dir: 1.0,
             cos: 1.0,
@@ -139,13 +146,19 @@ impl DirectionalLight {
 impl ConstantEnvironment {
     /// A uniformly distributed direction of arrival, then a parallel ray through the disk that
     /// covers the scene sphere.
-    pub fn sample_le(&self, sphere: &SceneSphere, u_dir: Vec2, u_pos: Vec2) -> Option<EmissionSample> {
+    pub fn sample_le(
+        &self,
+        sphere: &SceneSphere,
+        u_dir: Vec2,
+        u_pos: Vec2,
+        wl: &Wavelengths,
+    ) -> Option<EmissionSample> {
         let dir = -square_to_uniform_sphere(u_dir);
         let (origin, pdf_pos) = disk_origin(sphere, dir, u_pos);
         Some(EmissionSample {
             origin,
             dir,
-            le: self.radiance,
+            le: self.le(wl),
             pdf_pos,
             pdf_dir: 1.0 / (4.0 * PI),
             cos: 1.0,
@@ -156,8 +169,14 @@ impl ConstantEnvironment {
 impl EnvMap {
     /// A direction of arrival importance-sampled from the image (as for light sampling), then
     /// a parallel ray through the disk that covers the scene sphere.
-    pub fn sample_le(&self, sphere: &SceneSphere, u_dir: Vec2, u_pos: Vec2) -> Option<EmissionSample> {
-        let ls = self.sample_li(u_dir)?;
+    pub fn sample_le(
+        &self,
+        sphere: &SceneSphere,
+        u_dir: Vec2,
+        u_pos: Vec2,
+        wl: &Wavelengths,
+    ) -> Option<EmissionSample> {
+        let ls = self.sample_li(u_dir, wl)?;
         if ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li.is_black() {
             return None;
         }
@@ -180,6 +199,7 @@ mod tests {
     use super::*;
     use crate::sampling::Rng;
     use crate::shape::{Rectangle, Sphere};
+    use crate::spectrum::EmissionSpectrum;
 
     /// Mean photon weight over many emission samples, and its standard error, against the
     /// power the light reports.
@@ -194,7 +214,7 @@ mod tests {
         let mut disk2 = 0.0f64;
         for _ in 0..n {
             let (a, b, c) = (rng.uniform2(), rng.uniform2(), rng.uniform());
-            if let Some(e) = light.sample_le(shapes, &sphere, a, b, c) {
+            if let Some(e) = light.sample_le(shapes, &sphere, a, b, c, &Wavelengths::Rgb) {
                 assert!((e.dir.length() - 1.0).abs() < 1e-4);
                 if matches!(light, Light::Directional(_) | Light::Environment(_) | Light::EnvMap(_)) {
                     // From the disk of radius R at distance R before the centre, across it.
@@ -224,7 +244,7 @@ mod tests {
                 let mut r = Rng::new(4, 4);
                 let k = 400_000;
                 let sum: f64 = (0..k)
-                    .map(|_| e.le(square_to_uniform_sphere(r.uniform2())).0.x as f64)
+                    .map(|_| e.le_rgb(square_to_uniform_sphere(r.uniform2())).0.x as f64)
                     .sum();
                 sum / k as f64 * 4.0 * std::f64::consts::PI * (PI * sphere.radius * sphere.radius) as f64
             }
@@ -262,6 +282,7 @@ mod tests {
             position: Vec3A::ZERO,
             frame: Frame::from_normal(Vec3A::new(0.0, 0.6, 0.8)),
             intensity: Spectrum::splat(2.0),
+            spectrum: EmissionSpectrum::Rgb,
             cos_cutoff: 0.7,
             cos_falloff_start: 0.9,
         };
@@ -269,24 +290,29 @@ mod tests {
             Light::Point(PointLight {
                 position: Vec3A::ONE,
                 intensity: Spectrum::splat(3.0),
+                spectrum: EmissionSpectrum::Rgb,
             }),
             Light::Spot(spot),
             Light::Area(AreaLight {
                 prim: 0,
                 emission: Spectrum::splat(1.5),
+                spectrum: EmissionSpectrum::Rgb,
                 two_sided: false,
             }),
             Light::Area(AreaLight {
                 prim: 1,
                 emission: Spectrum::splat(1.5),
+                spectrum: EmissionSpectrum::Rgb,
                 two_sided: true,
             }),
             Light::Directional(DirectionalLight {
                 direction: Vec3A::new(0.0, 0.0, -1.0),
                 irradiance: Spectrum::splat(0.7),
+                spectrum: EmissionSpectrum::Rgb,
             }),
             Light::Environment(ConstantEnvironment {
                 radiance: Spectrum::splat(0.2),
+                spectrum: EmissionSpectrum::Rgb,
             }),
             Light::EnvMap(envmap()),
         ] {

@@ -3,28 +3,36 @@
 use super::LightSample;
 use crate::math::{Vec2, PI};
 use crate::sampling::square_to_uniform_sphere;
-use crate::spectrum::Spectrum;
+use crate::spectrum::{EmissionSpectrum, Spectrum, Wavelengths};
 
 /// Uniform radiance `radiance` from the whole sphere of directions (a white furnace when the
 /// scene is open).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ConstantEnvironment {
     /// Radiance L (W/(m²·sr)).
     pub radiance: Spectrum,
+    /// Its spectrum, for spectral renders.
+    pub spectrum: EmissionSpectrum,
 }
 
 impl ConstantEnvironment {
     /// A uniform direction on the sphere; pdf 1/(4π).
     #[inline]
-    pub fn sample_li(&self, u: Vec2) -> Option<LightSample> {
+    pub fn sample_li(&self, u: Vec2, wl: &Wavelengths) -> Option<LightSample> {
         let wi = square_to_uniform_sphere(u);
         Some(LightSample {
             wi,
             dist: f32::INFINITY,
-            li: self.radiance,
+            li: self.le(wl),
             pdf: 1.0 / (4.0 * PI),
             is_delta: false,
         })
+    }
+
+    /// The radiance from every direction, as a sample value.
+    #[inline]
+    pub fn le(&self, wl: &Wavelengths) -> Spectrum {
+        wl.emission(self.radiance, &self.spectrum)
     }
 
     /// pdf of any direction: 1/(4π).

@@ -6,7 +6,7 @@ use super::LightSample;
 use crate::image::Image;
 use crate::math::{Transform, Vec2, Vec3A, PI};
 use crate::sampling::Distribution2D;
-use crate::spectrum::Spectrum;
+use crate::spectrum::{Spectrum, Wavelengths};
 use std::sync::Arc;
 
 /// A lat-long environment map.
@@ -61,9 +61,16 @@ impl EnvMap {
         })
     }
 
-    /// Radiance arriving from world direction `d` (pointing away from the scene).
+    /// Radiance arriving from world direction `d` (pointing away from the scene), as a sample
+    /// value (texels upsampled as illuminants in spectral mode).
     #[inline]
-    pub fn le(&self, d: Vec3A) -> Spectrum {
+    pub fn le(&self, d: Vec3A, wl: &Wavelengths) -> Spectrum {
+        wl.illuminant(self.le_rgb(d))
+    }
+
+    /// Linear RGB radiance arriving from world direction `d`.
+    #[inline]
+    pub fn le_rgb(&self, d: Vec3A) -> Spectrum {
         let local = self.to_world.inv.transform_vector3a(d).normalize_or_zero();
         let uv = direction_to_uv(local);
         let p = self
@@ -73,14 +80,14 @@ impl EnvMap {
     }
 
     /// A direction by the pixel distribution; pdf_ω = pdf_uv / (2π² sin θ).
-    pub fn sample_li(&self, u: Vec2) -> Option<LightSample> {
+    pub fn sample_li(&self, u: Vec2, wl: &Wavelengths) -> Option<LightSample> {
         let (uv, pdf_uv) = self.distribution.sample(u);
         let sin = (uv.y * PI).sin();
         if sin <= 0.0 || pdf_uv <= 0.0 {
             return None;
         }
         let wi = self.to_world.vector(uv_to_direction(uv)).normalize();
-        let li = self.le(wi);
+        let li = self.le(wi, wl);
         Some(LightSample {
             wi,
             dist: f32::INFINITY,
@@ -170,7 +177,7 @@ mod tests {
         // Importance-sampled estimate of ∫ L dω equals the uniform one (4π × average).
         let (mut est, mut est2, mut mismatched) = (0.0f64, 0.0f64, 0);
         for _ in 0..n {
-            let s = env.sample_li(rng.uniform2()).unwrap();
+            let s = env.sample_li(rng.uniform2(), &Wavelengths::Rgb).unwrap();
             // Directions on a cell border may round into the neighbour cell: allow a few.
             if (s.pdf - env.pdf_li(s.wi)).abs() > 1e-3 * s.pdf.max(1.0) {
                 mismatched += 1;

@@ -19,7 +19,7 @@ pub use spot::SpotLight;
 
 use crate::math::{Vec2, Vec3A};
 use crate::shape::Shape;
-use crate::spectrum::Spectrum;
+use crate::spectrum::{Spectrum, Wavelengths};
 
 /// Incident light sampled at a reference point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,17 +54,18 @@ pub enum Light {
 }
 
 impl Light {
-    /// Samples the light as seen from `p` with the uniform numbers `u`; `None` when it
-    /// contributes nothing (e.g. `p` is behind a one-sided emitter).
+    /// Samples the light as seen from `p` with the uniform numbers `u`, its radiance as a
+    /// value at the sample's wavelengths `wl`; `None` when it contributes nothing (e.g. `p` is
+    /// behind a one-sided emitter).
     #[inline]
-    pub fn sample_li(&self, shapes: &[Shape], p: Vec3A, u: Vec2) -> Option<LightSample> {
+    pub fn sample_li(&self, shapes: &[Shape], p: Vec3A, u: Vec2, wl: &Wavelengths) -> Option<LightSample> {
         match self {
-            Light::Point(l) => l.sample_li(p),
-            Light::Area(l) => l.sample_li(&shapes[l.prim as usize], p, u),
-            Light::Spot(l) => l.sample_li(p),
-            Light::Directional(l) => l.sample_li(),
-            Light::Environment(l) => l.sample_li(u),
-            Light::EnvMap(l) => l.sample_li(u),
+            Light::Point(l) => l.sample_li(p, wl),
+            Light::Area(l) => l.sample_li(&shapes[l.prim as usize], p, u, wl),
+            Light::Spot(l) => l.sample_li(p, wl),
+            Light::Directional(l) => l.sample_li(wl),
+            Light::Environment(l) => l.sample_li(u, wl),
+            Light::EnvMap(l) => l.sample_li(u, wl),
         }
     }
 
@@ -81,7 +82,7 @@ impl Light {
     }
 
     /// Samples light leaving the source (for photons): `u_pos` places the origin, `u_dir`
-    /// picks the direction, `uc` the side of a two-sided emitter. Lights at infinity shoot
+    /// picks the direction, `uc` the side of a two-sided emitter; `wl` the photon's wavelengths. Lights at infinity shoot
     /// through a disk covering `sphere`. `None` for samples that carry nothing.
     pub fn sample_le(
         &self,
@@ -90,14 +91,15 @@ impl Light {
         u_pos: Vec2,
         u_dir: Vec2,
         uc: f32,
+        wl: &Wavelengths,
     ) -> Option<EmissionSample> {
         match self {
-            Light::Point(l) => l.sample_le(u_dir),
-            Light::Spot(l) => l.sample_le(u_dir),
-            Light::Area(l) => l.sample_le(&shapes[l.prim as usize], u_pos, u_dir, uc),
-            Light::Directional(l) => l.sample_le(sphere, u_pos),
-            Light::Environment(l) => l.sample_le(sphere, u_dir, u_pos),
-            Light::EnvMap(l) => l.sample_le(sphere, u_dir, u_pos),
+            Light::Point(l) => l.sample_le(u_dir, wl),
+            Light::Spot(l) => l.sample_le(u_dir, wl),
+            Light::Area(l) => l.sample_le(&shapes[l.prim as usize], u_pos, u_dir, uc, wl),
+            Light::Directional(l) => l.sample_le(sphere, u_pos, wl),
+            Light::Environment(l) => l.sample_le(sphere, u_dir, u_pos, wl),
+            Light::EnvMap(l) => l.sample_le(sphere, u_dir, u_pos, wl),
         }
     }
 

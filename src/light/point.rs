@@ -2,15 +2,17 @@
 
 use super::LightSample;
 use crate::math::Vec3A;
-use crate::spectrum::Spectrum;
+use crate::spectrum::{EmissionSpectrum, Spectrum, Wavelengths};
 
 /// A point light of radiant intensity `intensity` (W/sr) at `position`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PointLight {
     /// Position.
     pub position: Vec3A,
     /// Radiant intensity I (W/sr).
     pub intensity: Spectrum,
+    /// Its spectrum, for spectral renders.
+    pub spectrum: EmissionSpectrum,
 }
 
 /// Unit direction, distance and squared distance from `p` to the point `position` of a delta
@@ -29,12 +31,12 @@ pub(super) fn toward(position: Vec3A, p: Vec3A) -> Option<(Vec3A, f32, f32)> {
 impl PointLight {
     /// Direction to the light and the incident I/r² (the inverse-square law).
     #[inline]
-    pub fn sample_li(&self, p: Vec3A) -> Option<LightSample> {
+    pub fn sample_li(&self, p: Vec3A, wl: &Wavelengths) -> Option<LightSample> {
         let (wi, dist, r2) = toward(self.position, p)?;
         Some(LightSample {
             wi,
             dist,
-            li: self.intensity / r2,
+            li: wl.emission(self.intensity, &self.spectrum) / r2,
             pdf: 1.0,
             is_delta: true,
         })

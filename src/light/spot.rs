@@ -3,11 +3,11 @@
 
 use super::LightSample;
 use crate::math::{Frame, Vec3A};
-use crate::spectrum::Spectrum;
+use crate::spectrum::{EmissionSpectrum, Spectrum, Wavelengths};
 
 /// A spot light at `position` shining along `frame.n`, full intensity inside
 /// `cos_falloff_start` and none outside `cos_cutoff`, smoothstep in between.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SpotLight {
     /// Position.
     pub position: Vec3A,
@@ -15,6 +15,8 @@ pub struct SpotLight {
     pub frame: Frame,
     /// Radiant intensity on the axis (W/sr).
     pub intensity: Spectrum,
+    /// Its spectrum, for spectral renders.
+    pub spectrum: EmissionSpectrum,
     /// cos of the cone's half-angle.
     pub cos_cutoff: f32,
     /// cos of the angle where the falloff starts.
@@ -38,7 +40,7 @@ impl SpotLight {
 
     /// Direction to the light and I·falloff/r².
     #[inline]
-    pub fn sample_li(&self, p: Vec3A) -> Option<LightSample> {
+    pub fn sample_li(&self, p: Vec3A, wl: &Wavelengths) -> Option<LightSample> {
         let (wi, dist, r2) = super::point::toward(self.position, p)?;
         let s = self.falloff(-wi);
         if s == 0.0 {
@@ -47,7 +49,7 @@ impl SpotLight {
         Some(LightSample {
             wi,
             dist,
-            li: self.intensity * (s / r2),
+            li: wl.emission(self.intensity, &self.spectrum) * (s / r2),
             pdf: 1.0,
             is_delta: true,
         })

@@ -45,7 +45,7 @@ pub use rough_dielectric::RoughDielectric;
 pub use texture::Texture;
 
 use crate::math::{Vec2, Vec3A};
-use crate::spectrum::Spectrum;
+use crate::spectrum::{Spectrum, Wavelengths};
 
 /// What a path carries: radiance (camera paths) or importance (light paths, photons).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -153,24 +153,25 @@ pub enum LobeMaterial {
 }
 
 impl LobeMaterial {
-    /// The lobe with its textures looked up at `uv`.
+    /// The lobe with its textures looked up at `uv`, its colours as values at the sample's
+    /// wavelengths `wl` (a dispersive interface keeps only the hero wavelength in `wl`).
     #[inline]
-    pub fn lobe(&self, uv: Vec2) -> Lobe {
+    pub fn lobe(&self, uv: Vec2, wl: &mut Wavelengths) -> Lobe {
         match self {
             LobeMaterial::Diffuse { reflectance } => Lobe::Diffuse(Diffuse {
-                reflectance: reflectance.eval(uv),
+                reflectance: wl.reflectance(reflectance.eval(uv)),
             }),
             LobeMaterial::Phong {
                 diffuse,
                 specular,
                 exponent,
             } => Lobe::Phong(Phong {
-                diffuse: diffuse.eval(uv),
-                specular: specular.eval(uv),
+                diffuse: wl.reflectance(diffuse.eval(uv)),
+                specular: wl.reflectance(specular.eval(uv)),
                 exponent: *exponent,
             }),
             LobeMaterial::Mirror { reflectance } => Lobe::Mirror(Mirror {
-                reflectance: reflectance.eval(uv),
+                reflectance: wl.reflectance(reflectance.eval(uv)),
             }),
             LobeMaterial::Dielectric { eta, alpha } => {
                 if *alpha < SMOOTH_ALPHA {
@@ -183,8 +184,8 @@ impl LobeMaterial {
                 }
             }
             LobeMaterial::Conductor { eta, k, alpha } => Lobe::Conductor(Conductor {
-                eta: *eta,
-                k: *k,
+                eta: wl.unbounded(*eta),
+                k: wl.unbounded(*k),
                 alpha: *alpha,
             }),
             LobeMaterial::Plastic {
@@ -193,7 +194,7 @@ impl LobeMaterial {
                 alpha,
                 fdr_internal,
             } => Lobe::Plastic(Plastic {
-                diffuse: diffuse.eval(uv),
+                diffuse: wl.reflectance(diffuse.eval(uv)),
                 eta: *eta,
                 alpha: *alpha,
                 fdr_internal: *fdr_internal,
@@ -237,12 +238,12 @@ impl Material {
         })
     }
 
-    /// The BSDF at surface coordinates `uv`.
+    /// The BSDF at surface coordinates `uv`, at the sample's wavelengths `wl`.
     #[inline]
-    pub fn bsdf(&self, uv: Vec2) -> Bsdf {
+    pub fn bsdf(&self, uv: Vec2, wl: &mut Wavelengths) -> Bsdf {
         Bsdf {
-            a: self.a.lobe(uv),
-            b: self.b.as_ref().map(|(m, w)| (m.lobe(uv), *w)),
+            a: self.a.lobe(uv, wl),
+            b: self.b.as_ref().map(|(m, w)| (m.lobe(uv, wl), *w)),
         }
     }
 

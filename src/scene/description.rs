@@ -120,6 +120,9 @@ pub struct FilmDesc {
     /// With `adaptive_threshold`: samples every pixel gets first (default 16).
     #[serde(default = "default_min_spp")]
     pub min_spp: Bounded<1, MAX_SPP>,
+    /// Spectral rendering: four sampled wavelengths per camera sample (default false: RGB).
+    #[serde(default)]
+    pub spectral: bool,
 }
 
 impl Default for FilmDesc {
@@ -131,6 +134,7 @@ impl Default for FilmDesc {
             filter: Filter::Box,
             adaptive_threshold: None,
             min_spp: default_min_spp(),
+            spectral: false,
         }
     }
 }

@@ -17,7 +17,7 @@ use crate::mesh::load_mesh;
 use crate::sampling::Distribution1D;
 use crate::shape::{MeshData, MeshInstance};
 use crate::shape::{Plane, Rectangle, Shape, Sphere, Triangle};
-use crate::spectrum::Spectrum;
+use crate::spectrum::{EmissionSpectrum, Spectrum};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -110,6 +110,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
         filter: film_desc.filter,
         adaptive_threshold: film_desc.adaptive_threshold.map(|t| t.0),
         min_spp: film_desc.min_spp.0,
+        spectral: film_desc.spectral,
     };
     let (camera, fov) = build_camera(&desc.camera, width, height)?;
     let integrator = match &desc.integrator {
@@ -236,6 +237,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                     prim,
                     emission,
                     two_sided: common.two_sided,
+                    spectrum: EmissionSpectrum::Rgb,
                 }));
                 lights.len() as u32 - 1
             });
@@ -254,6 +256,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
             LightDesc::Point(p) => Light::Point(PointLight {
                 position: v3(p.position.0),
                 intensity: p.intensity.spectrum(),
+                spectrum: EmissionSpectrum::Rgb,
             }),
             LightDesc::Spot(s) => {
                 let position = v3(s.position.0);
@@ -275,6 +278,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                     position,
                     frame: Frame::from_normal(axis),
                     intensity: s.intensity.spectrum(),
+                    spectrum: EmissionSpectrum::Rgb,
                     cos_cutoff: cutoff.to_radians().cos(),
                     cos_falloff_start: start.to_radians().cos(),
                 })
@@ -282,6 +286,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
             LightDesc::Directional(d) => Light::Directional(DirectionalLight {
                 direction: v3(d.direction.0).normalize(),
                 irradiance: d.irradiance.spectrum(),
+                spectrum: EmissionSpectrum::Rgb,
             }),
             LightDesc::Envmap(e) => {
                 if environment.is_some() {
@@ -300,6 +305,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                     Some(map) => Light::EnvMap(map),
                     None => Light::Environment(ConstantEnvironment {
                         radiance: Spectrum::ZERO,
+                        spectrum: EmissionSpectrum::Rgb,
                     }),
                 }
             }
@@ -313,6 +319,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                 environment = Some(lights.len() as u32);
                 Light::Environment(ConstantEnvironment {
                     radiance: c.radiance.spectrum(),
+                    spectrum: EmissionSpectrum::Rgb,
                 })
             }
         };

@@ -28,6 +28,7 @@ use crate::light::Light;
 use crate::material::Material;
 use crate::math::{Aabb, Ray};
 use crate::shape::{Hit, Shape};
+use crate::spectrum::Wavelengths;
 
 /// Image settings of a scene: resolution, samples per pixel, filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,6 +45,9 @@ pub struct FilmSettings {
     pub adaptive_threshold: Option<f32>,
     /// Adaptive sampling's first samples per pixel (`[film] min_spp`, default 16).
     pub min_spp: u32,
+    /// Spectral rendering (`[film] spectral`, `--spectral`): each camera sample carries four
+    /// wavelengths instead of three RGB channels.
+    pub spectral: bool,
 }
 
 impl FilmSettings {
@@ -163,28 +167,29 @@ impl Scene {
         }
     }
 
-    /// The BSDF at a hit: its material evaluated at the hit's uv (textures resolved).
+    /// The BSDF at a hit: its material evaluated at the hit's uv (textures resolved) and at
+    /// the sample's wavelengths `wl` (which a dispersive material reduces to the hero).
     #[inline]
-    pub fn bsdf(&self, it: &Interaction) -> crate::material::Bsdf {
-        self.materials[it.material as usize].bsdf(it.geo.uv)
+    pub fn bsdf(&self, it: &Interaction, wl: &mut Wavelengths) -> crate::material::Bsdf {
+        self.materials[it.material as usize].bsdf(it.geo.uv, wl)
     }
 
     /// Radiance the surface at `it` emits towards `it.wo` (zero unless it is an area light,
     /// and on the back of a one-sided emitter).
     #[inline]
-    pub fn emitted(&self, it: &Interaction) -> crate::spectrum::Spectrum {
+    pub fn emitted(&self, it: &Interaction, wl: &Wavelengths) -> crate::spectrum::Spectrum {
         match it.light.map(|l| &self.lights[l as usize]) {
-            Some(Light::Area(a)) => a.le(it.geo.n, it.wo),
+            Some(Light::Area(a)) => a.le(it.geo.n, it.wo, wl),
             _ => crate::spectrum::Spectrum::ZERO,
         }
     }
 
     /// Radiance arriving along a ray that escapes the scene.
     #[inline]
-    pub fn escaped(&self, ray: &Ray) -> crate::spectrum::Spectrum {
+    pub fn escaped(&self, ray: &Ray, wl: &Wavelengths) -> crate::spectrum::Spectrum {
         match self.environment.map(|i| &self.lights[i as usize]) {
-            Some(Light::Environment(e)) => e.radiance,
-            Some(Light::EnvMap(e)) => e.le(ray.d),
+            Some(Light::Environment(e)) => e.le(wl),
+            Some(Light::EnvMap(e)) => e.le(ray.d, wl),
             _ => crate::spectrum::Spectrum::ZERO,
         }
     }

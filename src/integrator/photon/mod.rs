@@ -27,7 +27,7 @@ use crate::material::{Bsdf, TransportMode};
 use crate::math::{Ray, Vec3A, PI};
 use crate::sampling::Sampler;
 use crate::scene::{Interaction, Scene};
-use crate::spectrum::Spectrum;
+use crate::spectrum::{Spectrum, Wavelengths};
 use std::time::Instant;
 
 /// A photon recorded on a surface: 40 bytes.
@@ -233,37 +233,47 @@ impl PhotonIntegrator {
     }
 
     /// Radiance reflected at `it` towards `wo` estimated from the `k` nearest photons of `map`.
-    fn reflected(&self, map: &KdTree, k: u32, it: &Interaction, bsdf: &Bsdf, wo: Vec3A) -> Spectrum {
+    /// Photons hold linear RGB flux (a spectral photon's own wavelengths turned into RGB when
+    /// it was stored); a spectral camera sample reads it upsampled as an illuminant.
+    fn reflected(&self, map: &KdTree, k: u32, it: &Interaction, bsdf: &Bsdf, wo: Vec3A, wl: &Wavelengths) -> Spectrum {
         let c = &self.config;
         estimate(map, it.geo.p, k as usize, c.max_radius, c.filter, |ph| {
             let wi = it.frame.to_local(ph.incoming());
-            bsdf.eval(wo, wi, TransportMode::Radiance) * ph.flux()
+            bsdf.eval(wo, wi, TransportMode::Radiance) * wl.illuminant(ph.flux())
         })
     }
 
     /// Radiance along `ray` at specular depth `depth`.
-    fn radiance(&self, scene: &Scene, ray: &Ray, depth: u32, rng: &mut Sampler, stats: &mut RayStats) -> Spectrum {
+    fn radiance(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        depth: u32,
+        rng: &mut Sampler,
+        stats: &mut RayStats,
+        wl: &mut Wavelengths,
+    ) -> Spectrum {
         let Some(hit) = scene.intersect(ray, f32::INFINITY) else {
-            return scene.escaped(ray);
+            return scene.escaped(ray, wl);
         };
         let it = scene.interaction(ray, &hit);
-        let mut l = scene.emitted(&it);
-        let bsdf = scene.bsdf(&it);
+        let mut l = scene.emitted(&it, wl);
+        let bsdf = scene.bsdf(&it, wl);
         let wo = it.frame.to_local(it.wo);
         if bsdf.has_smooth_part() {
-            l += super::path::sample_one_light_unweighted(scene, &it, &bsdf, wo, rng, stats);
-            l += self.reflected(&self.caustic, self.config.k, &it, &bsdf, wo);
+            l += super::path::sample_one_light_unweighted(scene, &it, &bsdf, wo, rng, stats, wl);
+            l += self.reflected(&self.caustic, self.config.k, &it, &bsdf, wo, wl);
             l += if self.config.final_gather > 0 {
-                self.final_gather(scene, &it, &bsdf, wo, rng, stats)
+                self.final_gather(scene, &it, &bsdf, wo, rng, stats, wl)
             } else {
-                self.reflected(&self.global, self.config.k, &it, &bsdf, wo)
+                self.reflected(&self.global, self.config.k, &it, &bsdf, wo, wl)
             };
         }
         if depth < self.config.max_depth {
             if let Some((wi, weight)) = pick_specular(&bsdf, wo, rng.uniform()) {
                 stats.secondary += 1;
                 let next = it.spawn_ray(it.frame.to_world(wi));
-                l += weight * self.radiance(scene, &next, depth + 1, rng, stats);
+                l += weight * self.radiance(scene, &next, depth + 1, rng, stats, wl);
             }
         }
         l
@@ -271,6 +281,7 @@ impl PhotonIntegrator {
 
     /// Indirect diffuse light at `it`: the mean over `final_gather` BSDF samples (of the
     /// non-delta part) of the radiance the global map gives where they land.
+    #[allow(clippy::too_many_arguments)]
     fn final_gather(
         &self,
         scene: &Scene,
@@ -279,6 +290,7 @@ impl PhotonIntegrator {
         wo: Vec3A,
         rng: &mut Sampler,
         stats: &mut RayStats,
+        wl: &mut Wavelengths,
     ) -> Spectrum {
         let n = self.config.final_gather;
         let mut sum = Spectrum::ZERO;
@@ -292,14 +304,21 @@ impl PhotonIntegrator {
             }
             stats.secondary += 1;
             let ray = it.spawn_ray(it.frame.to_world(bs.wi));
-            sum += bs.weight * self.gathered(scene, ray, rng, stats);
+            sum += bs.weight * self.gathered(scene, ray, rng, stats, wl);
         }
         sum / n as f32
     }
 
     /// Radiance leaving the first surface along a gather ray, emission excluded, following
     /// delta lobes; the global map gives what non-delta parts reflect.
-    fn gathered(&self, scene: &Scene, mut ray: Ray, rng: &mut Sampler, stats: &mut RayStats) -> Spectrum {
+    fn gathered(
+        &self,
+        scene: &Scene,
+        mut ray: Ray,
+        rng: &mut Sampler,
+        stats: &mut RayStats,
+        wl: &mut Wavelengths,
+    ) -> Spectrum {
         let mut l = Spectrum::ZERO;
         let mut beta = Spectrum::ONE;
         for _ in 0..self.config.max_depth {
@@ -307,10 +326,10 @@ impl PhotonIntegrator {
                 break;
             };
             let it = scene.interaction(&ray, &hit);
-            let bsdf = scene.bsdf(&it);
+            let bsdf = scene.bsdf(&it, wl);
             let wo = it.frame.to_local(it.wo);
             if bsdf.has_smooth_part() {
-                l += beta * self.reflected(&self.global, self.config.gather_k, &it, &bsdf, wo);
+                l += beta * self.reflected(&self.global, self.config.gather_k, &it, &bsdf, wo, wl);
             }
             let Some((wi, weight)) = pick_specular(&bsdf, wo, rng.uniform()) else {
                 break;
@@ -342,8 +361,8 @@ pub fn pick_specular(bsdf: &Bsdf, wo: Vec3A, u: f32) -> Option<(Vec3A, Spectrum)
 }
 
 impl Integrator for PhotonIntegrator {
-    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats) -> Spectrum {
+    fn li(&self, scene: &Scene, ray: &Ray, rng: &mut Sampler, stats: &mut RayStats, wl: &mut Wavelengths) -> Spectrum {
         stats.camera += 1;
-        self.radiance(scene, ray, 0, rng, stats)
+        self.radiance(scene, ray, 0, rng, stats, wl)
     }
 }

@@ -12,6 +12,7 @@ use crate::material::TransportMode;
 use crate::math::Ray;
 use crate::sampling::{hash_u64, Rng};
 use crate::scene::Scene;
+use crate::spectrum::Wavelengths;
 use std::time::Instant;
 
 /// Photons traced per parallel work item.
@@ -110,7 +111,14 @@ fn trace_one(
     if pmf <= 0.0 {
         return 0;
     }
-    let Some(e) = scene.lights[light].sample_le(&scene.shapes, sphere, u_pos, u_dir, uc) else {
+    // A spectral photon carries four wavelengths of its own (drawn only in spectral mode, so
+    // that RGB photon maps are unchanged); what it deposits is their linear RGB.
+    let mut wl = if scene.film.spectral {
+        Wavelengths::sample(rng.uniform())
+    } else {
+        Wavelengths::Rgb
+    };
+    let Some(e) = scene.lights[light].sample_le(&scene.shapes, sphere, u_pos, u_dir, uc, &wl) else {
         return 0;
     };
     let mut beta = e.weight() * (scale / pmf);
@@ -128,9 +136,9 @@ fn trace_one(
             break;
         };
         let it = scene.interaction(&ray, &hit);
-        let bsdf = scene.bsdf(&it);
+        let bsdf = scene.bsdf(&it, &mut wl);
         if bsdf.has_smooth_part() {
-            let ph = Photon::new(it.geo.p, it.wo, beta, depth, depth > 0 && specular_only);
+            let ph = Photon::new(it.geo.p, it.wo, wl.to_rgb(beta), depth, depth > 0 && specular_only);
             if keep(&ph) {
                 out.push(ph);
             }
