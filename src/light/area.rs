@@ -179,7 +179,7 @@ mod tests {
         let light = AreaLight {
             prim: 0,
             emission: Spectrum::ONE,
-            spectrum: EmissionSpectrum::Rgb,
+            spectrum: EmissionSpectrum::from_rgb(Spectrum::ONE),
             two_sided: false,
         };
         let mut rng = Rng::new(17, 1);
@@ -241,7 +241,7 @@ mod tests {
         let light = AreaLight {
             prim: 0,
             emission: Spectrum::ONE,
-            spectrum: EmissionSpectrum::Rgb,
+            spectrum: EmissionSpectrum::from_rgb(Spectrum::ONE),
             two_sided: true,
         };
         let square =

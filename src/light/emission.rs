@@ -282,7 +282,7 @@ mod tests {
             position: Vec3A::ZERO,
             frame: Frame::from_normal(Vec3A::new(0.0, 0.6, 0.8)),
             intensity: Spectrum::splat(2.0),
-            spectrum: EmissionSpectrum::Rgb,
+            spectrum: EmissionSpectrum::from_rgb(Spectrum::ONE),
             cos_cutoff: 0.7,
             cos_falloff_start: 0.9,
         };
@@ -290,29 +290,29 @@ mod tests {
             Light::Point(PointLight {
                 position: Vec3A::ONE,
                 intensity: Spectrum::splat(3.0),
-                spectrum: EmissionSpectrum::Rgb,
+                spectrum: EmissionSpectrum::from_rgb(Spectrum::ONE),
             }),
             Light::Spot(spot),
             Light::Area(AreaLight {
                 prim: 0,
                 emission: Spectrum::splat(1.5),
-                spectrum: EmissionSpectrum::Rgb,
+                spectrum: EmissionSpectrum::from_rgb(Spectrum::ONE),
                 two_sided: false,
             }),
             Light::Area(AreaLight {
                 prim: 1,
                 emission: Spectrum::splat(1.5),
-                spectrum: EmissionSpectrum::Rgb,
+                spectrum: EmissionSpectrum::from_rgb(Spectrum::ONE),
                 two_sided: true,
             }),
             Light::Directional(DirectionalLight {
                 direction: Vec3A::new(0.0, 0.0, -1.0),
                 irradiance: Spectrum::splat(0.7),
-                spectrum: EmissionSpectrum::Rgb,
+                spectrum: EmissionSpectrum::from_rgb(Spectrum::ONE),
             }),
             Light::Environment(ConstantEnvironment {
                 radiance: Spectrum::splat(0.2),
-                spectrum: EmissionSpectrum::Rgb,
+                spectrum: EmissionSpectrum::from_rgb(Spectrum::ONE),
             }),
             Light::EnvMap(envmap()),
         ] {

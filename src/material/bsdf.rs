@@ -19,6 +19,8 @@ pub enum Lobe {
     Conductor(Conductor),
     /// Coated diffuse.
     Plastic(Plastic),
+    /// Thin sheet (delta reflection and straight transmission).
+    ThinDielectric(ThinDielectric),
 }
 
 impl Lobe {
@@ -28,7 +30,7 @@ impl Lobe {
         match self {
             Lobe::Diffuse(l) => l.eval(wo, wi),
             Lobe::Phong(l) => l.eval(wo, wi),
-            Lobe::Mirror(_) | Lobe::Dielectric(_) => Spectrum::ZERO,
+            Lobe::Mirror(_) | Lobe::Dielectric(_) | Lobe::ThinDielectric(_) => Spectrum::ZERO,
             Lobe::RoughDielectric(l) => l.eval(wo, wi, mode),
             Lobe::Conductor(l) => l.eval(wo, wi),
             Lobe::Plastic(l) => l.eval(wo, wi),
@@ -41,7 +43,7 @@ impl Lobe {
         match self {
             Lobe::Diffuse(l) => l.pdf(wo, wi),
             Lobe::Phong(l) => l.pdf(wo, wi),
-            Lobe::Mirror(_) | Lobe::Dielectric(_) => 0.0,
+            Lobe::Mirror(_) | Lobe::Dielectric(_) | Lobe::ThinDielectric(_) => 0.0,
             Lobe::RoughDielectric(l) => l.pdf(wo, wi),
             Lobe::Conductor(l) => l.pdf(wo, wi),
             Lobe::Plastic(l) => l.pdf(wo, wi),
@@ -59,6 +61,7 @@ impl Lobe {
             Lobe::RoughDielectric(l) => l.sample(wo, uc, u, mode),
             Lobe::Conductor(l) => l.sample(wo, u),
             Lobe::Plastic(l) => l.sample(wo, uc, u),
+            Lobe::ThinDielectric(l) => l.sample(wo, uc),
         }
     }
 
@@ -68,7 +71,11 @@ impl Lobe {
     pub fn uses_uc(&self) -> bool {
         matches!(
             self,
-            Lobe::Phong(_) | Lobe::Dielectric(_) | Lobe::RoughDielectric(_) | Lobe::Plastic(_)
+            Lobe::Phong(_)
+                | Lobe::Dielectric(_)
+                | Lobe::RoughDielectric(_)
+                | Lobe::Plastic(_)
+                | Lobe::ThinDielectric(_)
         )
     }
 
@@ -76,7 +83,7 @@ impl Lobe {
     #[inline]
     pub fn is_delta(&self) -> bool {
         match self {
-            Lobe::Mirror(_) | Lobe::Dielectric(_) => true,
+            Lobe::Mirror(_) | Lobe::Dielectric(_) | Lobe::ThinDielectric(_) => true,
             Lobe::Conductor(c) => c.is_smooth(),
             _ => false,
         }
@@ -95,6 +102,7 @@ impl Lobe {
         match self {
             Lobe::Mirror(l) => l.specular(wo),
             Lobe::Dielectric(l) => l.specular(wo, mode),
+            Lobe::ThinDielectric(l) => l.specular(wo),
             Lobe::Conductor(c) if c.is_smooth() => mirror(fresnel_conductor(wo.z, c.eta, c.k)),
             Lobe::Plastic(p) if p.alpha < SMOOTH_ALPHA => {
                 mirror(Spectrum::splat(fresnel_dielectric(wo.z.abs(), p.eta)))
@@ -109,7 +117,7 @@ impl Lobe {
             Lobe::Diffuse(l) => l.reflectance,
             Lobe::Phong(l) => l.diffuse + l.specular,
             Lobe::Mirror(l) => l.reflectance,
-            Lobe::Dielectric(_) | Lobe::RoughDielectric(_) => Spectrum::ONE,
+            Lobe::Dielectric(_) | Lobe::RoughDielectric(_) | Lobe::ThinDielectric(_) => Spectrum::ONE,
             Lobe::Conductor(c) => fresnel_conductor(1.0, c.eta, c.k),
             Lobe::Plastic(p) => p.diffuse,
         }

@@ -43,7 +43,7 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
     0.5 * (r_parl * r_parl + r_perp * r_perp)
 }
 
-/// Fresnel reflectance of a conductor with complex index η + i·k (per channel), unpolarised,
+/// Fresnel reflectance of a conductor with complex index η + i·k (per lane), unpolarised,
 /// at incidence cos θ (pbrt-v4 §9.3.6, `FrComplex`).
 pub fn fresnel_conductor(cos_i: f32, eta: Spectrum, k: Spectrum) -> Spectrum {
     let c = cos_i.abs().min(1.0);
@@ -61,7 +61,14 @@ pub fn fresnel_conductor(cos_i: f32, eta: Spectrum, k: Spectrum) -> Spectrum {
         let r_perp = ci.sub(eta.mul(cos_t)).div(ci.add(eta.mul(cos_t)));
         0.5 * (r_parl.norm2() + r_perp.norm2())
     };
-    Spectrum::rgb(one(eta.0.x, k.0.x), one(eta.0.y, k.0.y), one(eta.0.z, k.0.z))
+    let (r, g, b) = (one(eta.0.x, k.0.x), one(eta.0.y, k.0.y), one(eta.0.z, k.0.z));
+    // RGB values repeat green in the fourth lane (no fourth evaluation); spectral ones need it.
+    let w = if eta.0.w == eta.0.y && k.0.w == k.0.y {
+        g
+    } else {
+        one(eta.0.w, k.0.w)
+    };
+    Spectrum::lanes([r, g, b, w])
 }
 
 /// Hemispherical average of the dielectric Fresnel reflectance seen from the side with

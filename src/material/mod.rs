@@ -28,6 +28,8 @@ mod phong;
 mod plastic;
 mod rough_dielectric;
 mod texture;
+mod thin_dielectric;
+pub mod thin_film;
 
 #[cfg(test)]
 mod chi2;
@@ -43,9 +45,10 @@ pub use phong::Phong;
 pub use plastic::Plastic;
 pub use rough_dielectric::RoughDielectric;
 pub use texture::Texture;
+pub use thin_dielectric::ThinDielectric;
 
 use crate::math::{Vec2, Vec3A};
-use crate::spectrum::{Spectrum, Wavelengths};
+use crate::spectrum::{RgbSpectrum, Spectrum, Wavelengths};
 
 /// What a path carries: radiance (camera paths) or importance (light paths, photons).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -125,10 +128,13 @@ pub enum LobeMaterial {
     },
     /// Smooth or rough dielectric.
     Dielectric {
-        /// Relative index η (interior over exterior).
+        /// Relative index η (interior over exterior); for a dispersive glass, at 550 nm (what
+        /// RGB renders use).
         eta: f32,
         /// GGX roughness (0 = smooth).
         alpha: f32,
+        /// The index as a function of the wavelength, for spectral renders.
+        dispersion: Option<Dispersion>,
     },
     /// Smooth or rough conductor.
     Conductor {
@@ -136,8 +142,17 @@ pub enum LobeMaterial {
         eta: Spectrum,
         /// Absorption per channel.
         k: Spectrum,
+        /// The complex index in spectral renders.
+        spectral: MetalIndex,
         /// GGX roughness.
         alpha: f32,
+    },
+    /// A sheet that reflects and transmits without bending rays.
+    ThinDielectric {
+        /// Index of the sheet.
+        ior: f32,
+        /// Thickness (nm) for interference, `None` for an incoherent sheet.
+        thickness: Option<f32>,
     },
     /// Diffuse under a dielectric coating.
     Plastic {
@@ -159,42 +174,63 @@ impl LobeMaterial {
     pub fn lobe(&self, uv: Vec2, wl: &mut Wavelengths) -> Lobe {
         match self {
             LobeMaterial::Diffuse { reflectance } => Lobe::Diffuse(Diffuse {
-                reflectance: wl.reflectance(reflectance.eval(uv)),
+                reflectance: reflectance.eval_at(uv, wl),
             }),
             LobeMaterial::Phong {
                 diffuse,
                 specular,
                 exponent,
             } => Lobe::Phong(Phong {
-                diffuse: wl.reflectance(diffuse.eval(uv)),
-                specular: wl.reflectance(specular.eval(uv)),
+                diffuse: diffuse.eval_at(uv, wl),
+                specular: specular.eval_at(uv, wl),
                 exponent: *exponent,
             }),
             LobeMaterial::Mirror { reflectance } => Lobe::Mirror(Mirror {
-                reflectance: wl.reflectance(reflectance.eval(uv)),
+                reflectance: reflectance.eval_at(uv, wl),
             }),
-            LobeMaterial::Dielectric { eta, alpha } => {
+            LobeMaterial::Dielectric { eta, alpha, dispersion } => {
+                // A dispersive glass bends each wavelength its own way: the path follows the
+                // hero wavelength only from here on (pbrt-v4 terminates the others too).
+                let eta = match (dispersion, wl.hero()) {
+                    (Some(d), Some(hero)) => {
+                        wl.terminate_secondary();
+                        d.eta(hero)
+                    }
+                    _ => *eta,
+                };
                 if *alpha < SMOOTH_ALPHA {
-                    Lobe::Dielectric(Dielectric { eta: *eta })
+                    Lobe::Dielectric(Dielectric { eta })
                 } else {
-                    Lobe::RoughDielectric(RoughDielectric {
-                        eta: *eta,
-                        alpha: *alpha,
-                    })
+                    Lobe::RoughDielectric(RoughDielectric { eta, alpha: *alpha })
                 }
             }
-            LobeMaterial::Conductor { eta, k, alpha } => Lobe::Conductor(Conductor {
-                eta: wl.unbounded(*eta),
-                k: wl.unbounded(*k),
-                alpha: *alpha,
+            LobeMaterial::ThinDielectric { ior, thickness } => Lobe::ThinDielectric(ThinDielectric {
+                ior: *ior,
+                thickness: *thickness,
+                lambda: match wl {
+                    Wavelengths::Rgb => None,
+                    Wavelengths::Sampled(s) => Some(s.lambda),
+                },
             }),
+            LobeMaterial::Conductor {
+                eta,
+                k,
+                spectral,
+                alpha,
+            } => {
+                let (eta, k) = match wl {
+                    Wavelengths::Rgb => (*eta, *k),
+                    Wavelengths::Sampled(s) => spectral.at(s),
+                };
+                Lobe::Conductor(Conductor { eta, k, alpha: *alpha })
+            }
             LobeMaterial::Plastic {
                 diffuse,
                 eta,
                 alpha,
                 fdr_internal,
             } => Lobe::Plastic(Plastic {
-                diffuse: wl.reflectance(diffuse.eval(uv)),
+                diffuse: diffuse.eval_at(uv, wl),
                 eta: *eta,
                 alpha: *alpha,
                 fdr_internal: *fdr_internal,
@@ -211,7 +247,70 @@ impl LobeMaterial {
             LobeMaterial::Dielectric { alpha, .. } if *alpha >= SMOOTH_ALPHA => "rough dielectric",
             LobeMaterial::Dielectric { .. } => "dielectric",
             LobeMaterial::Conductor { .. } => "conductor",
+            LobeMaterial::ThinDielectric { thickness: None, .. } => "thin dielectric",
+            LobeMaterial::ThinDielectric { .. } => "thin dielectric film",
             LobeMaterial::Plastic { .. } => "plastic",
+        }
+    }
+}
+
+/// A dielectric's index as a function of the wavelength: interior over exterior.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dispersion {
+    /// The interior index.
+    pub ior: crate::scene::ior_desc::IorDesc,
+    /// The exterior index (constant).
+    pub ext_ior: f32,
+}
+
+impl Dispersion {
+    /// The dispersion of `ior` against `ext_ior`, `None` when the index is constant.
+    pub fn of(ior: crate::scene::ior_desc::IorDesc, ext_ior: f32) -> Option<Self> {
+        ior.is_dispersive().then_some(Dispersion { ior, ext_ior })
+    }
+
+    /// The relative index at `lambda` nm.
+    #[inline]
+    pub fn eta(&self, lambda: f32) -> f32 {
+        self.ior.at(lambda) / self.ext_ior
+    }
+}
+
+/// A conductor's complex index η + i·k in spectral renders.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MetalIndex {
+    /// Upsampled from RGB values.
+    Rgb {
+        /// η.
+        eta: RgbSpectrum,
+        /// k.
+        k: RgbSpectrum,
+    },
+    /// Measured spectra of a preset metal.
+    Measured(crate::spectrum::metals::MetalSpectrum),
+}
+
+impl MetalIndex {
+    /// Upsampled from RGB η and k (unbounded spectra).
+    pub fn rgb(eta: Spectrum, k: Spectrum) -> Self {
+        MetalIndex::Rgb {
+            eta: RgbSpectrum::unbounded(eta),
+            k: RgbSpectrum::unbounded(k),
+        }
+    }
+
+    /// (η, k) at the four wavelengths.
+    #[inline]
+    pub fn at(&self, s: &crate::spectrum::SampledWavelengths) -> (Spectrum, Spectrum) {
+        match self {
+            MetalIndex::Rgb { eta, k } => {
+                let wl = Wavelengths::Sampled(*s);
+                (eta.at(&wl), k.at(&wl))
+            }
+            MetalIndex::Measured(m) => {
+                let ek = s.lambda.to_array().map(|l| m.eta_k(l));
+                (Spectrum::lanes(ek.map(|e| e.0)), Spectrum::lanes(ek.map(|e| e.1)))
+            }
         }
     }
 }
@@ -234,7 +333,7 @@ impl Material {
     /// A Lambertian material of constant reflectance.
     pub fn diffuse(reflectance: Spectrum) -> Self {
         Self::single(LobeMaterial::Diffuse {
-            reflectance: Texture::Constant(reflectance),
+            reflectance: Texture::constant(reflectance),
         })
     }
 

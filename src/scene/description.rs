@@ -301,8 +301,8 @@ pub enum ShapeKind {
 pub struct ShapeCommon {
     /// Name of a `[materials.NAME]` (default: diffuse, reflectance 0.5).
     pub material: Option<Spanned<String>>,
-    /// Emitted radiance: makes the shape an area light.
-    pub emission: Option<Spanned<Rgb>>,
+    /// Emitted radiance, `[r, g, b]` or a spectrum: makes the shape an area light.
+    pub emission: Option<Spanned<super::spectrum_desc::EmissionDesc>>,
     /// Emit from both sides.
     #[serde(default)]
     pub two_sided: bool,

@@ -3,6 +3,7 @@
 
 use super::description::*;
 use super::error::{SceneError, SpanError};
+use super::ior_desc::RGB_IOR_WAVELENGTH;
 use super::parse::parse_scene;
 use super::{FilmSettings, PrimInfo, Scene};
 use crate::accel::Accel;
@@ -10,14 +11,16 @@ use crate::camera::{tan_half_extents, Camera, Perspective, ThinLens};
 use crate::image::Image;
 use crate::integrator::{AmbientOcclusion, Aov, Direct, IntegratorConfig, PathTracer, PhotonMapper, Sppm, Whitted};
 use crate::light::{AreaLight, ConstantEnvironment, DirectionalLight, EnvMap, Light, PointLight, SpotLight};
-use crate::material::{conductor_preset, fresnel_diffuse_reflectance, LobeMaterial, Material, Texture};
+use crate::material::{
+    conductor_preset, fresnel_diffuse_reflectance, Dispersion, LobeMaterial, Material, MetalIndex, Texture,
+};
 use crate::math::Frame;
 use crate::math::{Affine3A, Mat4, Transform, Vec3, Vec3A, Vec4};
 use crate::mesh::load_mesh;
 use crate::sampling::Distribution1D;
 use crate::shape::{MeshData, MeshInstance};
 use crate::shape::{Plane, Rectangle, Shape, Sphere, Triangle};
-use crate::spectrum::{EmissionSpectrum, Spectrum};
+use crate::spectrum::{EmissionSpectrum, RgbSpectrum, Spectrum};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -198,11 +201,10 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
             Some(t) => transform(t)?,
             None => Transform::IDENTITY,
         };
-        let emission = common
-            .emission
-            .as_ref()
-            .map(|e| e.get_ref().spectrum())
-            .filter(|e| !e.is_black());
+        let emission = match &common.emission {
+            Some(e) => Some(e.get_ref().build(e.span())?).filter(|(rgb, _)| !rgb.is_black()),
+            None => None,
+        };
         let (new_shapes, face_materials) = match &s.value.geometry {
             GeometryDesc::Mesh(m) => {
                 let mut lib = MaterialLibrary {
@@ -232,12 +234,12 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
         }
         for shape in new_shapes {
             let prim = shapes.len() as u32;
-            let light = emission.map(|emission| {
+            let light = emission.clone().map(|(emission, spectrum)| {
                 lights.push(Light::Area(AreaLight {
                     prim,
                     emission,
                     two_sided: common.two_sided,
-                    spectrum: EmissionSpectrum::Rgb,
+                    spectrum,
                 }));
                 lights.len() as u32 - 1
             });
@@ -256,7 +258,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
             LightDesc::Point(p) => Light::Point(PointLight {
                 position: v3(p.position.0),
                 intensity: p.intensity.spectrum(),
-                spectrum: EmissionSpectrum::Rgb,
+                spectrum: EmissionSpectrum::from_rgb(p.intensity.spectrum()),
             }),
             LightDesc::Spot(s) => {
                 let position = v3(s.position.0);
@@ -278,7 +280,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                     position,
                     frame: Frame::from_normal(axis),
                     intensity: s.intensity.spectrum(),
-                    spectrum: EmissionSpectrum::Rgb,
+                    spectrum: EmissionSpectrum::from_rgb(s.intensity.spectrum()),
                     cos_cutoff: cutoff.to_radians().cos(),
                     cos_falloff_start: start.to_radians().cos(),
                 })
@@ -286,7 +288,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
             LightDesc::Directional(d) => Light::Directional(DirectionalLight {
                 direction: v3(d.direction.0).normalize(),
                 irradiance: d.irradiance.spectrum(),
-                spectrum: EmissionSpectrum::Rgb,
+                spectrum: EmissionSpectrum::from_rgb(d.irradiance.spectrum()),
             }),
             LightDesc::Envmap(e) => {
                 if environment.is_some() {
@@ -305,7 +307,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                     Some(map) => Light::EnvMap(map),
                     None => Light::Environment(ConstantEnvironment {
                         radiance: Spectrum::ZERO,
-                        spectrum: EmissionSpectrum::Rgb,
+                        spectrum: EmissionSpectrum::from_rgb(Spectrum::ZERO),
                     }),
                 }
             }
@@ -319,7 +321,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                 environment = Some(lights.len() as u32);
                 Light::Environment(ConstantEnvironment {
                     radiance: c.radiance.spectrum(),
-                    spectrum: EmissionSpectrum::Rgb,
+                    spectrum: EmissionSpectrum::from_rgb(c.radiance.spectrum()),
                 })
             }
         };
@@ -457,10 +459,10 @@ impl ImageCache<'_> {
 
 fn texture(t: &TextureDesc, images: &mut ImageCache, span: &std::ops::Range<usize>) -> Result<Texture, SpanError> {
     Ok(match t {
-        TextureDesc::Constant(c) => Texture::Constant(c.spectrum()),
+        TextureDesc::Constant(c) => Texture::constant(c.spectrum()),
         TextureDesc::Procedural(ProceduralTexture::Checkerboard { color0, color1, scale }) => Texture::Checkerboard {
-            color0: color0.spectrum(),
-            color1: color1.spectrum(),
+            color0: RgbSpectrum::reflectance(color0.spectrum()),
+            color1: RgbSpectrum::reflectance(color1.spectrum()),
             scale: scale.0,
         },
         TextureDesc::Procedural(ProceduralTexture::Bitmap { file }) => Texture::Image(images.get(file, span.clone())?),
@@ -479,17 +481,19 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
             reflectance: texture(&d.reflectance)?,
         },
         MaterialDesc::Dielectric(d) => LobeMaterial::Dielectric {
-            eta: d.ior.0 / d.ext_ior.0,
+            eta: d.ior.at(RGB_IOR_WAVELENGTH) / d.ext_ior.0,
             alpha: 0.0,
+            dispersion: Dispersion::of(d.ior, d.ext_ior.0),
         },
         MaterialDesc::RoughDielectric(d) => LobeMaterial::Dielectric {
-            eta: d.ior.0 / d.ext_ior.0,
+            eta: d.ior.at(RGB_IOR_WAVELENGTH) / d.ext_ior.0,
             alpha: d.alpha.0,
+            dispersion: Dispersion::of(d.ior, d.ext_ior.0),
         },
         MaterialDesc::Phong(p) => {
             let (kd, ks) = (texture(&p.diffuse)?, texture(&p.specular)?);
             let sum = match (&kd, &ks) {
-                (Texture::Constant(a), Texture::Constant(b)) => (*a + *b).max_component(),
+                (Texture::Constant(a), Texture::Constant(b)) => (a.rgb + b.rgb).max_component(),
                 _ => kd.max_value() + ks.max_value(),
             };
             if sum > 1.0 + 1e-6 {
@@ -507,17 +511,24 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
             }
         }
         MaterialDesc::Conductor(c) => {
-            let (eta, k) = match (&c.preset, &c.eta, &c.k) {
-                (Some(p), None, None) => conductor_preset(p.get_ref()).ok_or_else(|| {
-                    SpanError::new(
-                        p.span(),
-                        format!(
-                            "unknown conductor preset `{}`, expected one of `Au`, `Ag`, `Cu`, `Al`",
-                            p.get_ref()
-                        ),
-                    )
-                })?,
-                (None, Some(eta), Some(k)) => (eta.get_ref().spectrum(), k.get_ref().spectrum()),
+            let (eta, k, spectral) = match (&c.preset, &c.eta, &c.k) {
+                (Some(p), None, None) => {
+                    let (eta, k) = conductor_preset(p.get_ref()).ok_or_else(|| {
+                        SpanError::new(
+                            p.span(),
+                            format!(
+                                "unknown conductor preset `{}`, expected one of `Au`, `Ag`, `Cu`, `Al`",
+                                p.get_ref()
+                            ),
+                        )
+                    })?;
+                    let measured = crate::spectrum::metals::metal(p.get_ref()).map(MetalIndex::Measured);
+                    (eta, k, measured.unwrap_or(MetalIndex::rgb(eta, k)))
+                }
+                (None, Some(eta), Some(k)) => {
+                    let (eta, k) = (eta.get_ref().spectrum(), k.get_ref().spectrum());
+                    (eta, k, MetalIndex::rgb(eta, k))
+                }
                 _ => {
                     return Err(SpanError::new(
                         m.span.clone(),
@@ -528,9 +539,14 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
             LobeMaterial::Conductor {
                 eta,
                 k,
+                spectral,
                 alpha: c.alpha.0,
             }
         }
+        MaterialDesc::ThinDielectric(d) => LobeMaterial::ThinDielectric {
+            ior: d.ior.0,
+            thickness: d.thickness.map(|t| t.0),
+        },
         MaterialDesc::Plastic(p) => {
             let eta = p.ior.0;
             LobeMaterial::Plastic {

@@ -26,6 +26,8 @@ pub enum MaterialKind {
     Plastic,
     /// Weighted mix of two named materials.
     Blend,
+    /// A sheet that reflects and transmits without bending rays (soap film, window pane).
+    ThinDielectric,
 }
 
 /// `[materials.NAME]`.
@@ -47,6 +49,19 @@ pub enum MaterialDesc {
     Plastic(PlasticDesc),
     /// `type = "blend"`.
     Blend(BlendDesc),
+    /// `type = "thin_dielectric"`.
+    ThinDielectric(ThinDielectricDesc),
+}
+
+/// Thin dielectric: `ior` (1.5) and, for interference, `thickness` in nanometres.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThinDielectricDesc {
+    /// Index of the sheet (in air).
+    #[serde(default = "glass_ior")]
+    pub ior: Positive,
+    /// Thickness in nm: the sheet interferes with itself; without it, an incoherent sheet.
+    pub thickness: Option<NonNegative>,
 }
 
 /// Conductor: `preset` ("Au", "Ag", "Cu", "Al") or `eta` and `k`; `alpha` (0 = smooth).
@@ -68,9 +83,9 @@ pub struct ConductorDesc {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RoughDielectricDesc {
-    /// Interior index.
-    #[serde(default = "glass_ior")]
-    pub ior: Positive,
+    /// Interior index: a number, a glass name or a dispersion formula.
+    #[serde(default = "glass_ior_desc")]
+    pub ior: super::ior_desc::IorDesc,
     /// Exterior index.
     #[serde(default = "vacuum_ior")]
     pub ext_ior: Positive,
@@ -206,9 +221,9 @@ fn one_texture() -> TextureDesc {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DielectricDesc {
-    /// Interior index of refraction.
-    #[serde(default = "glass_ior")]
-    pub ior: Positive,
+    /// Interior index of refraction: a number, a glass name or a dispersion formula.
+    #[serde(default = "glass_ior_desc")]
+    pub ior: super::ior_desc::IorDesc,
     /// Exterior index of refraction.
     #[serde(default = "vacuum_ior")]
     pub ext_ior: Positive,
@@ -246,6 +261,9 @@ fn thirty() -> Positive {
 }
 fn glass_ior() -> Positive {
     Positive(1.5)
+}
+fn glass_ior_desc() -> super::ior_desc::IorDesc {
+    super::ior_desc::IorDesc::Constant(1.5)
 }
 fn vacuum_ior() -> Positive {
     Positive(1.0)

@@ -7,11 +7,13 @@ mod error;
 pub mod implicit_desc;
 mod info;
 mod interaction;
+pub mod ior_desc;
 mod load;
 mod load_implicit;
 mod material_desc;
 mod parse;
 mod photon_desc;
+pub mod spectrum_desc;
 pub mod values;
 
 pub use error::{SceneError, SpanError};

@@ -154,6 +154,7 @@ fn parse_materials(v: Val<'_>) -> Result<Vec<NamedMaterial>, SpanError> {
             MaterialKind::RoughDielectric => MaterialDesc::RoughDielectric(de(rest)?),
             MaterialKind::Plastic => MaterialDesc::Plastic(de(rest)?),
             MaterialKind::Blend => MaterialDesc::Blend(de(rest)?),
+            MaterialKind::ThinDielectric => MaterialDesc::ThinDielectric(de(rest)?),
         };
         out.push((name, Located { span, value: m }));
     }

@@ -3,7 +3,7 @@
 //! emission is its linear sRGB colour.
 
 use super::illuminant::{blackbody_normalized, NamedIlluminant, Tabulated};
-use super::{cie, Spectrum};
+use super::{cie, RgbSpectrum, Spectrum};
 use std::sync::Arc;
 
 /// A standard illuminant by name.
@@ -32,7 +32,7 @@ impl StandardIlluminant {
 #[derive(Clone, Debug, PartialEq)]
 pub enum EmissionSpectrum {
     /// The light's RGB colour, upsampled in spectral mode (times D65).
-    Rgb,
+    Rgb(RgbSpectrum),
     /// Planck's law at `temperature` kelvin, scaled by `scale` (normalisation included).
     Blackbody {
         /// Temperature (K), > 0.
@@ -57,11 +57,16 @@ pub enum EmissionSpectrum {
 }
 
 impl EmissionSpectrum {
+    /// The spectrum of an RGB emission.
+    pub fn from_rgb(rgb: Spectrum) -> Self {
+        EmissionSpectrum::Rgb(RgbSpectrum::unbounded(rgb))
+    }
+
     /// The spectral value at `lambda` (nm); zero for [`EmissionSpectrum::Rgb`], which has none.
     #[inline]
     pub fn value(&self, lambda: f32) -> f32 {
         match self {
-            EmissionSpectrum::Rgb => 0.0,
+            EmissionSpectrum::Rgb(_) => 0.0,
             EmissionSpectrum::Blackbody { temperature, scale } => scale * blackbody_normalized(lambda, *temperature),
             EmissionSpectrum::Standard { illuminant, scale } => scale * illuminant.value(lambda),
             EmissionSpectrum::Tabulated { table, scale } => scale * table.value(lambda),
@@ -73,7 +78,7 @@ impl EmissionSpectrum {
         let y = cie::spectrum_to_xyz(|l| self.value(l))[1];
         let k = if y > 0.0 { luminance / y } else { 0.0 };
         match self {
-            EmissionSpectrum::Rgb => EmissionSpectrum::Rgb,
+            EmissionSpectrum::Rgb(u) => EmissionSpectrum::Rgb(u),
             EmissionSpectrum::Blackbody { temperature, scale } => EmissionSpectrum::Blackbody {
                 temperature,
                 scale: scale * k,

@@ -17,9 +17,11 @@ pub mod ior;
 pub mod metals;
 pub mod rgb2spec;
 mod sampled;
+mod upsampled;
 
 pub use emission::{EmissionSpectrum, StandardIlluminant};
 pub use sampled::{sample_visible_wavelength, visible_wavelength_pdf, SampledWavelengths, Wavelengths};
+pub use upsampled::RgbSpectrum;
 
 use crate::math::{Vec3A, Vec4};
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Sub};

@@ -54,7 +54,7 @@ pub fn constant_coefficients(v: f32) -> [f32; 3] {
     [0.0, 0.0, (v - 0.5) / (v * (1.0 - v)).sqrt()]
 }
 
-/// Brightness sample positions of the grid: scale[k] = smoothstep(smoothstep(k / (res − 1))),
+/// Brightness sample positions of the grid: scale\[k\] = smoothstep(smoothstep(k / (res − 1))),
 /// smoothstep(x) = x²(3 − 2x).
 pub fn scale_array(res: usize) -> Vec<f32> {
     let smoothstep = |x: f64| x * x * (3.0 - 2.0 * x);
@@ -203,7 +203,7 @@ impl Fitter {
         Fitter { t, w }
     }
 
-    /// rgb(a) and its Jacobian J[channel][coefficient] for normalised coefficients a (polynomial in t).
+    /// rgb(a) and its Jacobian J\[channel\]\[coefficient\] for normalised coefficients a (polynomial in t).
     fn eval(&self, a: [f64; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
         let mut rgb = [0.0; 3];
         let mut jac = [[0.0; 3]; 3];
@@ -313,8 +313,8 @@ pub fn normalised_to_nm(a: [f64; 3]) -> [f32; 3] {
     ]
 }
 
-/// The target linear sRGB of grid cell (sub-table l, brightness b = scale[k], x = i/(res−1), y = j/(res−1)):
-/// rgb[l] = b, rgb[(l+1) mod 3] = x·b, rgb[(l+2) mod 3] = y·b.
+/// The target linear sRGB of grid cell (sub-table l, brightness b = scale\[k\], x = i/(res−1), y = j/(res−1)):
+/// rgb\[l\] = b, rgb\[(l+1) mod 3\] = x·b, rgb\[(l+2) mod 3\] = y·b.
 pub fn cell_target(res: usize, scale: &[f32], l: usize, k: usize, j: usize, i: usize) -> [f64; 3] {
     let b = scale[k] as f64;
     let mut rgb = [0.0; 3];

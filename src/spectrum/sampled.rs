@@ -17,6 +17,9 @@ pub struct SampledWavelengths {
     pub lambda: Vec4,
     /// Density of each wavelength; zero for a lane whose wavelength was terminated.
     pub pdf: Vec4,
+    /// D65 (normalised to luminance 1) at each wavelength, looked up once per sample for the
+    /// upsampling of RGB emission.
+    pub d65: Vec4,
 }
 
 /// pbrt-v4's visible-wavelength density 0.0039398042 / cosh²(0.0072 (λ − 538)) on [360, 830] nm.
@@ -53,6 +56,7 @@ impl SampledWavelengths {
         SampledWavelengths {
             lambda: Vec4::from_array(lambda),
             pdf: Vec4::from_array(pdf),
+            d65: Vec4::from_array(lambda.map(cie::d65)),
         }
     }
 
@@ -96,6 +100,13 @@ impl SampledWavelengths {
         xyz.map(|c| c / (4.0 * cie::CIE_Y_INTEGRAL))
     }
 
+    /// The same wavelengths, their densities taken as they are (for tests).
+    #[cfg(test)]
+    pub fn with_pdf(mut self, pdf: Vec4) -> Self {
+        self.pdf = pdf;
+        self
+    }
+
     /// Linear sRGB of a sample's values.
     pub fn to_rgb(&self, l: Spectrum) -> Spectrum {
         Spectrum::from_array(cie::xyz_to_linear_srgb(self.to_xyz(l)))
@@ -105,6 +116,12 @@ impl SampledWavelengths {
     #[inline]
     pub fn eval(&self, f: impl Fn(f32) -> f32) -> Spectrum {
         Spectrum(Vec4::from_array(self.lambda.to_array().map(f)))
+    }
+
+    /// scale · sigmoid(c₀λ² + c₁λ + c₂) at the four wavelengths (Jakob & Hanika 2019).
+    #[inline]
+    pub fn sigmoid(&self, c: [f32; 3], scale: f32) -> Spectrum {
+        self.eval(|l| scale * rgb2spec::eval(c, l))
     }
 
     /// The reflectance spectrum of an sRGB colour in \[0, 1\]³ at the four wavelengths (Jakob &
@@ -140,7 +157,7 @@ impl SampledWavelengths {
         }
         let scale = 2.0 * m;
         let c = rgb2spec::srgb().lookup((rgb / scale).to_array());
-        self.eval(|l| scale * rgb2spec::eval(c, l) * cie::d65(l))
+        self.sigmoid(c, scale) * Spectrum(self.d65)
     }
 }
 
@@ -211,7 +228,7 @@ impl Wavelengths {
         match self {
             Wavelengths::Rgb => rgb,
             Wavelengths::Sampled(s) => match spectrum {
-                super::EmissionSpectrum::Rgb => s.illuminant(rgb),
+                super::EmissionSpectrum::Rgb(u) => u.illuminant(s),
                 sp => s.eval(|l| sp.value(l)),
             },
         }
@@ -264,11 +281,7 @@ mod tests {
     fn termination_keeps_the_hero_counted_once() {
         let mut s = SampledWavelengths::sample_visible(0.3);
         let l = Spectrum::splat(1.0);
-        let hero_only = {
-            let mut t = s;
-            t.pdf = Vec4::new(s.pdf.x, 0.0, 0.0, 0.0);
-            t.to_xyz(l)
-        };
+        let hero_only = { s.with_pdf(Vec4::new(s.pdf.x, 0.0, 0.0, 0.0)).to_xyz(l) };
         s.terminate_secondary();
         assert!(s.secondary_terminated());
         let xyz = s.to_xyz(l);
