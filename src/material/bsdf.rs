@@ -103,10 +103,8 @@ impl Lobe {
             Lobe::Mirror(l) => l.specular(wo),
             Lobe::Dielectric(l) => l.specular(wo, mode),
             Lobe::ThinDielectric(l) => l.specular(wo),
-            Lobe::Conductor(c) if c.is_smooth() => mirror(fresnel_conductor(wo.z, c.eta, c.k)),
-            Lobe::Plastic(p) if p.alpha < SMOOTH_ALPHA => {
-                mirror(Spectrum::splat(fresnel_dielectric(wo.z.abs(), p.eta)))
-            }
+            Lobe::Conductor(c) if c.is_smooth() => mirror(c.fresnel(wo.z)),
+            Lobe::Plastic(p) if p.alpha < SMOOTH_ALPHA => mirror(p.fresnel(wo.z.abs())),
             _ => SpecularLobes::default(),
         }
     }
@@ -118,7 +116,7 @@ impl Lobe {
             Lobe::Phong(l) => l.diffuse + l.specular,
             Lobe::Mirror(l) => l.reflectance,
             Lobe::Dielectric(_) | Lobe::RoughDielectric(_) | Lobe::ThinDielectric(_) => Spectrum::ONE,
-            Lobe::Conductor(c) => fresnel_conductor(1.0, c.eta, c.k),
+            Lobe::Conductor(c) => c.fresnel(1.0),
             Lobe::Plastic(p) => p.diffuse,
         }
     }

@@ -91,7 +91,11 @@ fn chi2_quantile(k: usize, z: f64) -> f64 {
 }
 
 fn check_lobe(name: &str, lobe: Lobe, mode: TransportMode) {
-    let n = 300_000;
+    check_lobe_n(name, lobe, mode, 300_000);
+}
+
+/// [`check_lobe`] with `n` samples per direction.
+fn check_lobe_n(name: &str, lobe: Lobe, mode: TransportMode, n: usize) {
     for (i, wo) in [
         Vec3A::new(0.0, 0.0, 1.0),
         Vec3A::new(0.6, 0.2, 0.77),
@@ -113,6 +117,11 @@ fn check_lobe(name: &str, lobe: Lobe, mode: TransportMode) {
             };
             let w = s.weight.average() as f64;
             assert!(w.is_finite() && w >= 0.0, "{name}: weight {w}");
+            assert!(
+                s.weight.0.min_element() >= 0.0 && s.weight.is_finite(),
+                "{name}: weight {:?}",
+                s.weight
+            );
             sum_w += w;
             sum_w2 += w * w;
             if s.delta {
@@ -180,7 +189,12 @@ fn rough_conductors_sample_their_pdf() {
     for alpha in [0.1, 0.3, 0.7] {
         check_lobe(
             "conductor",
-            Lobe::Conductor(Conductor { eta, k, alpha }),
+            Lobe::Conductor(Conductor {
+                eta,
+                k,
+                alpha,
+                film: None,
+            }),
             TransportMode::Radiance,
         );
     }
@@ -203,7 +217,7 @@ fn rough_dielectrics_sample_their_pdf() {
         for eta in [1.5, 1.0 / 1.33] {
             check_lobe(
                 "rough dielectric",
-                Lobe::RoughDielectric(RoughDielectric { eta, alpha }),
+                Lobe::RoughDielectric(RoughDielectric { eta, alpha, film: None }),
                 TransportMode::Importance,
             );
         }
@@ -221,13 +235,18 @@ fn delta_lobes_conserve_energy() {
     );
     check_lobe(
         "glass",
-        Lobe::Dielectric(Dielectric { eta: 1.5 }),
+        Lobe::Dielectric(Dielectric { eta: 1.5, film: None }),
         TransportMode::Importance,
     );
     let (eta, k) = conductor_preset("Cu").unwrap();
     check_lobe(
         "smooth conductor",
-        Lobe::Conductor(Conductor { eta, k, alpha: 0.0 }),
+        Lobe::Conductor(Conductor {
+            eta,
+            k,
+            alpha: 0.0,
+            film: None,
+        }),
         TransportMode::Radiance,
     );
 }
@@ -238,7 +257,12 @@ fn blends_sample_their_mixture() {
         reflectance: Spectrum::splat(0.5),
     });
     let (eta, k) = conductor_preset("Ag").unwrap();
-    let b = Lobe::Conductor(Conductor { eta, k, alpha: 0.2 });
+    let b = Lobe::Conductor(Conductor {
+        eta,
+        k,
+        alpha: 0.2,
+        film: None,
+    });
     let bsdf = Bsdf { a, b: Some((b, 0.3)) };
     let n = 200_000;
     let wo = Vec3A::new(0.3, 0.2, 0.9).normalize();
@@ -265,7 +289,12 @@ fn reciprocity() {
             specular: Spectrum::splat(0.6),
             exponent: 20.0,
         }),
-        Lobe::Conductor(Conductor { eta, k, alpha: 0.25 }),
+        Lobe::Conductor(Conductor {
+            eta,
+            k,
+            alpha: 0.25,
+            film: None,
+        }),
         Lobe::Plastic(Plastic::new(Spectrum::splat(0.5), 1.5, 0.2)),
     ];
     for lobe in lobes {
@@ -282,4 +311,65 @@ fn reciprocity() {
             );
         }
     }
+}
+
+#[test]
+fn thin_film_variants_sample_their_pdf_and_conserve_energy() {
+    use super::{Coating, ThinDielectric};
+    use crate::math::Vec4;
+    let lambda = Some(Vec4::new(430.0, 510.0, 590.0, 680.0));
+    let film = |thickness: f32| Coating {
+        ior: 1.45,
+        thickness,
+        lambda,
+    };
+    let n = 60_000;
+    let (eta, k) = conductor_preset("Ag").unwrap();
+    for (alpha, d) in [(0.0, 300.0), (0.3, 300.0), (0.3, 650.0)] {
+        let c = Lobe::Conductor(Conductor {
+            eta,
+            k,
+            alpha,
+            film: Some(film(d)),
+        });
+        check_lobe_n("coated conductor", c, TransportMode::Radiance, n);
+    }
+    for eta in [1.5, 1.0 / 1.33] {
+        let d = Lobe::RoughDielectric(RoughDielectric {
+            eta,
+            alpha: 0.3,
+            film: Some(film(300.0)),
+        });
+        check_lobe_n("coated rough dielectric", d, TransportMode::Importance, n);
+        let d = Lobe::Dielectric(Dielectric {
+            eta,
+            film: Some(film(300.0)),
+        });
+        check_lobe_n("coated glass", d, TransportMode::Importance, n);
+    }
+    for alpha in [0.0, 0.2] {
+        let mut p = Plastic::new(Spectrum::rgb(0.2, 0.4, 0.8), 1.5, alpha);
+        p.film = Some(film(400.0));
+        check_lobe_n("coated plastic", Lobe::Plastic(p), TransportMode::Radiance, n);
+    }
+    for thickness in [None, Some(400.0)] {
+        let t = Lobe::ThinDielectric(ThinDielectric {
+            ior: 1.33,
+            thickness,
+            lambda,
+        });
+        check_lobe_n("thin dielectric", t, TransportMode::Radiance, n);
+    }
+    // The RGB (Belcour & Barla) form, energy and consistency only (it costs a few µs a call).
+    let c = Lobe::Conductor(Conductor {
+        eta,
+        k,
+        alpha: 0.3,
+        film: Some(Coating {
+            ior: 1.45,
+            thickness: 300.0,
+            lambda: None,
+        }),
+    });
+    check_lobe_n("coated conductor (rgb)", c, TransportMode::Radiance, 5_000);
 }

@@ -15,6 +15,8 @@ pub struct Conductor {
     pub k: Spectrum,
     /// GGX roughness α.
     pub alpha: f32,
+    /// A thin film on the metal, if any.
+    pub film: Option<super::Coating>,
 }
 
 /// Mitsuba's RGB (η, k) of common metals: gold, silver, copper, aluminium.
@@ -41,6 +43,15 @@ pub fn conductor_preset(name: &str) -> Option<(Spectrum, Spectrum)> {
 }
 
 impl Conductor {
+    /// Fresnel reflectance at cos θ: of the bare metal, or of the film over it.
+    #[inline]
+    pub fn fresnel(&self, cos: f32) -> Spectrum {
+        match &self.film {
+            None => fresnel_conductor(cos, self.eta, self.k),
+            Some(f) => f.conductor(cos, self.eta, self.k),
+        }
+    }
+
     /// True when the surface is a perfect (delta) mirror.
     #[inline]
     pub fn is_smooth(&self) -> bool {
@@ -60,7 +71,7 @@ impl Conductor {
             return Spectrum::ZERO;
         };
         let g = Ggx { alpha: self.alpha };
-        let f = fresnel_conductor(wo.dot(h), self.eta, self.k);
+        let f = self.fresnel(wo.dot(h));
         f * (g.d(h) * g.g(wo, wi) / (4.0 * wo.z * wi.z))
     }
 
@@ -83,7 +94,7 @@ impl Conductor {
             let wi = Vec3A::new(-wo.x, -wo.y, wo.z);
             return Some(BsdfSample {
                 wi,
-                weight: fresnel_conductor(wo.z, self.eta, self.k),
+                weight: self.fresnel(wo.z),
                 pdf: 1.0,
                 delta: true,
             });

@@ -18,6 +18,7 @@
 //!   for photon mapping) is carried: refraction scales radiance by 1/η² but not importance.
 
 mod bsdf;
+mod coating;
 mod conductor;
 mod dielectric;
 mod diffuse;
@@ -35,6 +36,7 @@ pub mod thin_film;
 mod chi2;
 
 pub use bsdf::{Bsdf, Lobe};
+pub use coating::{Coating, FilmMaterial, Thickness};
 pub use conductor::{conductor_preset, Conductor};
 pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
@@ -135,6 +137,8 @@ pub enum LobeMaterial {
         alpha: f32,
         /// The index as a function of the wavelength, for spectral renders.
         dispersion: Option<Dispersion>,
+        /// A thin film on the interface.
+        film: Option<FilmMaterial>,
     },
     /// Smooth or rough conductor.
     Conductor {
@@ -144,6 +148,8 @@ pub enum LobeMaterial {
         k: Spectrum,
         /// The complex index in spectral renders.
         spectral: MetalIndex,
+        /// A thin film on the metal.
+        film: Option<FilmMaterial>,
         /// GGX roughness.
         alpha: f32,
     },
@@ -152,7 +158,7 @@ pub enum LobeMaterial {
         /// Index of the sheet.
         ior: f32,
         /// Thickness (nm) for interference, `None` for an incoherent sheet.
-        thickness: Option<f32>,
+        thickness: Option<Thickness>,
     },
     /// Diffuse under a dielectric coating.
     Plastic {
@@ -164,6 +170,8 @@ pub enum LobeMaterial {
         alpha: f32,
         /// Precomputed internal diffuse Fresnel reflectance.
         fdr_internal: f32,
+        /// A thin film on the coating.
+        film: Option<FilmMaterial>,
     },
 }
 
@@ -188,7 +196,12 @@ impl LobeMaterial {
             LobeMaterial::Mirror { reflectance } => Lobe::Mirror(Mirror {
                 reflectance: reflectance.eval_at(uv, wl),
             }),
-            LobeMaterial::Dielectric { eta, alpha, dispersion } => {
+            LobeMaterial::Dielectric {
+                eta,
+                alpha,
+                dispersion,
+                film,
+            } => {
                 // A dispersive glass bends each wavelength its own way: the path follows the
                 // hero wavelength only from here on (pbrt-v4 terminates the others too).
                 let eta = match (dispersion, wl.hero()) {
@@ -198,15 +211,20 @@ impl LobeMaterial {
                     }
                     _ => *eta,
                 };
+                let film = film.as_ref().map(|f| f.coating(uv, wl));
                 if *alpha < SMOOTH_ALPHA {
-                    Lobe::Dielectric(Dielectric { eta })
+                    Lobe::Dielectric(Dielectric { eta, film })
                 } else {
-                    Lobe::RoughDielectric(RoughDielectric { eta, alpha: *alpha })
+                    Lobe::RoughDielectric(RoughDielectric {
+                        eta,
+                        alpha: *alpha,
+                        film,
+                    })
                 }
             }
             LobeMaterial::ThinDielectric { ior, thickness } => Lobe::ThinDielectric(ThinDielectric {
                 ior: *ior,
-                thickness: *thickness,
+                thickness: thickness.as_ref().map(|t| t.at(uv)),
                 lambda: match wl {
                     Wavelengths::Rgb => None,
                     Wavelengths::Sampled(s) => Some(s.lambda),
@@ -217,23 +235,31 @@ impl LobeMaterial {
                 k,
                 spectral,
                 alpha,
+                film,
             } => {
                 let (eta, k) = match wl {
                     Wavelengths::Rgb => (*eta, *k),
                     Wavelengths::Sampled(s) => spectral.at(s),
                 };
-                Lobe::Conductor(Conductor { eta, k, alpha: *alpha })
+                Lobe::Conductor(Conductor {
+                    eta,
+                    k,
+                    alpha: *alpha,
+                    film: film.as_ref().map(|f| f.coating(uv, wl)),
+                })
             }
             LobeMaterial::Plastic {
                 diffuse,
                 eta,
                 alpha,
                 fdr_internal,
+                film,
             } => Lobe::Plastic(Plastic {
                 diffuse: diffuse.eval_at(uv, wl),
                 eta: *eta,
                 alpha: *alpha,
                 fdr_internal: *fdr_internal,
+                film: film.as_ref().map(|f| f.coating(uv, wl)),
             }),
         }
     }

@@ -21,6 +21,8 @@ pub struct Plastic {
     pub alpha: f32,
     /// Internal diffuse Fresnel reflectance F_dr of the coating (precomputed from η).
     pub fdr_internal: f32,
+    /// A thin film on the coating, if any.
+    pub film: Option<super::Coating>,
 }
 
 impl Plastic {
@@ -31,6 +33,16 @@ impl Plastic {
             eta,
             alpha,
             fdr_internal: super::fresnel_diffuse_reflectance(1.0 / eta),
+            film: None,
+        }
+    }
+
+    /// The coating's reflectance at cos θ (from outside): Fresnel's, or the film's per lane.
+    #[inline]
+    pub fn fresnel(&self, cos: f32) -> Spectrum {
+        match &self.film {
+            None => Spectrum::splat(fresnel_dielectric(cos, self.eta)),
+            Some(c) => c.dielectric(cos, self.eta),
         }
     }
 
@@ -44,13 +56,21 @@ impl Plastic {
             fresnel_dielectric(wi.z.abs(), self.eta),
         );
         let denom = Spectrum::ONE - self.diffuse * self.fdr_internal;
+        if self.film.is_some() {
+            let (fo, fi) = (self.fresnel(wo.z.abs()), self.fresnel(wi.z.abs()));
+            let k = INV_PI / (self.eta * self.eta);
+            return Spectrum(self.diffuse.0 / denom.0) * (Spectrum::ONE - fo) * (Spectrum::ONE - fi) * k;
+        }
         let k = (1.0 - fo) * (1.0 - fi) * INV_PI / (self.eta * self.eta);
         Spectrum(self.diffuse.0 / denom.0) * k
     }
 
     /// Probability of sampling the coating's reflection rather than the base.
     fn specular_probability(&self, wo: Vec3A) -> f32 {
-        let f = fresnel_dielectric(wo.z.abs(), self.eta);
+        let f = match &self.film {
+            None => fresnel_dielectric(wo.z.abs(), self.eta),
+            Some(_) => self.fresnel(wo.z.abs()).average().clamp(0.0, 1.0),
+        };
         let d = (1.0 - f) * self.diffuse.average();
         if f + d > 0.0 {
             f / (f + d)
@@ -59,13 +79,18 @@ impl Plastic {
         }
     }
 
-    fn glossy(&self, wo: Vec3A, wi: Vec3A) -> (f32, f32) {
+    fn glossy(&self, wo: Vec3A, wi: Vec3A) -> (Spectrum, f32) {
         // (f, pdf) of the rough coating reflection, both directions on the +z side.
         let Some(h) = (wo + wi).try_normalize() else {
-            return (0.0, 0.0);
+            return (Spectrum::ZERO, 0.0);
         };
         let g = Ggx { alpha: self.alpha };
-        let f = fresnel_dielectric(wo.dot(h), self.eta) * g.d(h) * g.g(wo, wi) / (4.0 * wo.z * wi.z);
+        let f = match &self.film {
+            None => {
+                Spectrum::splat(fresnel_dielectric(wo.dot(h), self.eta) * g.d(h) * g.g(wo, wi) / (4.0 * wo.z * wi.z))
+            }
+            Some(_) => self.fresnel(wo.dot(h)) * (g.d(h) * g.g(wo, wi) / (4.0 * wo.z * wi.z)),
+        };
         (f, g.d_visible(wo, h) / (4.0 * wo.dot(h).abs()))
     }
 
@@ -76,8 +101,12 @@ impl Plastic {
         }
         let s = wo.z.signum();
         let (wo, wi) = (wo * s, wi * s);
-        let spec = if self.smooth() { 0.0 } else { self.glossy(wo, wi).0 };
-        self.diffuse_term(wo, wi) + Spectrum::splat(spec)
+        let spec = if self.smooth() {
+            Spectrum::ZERO
+        } else {
+            self.glossy(wo, wi).0
+        };
+        self.diffuse_term(wo, wi) + spec
     }
 
     /// Mixture pdf of the non-delta parts.
@@ -103,11 +132,13 @@ impl Plastic {
         let wo_up = wo * s;
         let ps = self.specular_probability(wo_up);
         if uc < ps && self.smooth() {
-            let f = fresnel_dielectric(wo_up.z, self.eta);
             let wi = Vec3A::new(-wo.x, -wo.y, wo.z);
             return Some(BsdfSample {
                 wi,
-                weight: Spectrum::splat(f / ps),
+                weight: match &self.film {
+                    None => Spectrum::splat(fresnel_dielectric(wo_up.z, self.eta) / ps),
+                    Some(_) => self.fresnel(wo_up.z) / ps,
+                },
                 pdf: ps,
                 delta: true,
             });

@@ -15,6 +15,8 @@ pub struct RoughDielectric {
     pub eta: f32,
     /// GGX roughness α.
     pub alpha: f32,
+    /// A thin film on the interface, if any.
+    pub film: Option<super::Coating>,
 }
 
 impl RoughDielectric {
@@ -42,6 +44,16 @@ impl RoughDielectric {
         Some((wm, etap, reflect))
     }
 
+    /// The probability of reflection at a microfacet seen at cos θ (signed as for
+    /// [`fresnel_dielectric`]): the Fresnel factor, or the film's mean reflectance.
+    #[inline]
+    fn reflect_probability(&self, cos: f32) -> f32 {
+        match &self.film {
+            None => fresnel_dielectric(cos, self.eta),
+            Some(c) => c.dielectric(cos, self.eta).average().clamp(0.0, 1.0),
+        }
+    }
+
     /// f for reflection D·G·F / |4 cos θo cos θi|, for transmission
     /// D·G·(1 − F)·|wi·m · wo·m| / (|cos θi cos θo| (wi·m + wo·m/η')²), divided by η'² for
     /// radiance.
@@ -50,6 +62,19 @@ impl RoughDielectric {
             return Spectrum::ZERO;
         };
         let g = Ggx { alpha: self.alpha };
+        if let Some(c) = &self.film {
+            // Under a film: the same microfacet terms, with the film's reflectance per lane.
+            let r = c.dielectric(wo.dot(wm), self.eta);
+            if reflect {
+                return r * (g.d(wm) * g.g(wo, wi) / (4.0 * wo.z * wi.z).abs());
+            }
+            let denom = (wi.dot(wm) + wo.dot(wm) / etap).powi(2) * wi.z * wo.z;
+            let mut ft = g.d(wm) * g.g(wo, wi) * (wi.dot(wm) * wo.dot(wm) / denom).abs();
+            if mode == TransportMode::Radiance {
+                ft /= etap * etap;
+            }
+            return (Spectrum::ONE - r) * ft;
+        }
         let f = fresnel_dielectric(wo.dot(wm), self.eta);
         if reflect {
             return Spectrum::splat(g.d(wm) * g.g(wo, wi) * f / (4.0 * wo.z * wi.z).abs());
@@ -68,7 +93,7 @@ impl RoughDielectric {
             return 0.0;
         };
         let g = Ggx { alpha: self.alpha };
-        let f = fresnel_dielectric(wo.dot(wm), self.eta);
+        let f = self.reflect_probability(wo.dot(wm));
         // Visible normals are sampled as seen from wo's side of the macro surface: the density
         // of the upward normal m is G1(wo)·|wo·m|·D(m)/|cos θo|.
         let wo_up = if wo.z < 0.0 { -wo } else { wo };
@@ -92,7 +117,7 @@ impl RoughDielectric {
         // facing m, so an inside wo sees the relative index 1/η.
         let wm = g.sample_visible(wo * s, u) * s;
         let cos_om = wo.dot(wm);
-        let f = fresnel_dielectric(wo.dot(wm * s), self.eta);
+        let f = self.reflect_probability(wo.dot(wm * s));
         let wi = if uc < f {
             let wi = 2.0 * cos_om * wm - wo;
             if wi.z * wo.z <= 0.0 {

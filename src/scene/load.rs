@@ -12,7 +12,8 @@ use crate::image::Image;
 use crate::integrator::{AmbientOcclusion, Aov, Direct, IntegratorConfig, PathTracer, PhotonMapper, Sppm, Whitted};
 use crate::light::{AreaLight, ConstantEnvironment, DirectionalLight, EnvMap, Light, PointLight, SpotLight};
 use crate::material::{
-    conductor_preset, fresnel_diffuse_reflectance, Dispersion, LobeMaterial, Material, MetalIndex, Texture,
+    conductor_preset, fresnel_diffuse_reflectance, Dispersion, FilmMaterial, LobeMaterial, Material, MetalIndex,
+    Texture, Thickness,
 };
 use crate::math::Frame;
 use crate::math::{Affine3A, Mat4, Transform, Vec3, Vec3A, Vec4};
@@ -469,9 +470,62 @@ fn texture(t: &TextureDesc, images: &mut ImageCache, span: &std::ops::Range<usiz
     })
 }
 
+/// The thin film of a material, its index taken relative to the exterior's `ext_ior`.
+fn film(
+    f: &Option<super::film_desc::ThinFilmDesc>,
+    ext_ior: f32,
+    images: &mut ImageCache,
+    span: &std::ops::Range<usize>,
+) -> Result<Option<FilmMaterial>, SpanError> {
+    let Some(f) = f else { return Ok(None) };
+    if !(f.ior.is_finite() && f.ior > 0.0) {
+        return Err(SpanError::new(
+            span.clone(),
+            format!("a thin film's `ior` must be a positive number, found {}", f.ior),
+        ));
+    }
+    Ok(Some(FilmMaterial {
+        ior: f.ior / ext_ior,
+        thickness: thickness(&f.thickness, images, span)?,
+    }))
+}
+
+/// A film's thickness, its bitmap read.
+fn thickness(
+    t: &super::film_desc::ThicknessDesc,
+    images: &mut ImageCache,
+    span: &std::ops::Range<usize>,
+) -> Result<Thickness, SpanError> {
+    use super::film_desc::ThicknessDesc;
+    Ok(match t {
+        ThicknessDesc::Constant(t) => Thickness::Constant(*t),
+        ThicknessDesc::Bitmap(b) => Thickness::Texture {
+            texture: Texture::Image(images.get(&b.file, span.clone())?),
+            min: b.min,
+            max: b.max,
+        },
+    })
+}
+
 /// The lobe of a non-blend material (`None` for blends, which `build_materials` resolves).
 fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Option<LobeMaterial>, SpanError> {
     let span = &m.span;
+    let film_of =
+        |f: &Option<super::film_desc::ThinFilmDesc>, ext: f32, images: &mut ImageCache| film(f, ext, images, span);
+    let sheet = match &m.value {
+        MaterialDesc::ThinDielectric(d) => match &d.thickness {
+            Some(t) => Some(thickness(t, images, span)?),
+            None => None,
+        },
+        _ => None,
+    };
+    let films = match &m.value {
+        MaterialDesc::Dielectric(d) => film_of(&d.thin_film, d.ext_ior.0, images)?,
+        MaterialDesc::RoughDielectric(d) => film_of(&d.thin_film, d.ext_ior.0, images)?,
+        MaterialDesc::Conductor(c) => film_of(&c.thin_film, 1.0, images)?,
+        MaterialDesc::Plastic(p) => film_of(&p.thin_film, 1.0, images)?,
+        _ => None,
+    };
     let mut texture = |t: &TextureDesc| texture(t, images, span);
     Ok(Some(match &m.value {
         MaterialDesc::Diffuse(d) => LobeMaterial::Diffuse {
@@ -484,11 +538,13 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
             eta: d.ior.at(RGB_IOR_WAVELENGTH) / d.ext_ior.0,
             alpha: 0.0,
             dispersion: Dispersion::of(d.ior, d.ext_ior.0),
+            film: films,
         },
         MaterialDesc::RoughDielectric(d) => LobeMaterial::Dielectric {
             eta: d.ior.at(RGB_IOR_WAVELENGTH) / d.ext_ior.0,
             alpha: d.alpha.0,
             dispersion: Dispersion::of(d.ior, d.ext_ior.0),
+            film: films,
         },
         MaterialDesc::Phong(p) => {
             let (kd, ks) = (texture(&p.diffuse)?, texture(&p.specular)?);
@@ -541,11 +597,12 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
                 k,
                 spectral,
                 alpha: c.alpha.0,
+                film: films,
             }
         }
         MaterialDesc::ThinDielectric(d) => LobeMaterial::ThinDielectric {
             ior: d.ior.0,
-            thickness: d.thickness.map(|t| t.0),
+            thickness: sheet,
         },
         MaterialDesc::Plastic(p) => {
             let eta = p.ior.0;
@@ -554,6 +611,7 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
                 eta,
                 alpha: p.alpha.0,
                 fdr_internal: fresnel_diffuse_reflectance(1.0 / eta),
+                film: films,
             }
         }
         MaterialDesc::Blend(_) => return Ok(None),

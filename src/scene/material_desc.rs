@@ -53,7 +53,8 @@ pub enum MaterialDesc {
     ThinDielectric(ThinDielectricDesc),
 }
 
-/// Thin dielectric: `ior` (1.5) and, for interference, `thickness` in nanometres.
+/// Thin dielectric: `ior` (1.5) and, for interference, `thickness` in nanometres (or a bitmap
+/// mapped to a range of thicknesses, as for `thin_film`).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ThinDielectricDesc {
@@ -61,7 +62,7 @@ pub struct ThinDielectricDesc {
     #[serde(default = "glass_ior")]
     pub ior: Positive,
     /// Thickness in nm: the sheet interferes with itself; without it, an incoherent sheet.
-    pub thickness: Option<NonNegative>,
+    pub thickness: Option<super::film_desc::ThicknessDesc>,
 }
 
 /// Conductor: `preset` ("Au", "Ag", "Cu", "Al") or `eta` and `k`; `alpha` (0 = smooth).
@@ -77,6 +78,9 @@ pub struct ConductorDesc {
     /// GGX roughness (default 0: a smooth metal).
     #[serde(default = "zero")]
     pub alpha: NonNegative,
+    /// A thin film on the surface (`{ thickness, ior }`).
+    #[serde(default)]
+    pub thin_film: Option<super::film_desc::ThinFilmDesc>,
 }
 
 /// Rough dielectric: `ior` (1.5), `ext_ior` (1), `alpha` (0.1).
@@ -92,6 +96,9 @@ pub struct RoughDielectricDesc {
     /// GGX roughness.
     #[serde(default = "tenth")]
     pub alpha: NonNegative,
+    /// A thin film on the surface (`{ thickness, ior }`).
+    #[serde(default)]
+    pub thin_film: Option<super::film_desc::ThinFilmDesc>,
 }
 
 /// Plastic: `diffuse` (0.5), `ior` (1.5), `alpha` (0 = smooth coating).
@@ -107,6 +114,9 @@ pub struct PlasticDesc {
     /// Coating roughness.
     #[serde(default = "zero")]
     pub alpha: NonNegative,
+    /// A thin film on the surface (`{ thickness, ior }`).
+    #[serde(default)]
+    pub thin_film: Option<super::film_desc::ThinFilmDesc>,
 }
 
 /// Blend: `materials = ["a", "b"]` mixed as (1 − weight)·a + weight·b.
@@ -227,6 +237,9 @@ pub struct DielectricDesc {
     /// Exterior index of refraction.
     #[serde(default = "vacuum_ior")]
     pub ext_ior: Positive,
+    /// A thin film on the surface (`{ thickness, ior }`).
+    #[serde(default)]
+    pub thin_film: Option<super::film_desc::ThinFilmDesc>,
 }
 
 /// Phong: `diffuse` (0.5), `specular` (0.2), `exponent` (30); diffuse + specular ≤ 1.

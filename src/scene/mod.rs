@@ -4,6 +4,7 @@
 pub mod builtin;
 pub mod description;
 mod error;
+pub mod film_desc;
 pub mod implicit_desc;
 mod info;
 mod interaction;
