@@ -2,6 +2,8 @@
 //!
 //! - `cornell_path`: whole renders of the default (path-traced) scene (160 × 160, 4 spp, all
 //!   cores); the counter is camera samples, so divan reports samples per second.
+//! - `cornell_path_spectral`: the same renders in spectral mode (four sampled wavelengths per
+//!   sample), for the cost of spectral rendering against `cornell_path` in the same run.
 //! - `camera_rays_closest_hit`: primary rays only (generation + closest hit + hit geometry),
 //!   one thread, 65,536 rays per iteration.
 
@@ -19,6 +21,17 @@ fn main() {
 fn cornell_path(bencher: Bencher) {
     let mut scene = lancer::scene::builtin::cornell().unwrap();
     scene.set_resolution(160, 160);
+    let opts = RenderOptions::new(4, 0, 0);
+    bencher
+        .counter(ItemsCount::new(160usize * 160 * 4))
+        .bench(|| render(&scene, &opts, &AtomicBool::new(false), &|_| {}).unwrap().stats);
+}
+
+#[divan::bench(sample_count = 10)]
+fn cornell_path_spectral(bencher: Bencher) {
+    let mut scene = lancer::scene::builtin::cornell().unwrap();
+    scene.set_resolution(160, 160);
+    scene.film.spectral = true;
     let opts = RenderOptions::new(4, 0, 0);
     bencher
         .counter(ItemsCount::new(160usize * 160 * 4))

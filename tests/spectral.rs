@@ -200,6 +200,25 @@ fn bad_spectral_values_give_located_errors() {
         assert!(msg.contains("bad.toml:"), "{msg}");
         assert!(msg.contains(expect), "{e}: {msg}");
     }
+    // Lights take spectra too: a point light's intensity.
+    let point = |i: &str| {
+        furnace(
+            true,
+            &format!("[[lights]]\ntype = \"point\"\nposition = [0.0, 3.0, 0.0]\nintensity = {i}\n"),
+        )
+    };
+    let msg = error_of(&point("{ type = \"blackbody\", temperature = 0.0 }"));
+    assert!(msg.contains("bad.toml:") && msg.contains("temperature"), "{msg}");
+    let s = scene(&point("{ type = \"A\", scale = 2.0 }"));
+    let lancer::light::Light::Point(p) = &s.lights[1] else {
+        panic!("{:?}", s.lights)
+    };
+    // Illuminant A at luminance 2 is warm: red > green > blue, and its luminance is 2.
+    let c = p.intensity.to_array();
+    assert!(
+        c[0] > c[1] && c[1] > c[2] && (p.intensity.luminance() - 2.0).abs() < 0.01,
+        "{c:?}"
+    );
     for (ior, expect) in [
         ("\"BK8\"", "unknown glass `BK8`"),
         ("-1.5", "positive"),

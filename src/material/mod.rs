@@ -278,6 +278,54 @@ impl LobeMaterial {
             LobeMaterial::Plastic { .. } => "plastic",
         }
     }
+
+    /// The kind with what spectral rendering changes about it, for `lancer info`: dispersion
+    /// (and the 550 nm index RGB renders use), thin films, measured metal spectra.
+    pub fn describe(&self) -> String {
+        let film_note = |f: &Option<FilmMaterial>| {
+            f.as_ref().map(|f| {
+                let t = match &f.thickness {
+                    Thickness::Constant(t) => format!("{t} nm"),
+                    Thickness::Texture { min, max, .. } => format!("{min}-{max} nm from a texture"),
+                };
+                format!("under a thin film of index {} and {t}", f.ior)
+            })
+        };
+        let mut notes = Vec::new();
+        match self {
+            LobeMaterial::Dielectric {
+                eta, dispersion, film, ..
+            } => {
+                if dispersion.is_some() {
+                    notes.push(format!(
+                        "dispersive: spectral renders refract each wavelength by its own index, RGB renders use the 550 nm index (relative η {eta:.4})"
+                    ));
+                }
+                notes.extend(film_note(film));
+            }
+            LobeMaterial::Conductor { spectral, film, .. } => {
+                if matches!(spectral, MetalIndex::Measured(_)) {
+                    notes.push("measured η and k spectra in spectral renders".to_string());
+                }
+                notes.extend(film_note(film));
+            }
+            LobeMaterial::Plastic { film, .. } => notes.extend(film_note(film)),
+            LobeMaterial::ThinDielectric {
+                thickness: Some(Thickness::Texture { min, max, .. }),
+                ..
+            } => notes.push(format!("{min}-{max} nm from a texture")),
+            LobeMaterial::ThinDielectric {
+                thickness: Some(Thickness::Constant(t)),
+                ..
+            } => notes.push(format!("{t} nm")),
+            _ => {}
+        }
+        if notes.is_empty() {
+            self.kind().to_string()
+        } else {
+            format!("{} ({})", self.kind(), notes.join("; "))
+        }
+    }
 }
 
 /// A dielectric's index as a function of the wavelength: interior over exterior.
@@ -375,8 +423,8 @@ impl Material {
     /// A short lowercase name for `lancer info`.
     pub fn kind(&self) -> String {
         match &self.b {
-            None => self.a.kind().to_string(),
-            Some((b, w)) => format!("blend of {} and {} (weight {w})", self.a.kind(), b.kind()),
+            None => self.a.describe(),
+            Some((b, w)) => format!("blend of {} and {} (weight {w})", self.a.describe(), b.describe()),
         }
     }
 }

@@ -7,7 +7,7 @@
 
 pub use super::material_desc::*;
 pub use super::photon_desc::*;
-use super::values::{Bounded, Direction, Finite, Fov, NonNegative, Point3, Positive, Rgb};
+use super::values::{Bounded, Direction, Finite, Fov, NonNegative, Point3, Positive};
 use crate::camera::FovAxis;
 use crate::film::Filter;
 use serde::Deserialize;
@@ -457,8 +457,8 @@ pub struct SpotLightDesc {
     /// The axis direction (instead of `target`).
     pub direction: Option<Direction>,
     /// Intensity on the axis (W/sr, default 1).
-    #[serde(default = "white")]
-    pub intensity: Rgb,
+    #[serde(default = "white_emission")]
+    pub intensity: Spanned<super::spectrum_desc::EmissionDesc>,
     /// Half-angle of the cone in degrees.
     #[serde(default = "twenty")]
     pub cutoff_angle: Positive,
@@ -477,8 +477,8 @@ pub struct DirectionalLightDesc {
     /// Direction of travel.
     pub direction: Direction,
     /// Irradiance on a surface facing the light.
-    #[serde(default = "white")]
-    pub irradiance: Rgb,
+    #[serde(default = "white_emission")]
+    pub irradiance: Spanned<super::spectrum_desc::EmissionDesc>,
 }
 
 /// Constant environment: `radiance` from every direction (default 1).
@@ -486,8 +486,8 @@ pub struct DirectionalLightDesc {
 #[serde(deny_unknown_fields)]
 pub struct ConstantLightDesc {
     /// Radiance.
-    #[serde(default = "white")]
-    pub radiance: Rgb,
+    #[serde(default = "white_emission")]
+    pub radiance: Spanned<super::spectrum_desc::EmissionDesc>,
 }
 
 /// Point light keys.
@@ -497,12 +497,12 @@ pub struct PointLightDesc {
     /// Position.
     pub position: Point3,
     /// Radiant intensity in W/sr (default 1).
-    #[serde(default = "white")]
-    pub intensity: Rgb,
+    #[serde(default = "white_emission")]
+    pub intensity: Spanned<super::spectrum_desc::EmissionDesc>,
 }
 
-fn white() -> Rgb {
-    Rgb::from_grey(1.0)
+fn white_emission() -> Spanned<super::spectrum_desc::EmissionDesc> {
+    Spanned::new(0..0, super::spectrum_desc::EmissionDesc::Rgb([1.0; 3]))
 }
 
 /// `to_world`: one step `{ matrix = … }` or a list of steps applied in the order written.

@@ -25,7 +25,7 @@ pub fn describe(scene: &Scene) -> String {
     let f = &scene.film;
     let _ = writeln!(
         s,
-        "film: {} × {}, {} spp{}, {} filter",
+        "film: {} × {}, {} spp{}, {} filter{}",
         f.width,
         f.height,
         f.spp,
@@ -36,7 +36,12 @@ pub fn describe(scene: &Scene) -> String {
             ),
             None => String::new(),
         },
-        f.filter.name()
+        f.filter.name(),
+        if f.spectral {
+            ", spectral (four sampled wavelengths per sample)"
+        } else {
+            ""
+        }
     );
     let params = match &scene.integrator {
         IntegratorConfig::Whitted(w) => format!("max_depth {}, light_samples {}", w.max_depth, w.light_samples),

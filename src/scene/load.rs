@@ -256,12 +256,16 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
     let mut environment = None;
     for l in &desc.lights {
         let light = match &l.value {
-            LightDesc::Point(p) => Light::Point(PointLight {
-                position: v3(p.position.0),
-                intensity: p.intensity.spectrum(),
-                spectrum: EmissionSpectrum::from_rgb(p.intensity.spectrum()),
-            }),
+            LightDesc::Point(p) => {
+                let (p_rgb, p_spectrum) = p.intensity.get_ref().build(p.intensity.span())?;
+                Light::Point(PointLight {
+                    position: v3(p.position.0),
+                    intensity: p_rgb,
+                    spectrum: p_spectrum,
+                })
+            }
             LightDesc::Spot(s) => {
+                let (s_rgb, s_spectrum) = s.intensity.get_ref().build(s.intensity.span())?;
                 let position = v3(s.position.0);
                 let axis = match (&s.target, &s.direction) {
                     (Some(t), None) => (v3(t.0) - position).try_normalize(),
@@ -280,17 +284,20 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                 Light::Spot(SpotLight {
                     position,
                     frame: Frame::from_normal(axis),
-                    intensity: s.intensity.spectrum(),
-                    spectrum: EmissionSpectrum::from_rgb(s.intensity.spectrum()),
+                    intensity: s_rgb,
+                    spectrum: s_spectrum,
                     cos_cutoff: cutoff.to_radians().cos(),
                     cos_falloff_start: start.to_radians().cos(),
                 })
             }
-            LightDesc::Directional(d) => Light::Directional(DirectionalLight {
-                direction: v3(d.direction.0).normalize(),
-                irradiance: d.irradiance.spectrum(),
-                spectrum: EmissionSpectrum::from_rgb(d.irradiance.spectrum()),
-            }),
+            LightDesc::Directional(d) => {
+                let (d_rgb, d_spectrum) = d.irradiance.get_ref().build(d.irradiance.span())?;
+                Light::Directional(DirectionalLight {
+                    direction: v3(d.direction.0).normalize(),
+                    irradiance: d_rgb,
+                    spectrum: d_spectrum,
+                })
+            }
             LightDesc::Envmap(e) => {
                 if environment.is_some() {
                     return Err(SpanError::new(
@@ -320,9 +327,10 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                     ));
                 }
                 environment = Some(lights.len() as u32);
+                let (c_rgb, c_spectrum) = c.radiance.get_ref().build(c.radiance.span())?;
                 Light::Environment(ConstantEnvironment {
-                    radiance: c.radiance.spectrum(),
-                    spectrum: EmissionSpectrum::from_rgb(c.radiance.spectrum()),
+                    radiance: c_rgb,
+                    spectrum: c_spectrum,
                 })
             }
         };
