@@ -297,7 +297,7 @@ fn the_spectral_docs_examples_parse_and_the_soap_film_renders() {
                 "type = \"rectangle\"\nemission",
                 "type = \"rectangle\"\nmaterial = \"floor\"\nemission",
             );
-            load_str(&src, "doc.toml".as_ref()).unwrap_or_else(|e| panic!("{e}\n{src}"));
+            load_str(&src, "scenes/doc.toml".as_ref()).unwrap_or_else(|e| panic!("{e}\n{src}"));
         }
     }
     assert_eq!(complete, 1);

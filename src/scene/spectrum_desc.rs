@@ -3,6 +3,7 @@
 //! "F11"), or `{ wavelengths = [...], values = [...] }`; part of [`super::description`].
 
 use super::error::SpanError;
+use super::values::Rgb;
 use crate::spectrum::illuminant::Tabulated;
 use crate::spectrum::{EmissionSpectrum, Spectrum, StandardIlluminant};
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
@@ -49,26 +50,18 @@ impl<'de> Deserialize<'de> for EmissionDesc {
                     "a colour [r, g, b] or a spectrum table such as { type = \"blackbody\", temperature = 3200.0 }",
                 )
             }
+            // Colours are read (and checked) as every other colour of the format.
             fn visit_f64<E: de::Error>(self, v: f64) -> Result<EmissionDesc, E> {
-                check_rgb([v as f32; 3])
+                Rgb::deserialize(de::value::F64Deserializer::new(v)).map(|c| EmissionDesc::Rgb(c.0))
             }
             fn visit_i64<E: de::Error>(self, v: i64) -> Result<EmissionDesc, E> {
-                check_rgb([v as f32; 3])
+                Rgb::deserialize(de::value::I64Deserializer::new(v)).map(|c| EmissionDesc::Rgb(c.0))
             }
             fn visit_u64<E: de::Error>(self, v: u64) -> Result<EmissionDesc, E> {
-                check_rgb([v as f32; 3])
+                Rgb::deserialize(de::value::U64Deserializer::new(v)).map(|c| EmissionDesc::Rgb(c.0))
             }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut s: A) -> Result<EmissionDesc, A::Error> {
-                let mut out = [0.0; 3];
-                for (i, c) in out.iter_mut().enumerate() {
-                    *c = s
-                        .next_element()?
-                        .ok_or_else(|| de::Error::invalid_length(i, &"three channels [r, g, b]"))?;
-                }
-                if s.next_element::<f32>()?.is_some() {
-                    return Err(de::Error::invalid_length(4, &"three channels [r, g, b]"));
-                }
-                check_rgb(out)
+            fn visit_seq<A: SeqAccess<'de>>(self, s: A) -> Result<EmissionDesc, A::Error> {
+                Rgb::deserialize(de::value::SeqAccessDeserializer::new(s)).map(|c| EmissionDesc::Rgb(c.0))
             }
             fn visit_map<A: MapAccess<'de>>(self, m: A) -> Result<EmissionDesc, A::Error> {
                 SpectrumDesc::deserialize(de::value::MapAccessDeserializer::new(m)).map(EmissionDesc::Spectrum)
@@ -76,15 +69,6 @@ impl<'de> Deserialize<'de> for EmissionDesc {
         }
         d.deserialize_any(V)
     }
-}
-
-fn check_rgb<E: de::Error>(c: [f32; 3]) -> Result<EmissionDesc, E> {
-    if !c.iter().all(|v| v.is_finite() && *v >= 0.0) {
-        return Err(E::custom(format!(
-            "expected colour channels that are finite and ≥ 0, found {c:?}"
-        )));
-    }
-    Ok(EmissionDesc::Rgb(c))
 }
 
 impl EmissionDesc {

@@ -313,6 +313,42 @@ pub fn normalised_to_nm(a: [f64; 3]) -> [f32; 3] {
     ]
 }
 
+/// The inverse of [`normalised_to_nm`]: with λ = (t − o)/s, c₀λ² + c₁λ + c₂ = A t² + B t + C.
+pub fn nm_to_normalised(c: [f32; 3]) -> [f64; 3] {
+    let s = 1.0 / (cie::LAMBDA_MAX - cie::LAMBDA_MIN) as f64;
+    let o = -(cie::LAMBDA_MIN as f64) * s;
+    let (c0, c1, c2) = (c[0] as f64, c[1] as f64, c[2] as f64);
+    [
+        c0 / (s * s),
+        -2.0 * c0 * o / (s * s) + c1 / s,
+        c0 * o * o / (s * s) - c1 * o / s + c2,
+    ]
+}
+
+/// Coefficients for one colour, fitted from the table's interpolated ones by the generator's
+/// Levenberg–Marquardt iterations (for colours known at load time: the table's trilinear
+/// interpolation costs up to 3.3e-3 near white, the fit about 1e-5). Keeps the table's answer
+/// when the fit does not improve on it (colours outside what a sigmoid can reach).
+pub fn refine(rgb: [f32; 3], start: [f32; 3]) -> [f32; 3] {
+    static FITTER: OnceLock<Fitter> = OnceLock::new();
+    if rgb.iter().any(|c| !c.is_finite()) || rgb[0] == rgb[1] && rgb[1] == rgb[2] {
+        return start; // grey has an exact constant solution already
+    }
+    let err = |c: [f32; 3]| {
+        let back = reflectance_to_srgb(c);
+        (0..3).map(|n| (back[n] - rgb[n]).abs()).fold(0.0f32, f32::max)
+    };
+    let target = rgb.map(|c| c.clamp(0.0, 1.0) as f64);
+    let fitter = FITTER.get_or_init(Fitter::new);
+    let (a, _) = fitter.fit_normalised(target, nm_to_normalised(start));
+    let fitted = normalised_to_nm(a);
+    if fitted.iter().all(|c| c.is_finite()) && err(fitted) < err(start) {
+        fitted
+    } else {
+        start
+    }
+}
+
 /// The target linear sRGB of grid cell (sub-table l, brightness b = scale\[k\], x = i/(res−1), y = j/(res−1)):
 /// rgb\[l\] = b, rgb\[(l+1) mod 3\] = x·b, rgb\[(l+2) mod 3\] = y·b.
 pub fn cell_target(res: usize, scale: &[f32], l: usize, k: usize, j: usize, i: usize) -> [f64; 3] {

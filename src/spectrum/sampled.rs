@@ -151,13 +151,7 @@ impl SampledWavelengths {
     /// that (1, 1, 1) is white.
     #[inline]
     pub fn illuminant(&self, rgb: Spectrum) -> Spectrum {
-        let m = rgb.max_component();
-        if m.is_nan() || m <= 0.0 {
-            return Spectrum::ZERO;
-        }
-        let scale = 2.0 * m;
-        let c = rgb2spec::srgb().lookup((rgb / scale).to_array());
-        self.sigmoid(c, scale) * Spectrum(self.d65)
+        self.unbounded(rgb) * Spectrum(self.d65)
     }
 }
 

@@ -19,9 +19,10 @@ impl RgbSpectrum {
     /// A reflectance: its own reflectance spectrum when every channel is in \[0, 1\].
     pub fn reflectance(rgb: Spectrum) -> Self {
         if rgb.max_component() <= 1.0 {
+            let c = rgb.to_array();
             RgbSpectrum {
                 rgb,
-                coeffs: rgb2spec::srgb().lookup(rgb.to_array()),
+                coeffs: rgb2spec::refine(c, rgb2spec::srgb().lookup(c)),
                 scale: 1.0,
             }
         } else {
@@ -40,9 +41,10 @@ impl RgbSpectrum {
             };
         }
         let scale = 2.0 * m;
+        let c = (rgb / scale).to_array();
         RgbSpectrum {
             rgb,
-            coeffs: rgb2spec::srgb().lookup((rgb / scale).to_array()),
+            coeffs: rgb2spec::refine(c, rgb2spec::srgb().lookup(c)),
             scale,
         }
     }
@@ -69,7 +71,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn precomputed_equals_per_lookup_upsampling() {
+    fn precomputed_upsampling_is_close_to_the_per_lookup_one() {
         let s = SampledWavelengths::sample_visible(0.37);
         for rgb in [
             Spectrum::rgb(0.2, 0.5, 0.9),
@@ -78,10 +80,43 @@ mod tests {
         ] {
             let wl = Wavelengths::Sampled(s);
             let r = RgbSpectrum::reflectance(rgb);
-            assert_eq!(r.at(&wl), wl.reflectance(rgb));
-            assert_eq!(RgbSpectrum::unbounded(rgb).at(&wl), wl.unbounded(rgb));
-            assert_eq!(RgbSpectrum::unbounded(rgb).illuminant(&s), wl.illuminant(rgb));
+            let close = |a: Spectrum, b: Spectrum| (a.0 - b.0).abs().max_element() <= 0.02 * b.max_component().max(0.1);
+            assert!(close(r.at(&wl), wl.reflectance(rgb)));
+            assert!(close(RgbSpectrum::unbounded(rgb).at(&wl), wl.unbounded(rgb)));
+            assert!(close(RgbSpectrum::unbounded(rgb).illuminant(&s), wl.illuminant(rgb)));
             assert_eq!(r.at(&Wavelengths::Rgb), rgb);
         }
+    }
+
+    /// The round trip sRGB → spectrum → XYZ → sRGB of colours known at load time (refined
+    /// coefficients) is within 1e-3 over the gamut, bright near-white colours included (the
+    /// table alone reaches 3.3e-3 there).
+    #[test]
+    fn constant_colours_round_trip_within_1e_3() {
+        let mut state = 7u32;
+        let mut next = || {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (state >> 8) as f32 / (1u32 << 24) as f32
+        };
+        let mut colours: Vec<[f32; 3]> = (0..300)
+            .map(|_| [next(), next(), next()].map(|c| 0.001 + 0.998 * c))
+            .collect();
+        colours.extend([
+            [0.99, 0.999, 0.9],
+            [0.95, 0.99, 0.999],
+            [0.999, 0.9, 0.99],
+            [0.8, 0.05, 0.02],
+        ]);
+        let (mut worst, mut worst_table) = (0.0f32, 0.0f32);
+        for c in colours {
+            let err = |coeffs: [f32; 3]| {
+                let back = rgb2spec::reflectance_to_srgb(coeffs);
+                (0..3).map(|n| (back[n] - c[n]).abs()).fold(0.0f32, f32::max)
+            };
+            worst = worst.max(err(RgbSpectrum::reflectance(Spectrum::from_array(c)).coeffs));
+            worst_table = worst_table.max(err(rgb2spec::srgb().lookup(c)));
+        }
+        eprintln!("worst round-trip error: refined {worst:e}, table alone {worst_table:e}");
+        assert!(worst < 1e-3, "{worst}");
     }
 }
