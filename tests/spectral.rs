@@ -302,3 +302,85 @@ fn the_spectral_docs_examples_parse_and_the_soap_film_renders() {
     }
     assert_eq!(complete, 1);
 }
+
+/// pbrt-v4's point light of intensity π inside a diffuse unit sphere of ρ = 0.5 (L = 1 at every
+/// bounce count summed), in spectral mode: every channel is 1 within the noise.
+#[test]
+fn the_point_light_in_a_sphere_is_exact_in_spectral_mode() {
+    let src = r#"
+[camera]
+type = "perspective"
+origin = [0.0, 0.0, 0.0]
+target = [0.0, 0.0, -1.0]
+fov = 60
+[film]
+width = 12
+height = 12
+spectral = true
+[integrator]
+type = "path"
+[materials.m]
+type = "diffuse"
+reflectance = 0.5
+[[shapes]]
+type = "sphere"
+radius = 1.0
+material = "m"
+[[lights]]
+type = "point"
+position = [0.0, 0.0, 0.0]
+intensity = 3.14159265
+"#;
+    let s = scene(src);
+    let runs: Vec<[f64; 3]> = (0..8)
+        .map(|seed| channel_means(&render_scene(&s, 16, 0, seed)))
+        .collect();
+    for c in 0..3 {
+        let (m, se) = mean_and_se(&runs.iter().map(|r| r[c]).collect::<Vec<_>>());
+        eprintln!("channel {c}: {m} ± {se}");
+        assert!((m - 1.0).abs() < 4.0 * se + 3e-3, "channel {c}: {m} ± {se}, expected 1");
+    }
+}
+
+/// The built-in Cornell box with every colour made grey (walls, the Phong cube, the lights):
+/// spectral and RGB renders have the same mean within 0.5 %, and the photon mappers (photon,
+/// sppm) render spectrally on 1 and 2 threads alike.
+#[test]
+fn a_grey_cornell_box_has_the_same_mean_in_both_modes() {
+    let grey = lancer::scene::builtin::CORNELL
+        .replace("[0.725, 0.71, 0.68]", "0.7")
+        .replace("[0.63, 0.065, 0.05]", "0.5")
+        .replace("[0.14, 0.45, 0.091]", "0.3")
+        .replace("[0.15, 0.3, 0.55]", "0.3")
+        .replace("[17.0, 12.0, 4.0]", "12.0");
+    assert!(!grey.contains("0.065"), "the built-in scene changed: update this test");
+    let mut s = scene(&grey);
+    s.set_resolution(32, 32);
+    let mean = |spectral: bool| {
+        let mut s = s.clone();
+        s.film.spectral = spectral;
+        let runs: Vec<f64> = (0..4)
+            .map(|seed| channel_means(&render_scene(&s, 32, 0, seed)).iter().sum::<f64>() / 3.0)
+            .collect();
+        mean_and_se(&runs)
+    };
+    let ((rgb, se_rgb), (spec, se_spec)) = (mean(false), mean(true));
+    eprintln!("grey Cornell box: rgb {rgb} ± {se_rgb}, spectral {spec} ± {se_spec}");
+    let tol = (0.005 * rgb).max(4.0 * (se_rgb * se_rgb + se_spec * se_spec).sqrt());
+    assert!(
+        (spec - rgb).abs() < tol,
+        "spectral {spec} vs rgb {rgb} (tolerance {tol})"
+    );
+    for integrator in [
+        "type = \"photon\"\nphotons = 20000\ncaustic_photons = 20000",
+        "type = \"sppm\"\nphotons = 5000",
+    ] {
+        let src = grey.replace("type = \"path\"", integrator);
+        let mut s = scene(&src);
+        s.set_resolution(16, 16);
+        s.film.spectral = true;
+        let (a, b) = (render_scene(&s, 4, 1, 3), render_scene(&s, 4, 2, 3));
+        assert_eq!(a, b, "{integrator}: spectral renders differ between 1 and 2 threads");
+        assert!(a.mean().max_component() > 0.01);
+    }
+}
