@@ -4,8 +4,8 @@
 //! Every camera sample draws its random numbers from `Sampler::new(kind, seed, pixel, index)`,
 //! and every sample lands in its own pixel only, so the image is bit-identical whatever the
 //! thread count or tile order, and renders of disjoint sample ranges merge exactly. A
-//! spectral sample draws its wavelengths from a second sampler of its own (seed
-//! `seed ^ SPECTRAL_SEED`), so the path's random numbers are those of the RGB render.
+//! spectral sample draws its wavelengths from a number of its own ([`wavelength_u`]), so the
+//! path's random numbers are those of the RGB render.
 
 use crate::film::{adaptive, Adaptive, Film};
 use crate::integrator::{photon::PhotonReport, Integrator, IntegratorConfig, PhotonIntegrator, RayStats};
@@ -19,8 +19,19 @@ use std::time::Instant;
 /// Edge length of a square tile in pixels.
 pub const TILE: u32 = 16;
 
-/// Mixed into the seed of the sampler that draws a spectral sample's wavelengths.
+/// Mixed into the seed of the rotation that draws a spectral sample's wavelengths.
 pub const SPECTRAL_SEED: u64 = 0x5350_4543_5452_414C;
+
+/// The uniform number from which sample `index` (of `spp`) of `pixel` draws its wavelengths: the
+/// pixel's samples stratified, (index + ½)/spp, rotated by a per-pixel random offset (mod 1), so
+/// that a pixel's wavelengths cover the visible range evenly whatever its spp, independently
+/// of the path's own random numbers.
+#[inline]
+pub fn wavelength_u(seed: u64, pixel: u64, index: u32, spp: u32) -> f32 {
+    let r = crate::sampling::hash_u64(seed ^ SPECTRAL_SEED ^ crate::sampling::hash_u64(pixel)) >> 40;
+    let u = (index as f64 + 0.5) / spp.max(1) as f64 + r as f64 / (1u64 << 24) as f64;
+    (u - u.floor()).min(1.0 - f64::EPSILON) as f32
+}
 
 /// What to render beyond the scene itself.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -552,8 +563,7 @@ fn render_tile<I: Integrator>(
                 let lens = rng.uniform2();
                 let ray = scene.camera.generate_ray(film_pos, lens);
                 let mut wl = if spectral {
-                    let mut r = Sampler::new(scene.sampler, opts.seed ^ SPECTRAL_SEED, pixel, s, opts.spp);
-                    Wavelengths::sample(r.uniform())
+                    Wavelengths::sample(wavelength_u(opts.seed, pixel, s, opts.spp))
                 } else {
                     Wavelengths::Rgb
                 };

@@ -254,15 +254,6 @@ fn the_spectral_docs_examples_parse_and_the_soap_film_renders() {
             complete += 1;
             let s = scene(b);
             assert!(s.film.spectral);
-            let f = render_scene(&s, 16, 0, 1);
-            let c = f.pixel(f.width / 2, f.height / 2).to_array();
-            eprintln!("soap film head-on {c:?}");
-            assert!(c.iter().all(|v| (0.0..=1.0).contains(v)), "{c:?}");
-            let (lo, hi) = (
-                c.iter().cloned().fold(1.0, f32::min),
-                c.iter().cloned().fold(0.0, f32::max),
-            );
-            assert!(hi - lo > 0.02, "a 400 nm soap film should be coloured: {c:?}");
             // Head-on, the film shows the Airy reflectance integrated against the CIE curves
             // (under the white sky; the black backing sends nothing through): the centre 4 × 4
             // pixels (within 1° of normal incidence) at 256 spp, in both modes.
@@ -282,6 +273,11 @@ fn the_spectral_docs_examples_parse_and_the_soap_film_renders() {
                     }
                 }
                 eprintln!("spectral {spectral}: {m:?}, Airy x CIE {expect:?}");
+                let (lo, hi) = (
+                    m.iter().cloned().fold(1.0, f32::min),
+                    m.iter().cloned().fold(0.0, f32::max),
+                );
+                assert!(hi - lo > 0.02, "a 400 nm soap film is coloured: {m:?}");
                 for k in 0..3 {
                     assert!(
                         (m[k] - expect[k]).abs() < 0.01,

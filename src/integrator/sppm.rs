@@ -113,14 +113,7 @@ pub fn render_sppm(
                 let mut s = RayStats::default();
                 // Spectral passes draw each pixel's wavelengths from a stream of their own.
                 let mut wl = if scene.film.spectral {
-                    let mut r = Sampler::new(
-                        scene.sampler,
-                        opts.seed ^ crate::render::SPECTRAL_SEED,
-                        pixel,
-                        pass,
-                        opts.spp,
-                    );
-                    Wavelengths::sample(r.uniform())
+                    Wavelengths::sample(crate::render::wavelength_u(opts.seed, pixel, pass, opts.spp))
                 } else {
                     Wavelengths::Rgb
                 };

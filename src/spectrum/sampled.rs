@@ -41,7 +41,9 @@ pub fn sample_visible_wavelength(u: f32) -> f32 {
 
 impl SampledWavelengths {
     /// Four wavelengths from one uniform number: the hero from `u`, the others from u + i/4
-    /// (mod 1), each with the visible density.
+    /// (mod 1), each with the visible density. With y = 0.85691062 − 1.82750197 u the
+    /// wavelength is 538 − 138.888889 · atanh(y), and since 0.0072 · 138.888889 = 1 its density
+    /// is 0.0039398042 (1 − y²) (cosh²(atanh y) = 1/(1 − y²)): one logarithm a lane.
     pub fn sample_visible(u: f32) -> Self {
         let mut lambda = [0.0; 4];
         let mut pdf = [0.0; 4];
@@ -50,8 +52,15 @@ impl SampledWavelengths {
             if up > 1.0 {
                 up -= 1.0;
             }
-            lambda[i] = sample_visible_wavelength(up);
-            pdf[i] = visible_wavelength_pdf(lambda[i]);
+            let y = 0.856_910_6 - 1.827_502 * up;
+            let l = 538.0 - 138.888_89 * 0.5 * ((1.0 + y) / (1.0 - y)).ln();
+            if (cie::LAMBDA_MIN..=cie::LAMBDA_MAX).contains(&l) {
+                lambda[i] = l;
+                pdf[i] = 0.003_939_804 * (1.0 - y * y);
+            } else {
+                lambda[i] = l.clamp(cie::LAMBDA_MIN, cie::LAMBDA_MAX);
+                pdf[i] = visible_wavelength_pdf(lambda[i]);
+            }
         }
         SampledWavelengths {
             lambda: Vec4::from_array(lambda),
@@ -118,18 +127,24 @@ impl SampledWavelengths {
         Spectrum(Vec4::from_array(self.lambda.to_array().map(f)))
     }
 
-    /// scale · sigmoid(c₀λ² + c₁λ + c₂) at the four wavelengths (Jakob & Hanika 2019).
+    /// scale · sigmoid(c₀λ² + c₁λ + c₂) at the four wavelengths (Jakob & Hanika 2019), in four
+    /// lanes at once: the polynomial clamped to ±1e18 (beyond which the sigmoid is 0 or 1 in
+    /// f32) so that x² cannot overflow, then ½ + x / (2√(1 + x²)).
     #[inline]
     pub fn sigmoid(&self, c: [f32; 3], scale: f32) -> Spectrum {
-        self.eval(|l| scale * rgb2spec::eval(c, l))
+        let l = self.lambda;
+        let x = ((Vec4::splat(c[0]) * l + Vec4::splat(c[1])) * l + Vec4::splat(c[2]))
+            .clamp(Vec4::splat(-1e18), Vec4::splat(1e18));
+        let q = Vec4::ONE + x * x;
+        let root = Vec4::new(q.x.sqrt(), q.y.sqrt(), q.z.sqrt(), q.w.sqrt());
+        Spectrum((Vec4::splat(0.5) + x / (Vec4::splat(2.0) * root)) * scale)
     }
 
     /// The reflectance spectrum of an sRGB colour in \[0, 1\]³ at the four wavelengths (Jakob &
     /// Hanika 2019: a sigmoid of a quadratic in λ).
     #[inline]
     pub fn albedo(&self, rgb: Spectrum) -> Spectrum {
-        let c = rgb2spec::srgb().lookup(rgb.to_array());
-        self.eval(|l| rgb2spec::eval(c, l))
+        self.sigmoid(rgb2spec::srgb().lookup(rgb.to_array()), 1.0)
     }
 
     /// The spectrum of an unbounded RGB value (indices of refraction, reflectances above one):
@@ -142,8 +157,7 @@ impl SampledWavelengths {
             return Spectrum::ZERO;
         }
         let scale = 2.0 * m;
-        let c = rgb2spec::srgb().lookup((rgb / scale).to_array());
-        self.eval(|l| scale * rgb2spec::eval(c, l))
+        self.sigmoid(rgb2spec::srgb().lookup((rgb / scale).to_array()), scale)
     }
 
     /// The emission spectrum of an RGB radiance: its unbounded spectrum times the colour
@@ -288,6 +302,36 @@ mod tests {
             t
         };
         assert_eq!(again, s);
+    }
+
+    #[test]
+    fn the_fast_forms_match_the_definitions() {
+        for i in 0..200 {
+            let u = (i as f32 + 0.5) / 200.0;
+            let s = SampledWavelengths::sample_visible(u);
+            let (l, p) = (s.lambda.to_array(), s.pdf.to_array());
+            for k in 0..4 {
+                let mut up = u + k as f32 * 0.25;
+                if up > 1.0 {
+                    up -= 1.0;
+                }
+                assert!((l[k] - sample_visible_wavelength(up)).abs() < 1e-2, "{u}: {l:?}");
+                let pd = visible_wavelength_pdf(l[k]);
+                assert!((p[k] - pd).abs() <= 1e-4 * pd, "{u}: {p:?} vs {pd}");
+            }
+            for c in [
+                [0.0, 0.0, 0.3],
+                [1e-4, -0.1, 12.0],
+                [-3e-5, 0.03, -5.0],
+                [0.0, 0.0, f32::INFINITY],
+            ] {
+                let v = s.sigmoid(c, 2.0).to_lanes();
+                for k in 0..4 {
+                    let e = 2.0 * rgb2spec::eval(c, l[k]);
+                    assert!((v[k] - e).abs() <= 1e-6, "{c:?}: {} vs {e}", v[k]);
+                }
+            }
+        }
     }
 
     #[test]
