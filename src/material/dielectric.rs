@@ -68,17 +68,7 @@ impl Dielectric {
                 delta: true,
             });
         }
-        let (eta_rel, n) = if wo.z > 0.0 {
-            (self.eta, Vec3A::Z)
-        } else {
-            (1.0 / self.eta, -Vec3A::Z)
-        };
-        let wi = refract(wo, n, eta_rel)?;
-        let scale = if mode == TransportMode::Radiance {
-            1.0 / (eta_rel * eta_rel)
-        } else {
-            1.0
-        };
+        let (wi, scale) = self.refracted(wo, mode)?;
         Some(BsdfSample {
             wi,
             weight: Spectrum::splat(scale),
