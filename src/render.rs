@@ -22,14 +22,14 @@ pub const TILE: u32 = 16;
 /// Mixed into the seed of the rotation that draws a spectral sample's wavelengths.
 pub const SPECTRAL_SEED: u64 = 0x5350_4543_5452_414C;
 
-/// The uniform number from which sample `index` (of `spp`) of `pixel` draws its wavelengths: the
-/// pixel's samples stratified, (index + ½)/spp, rotated by a per-pixel random offset (mod 1), so
-/// that a pixel's wavelengths cover the visible range evenly whatever its spp, independently
-/// of the path's own random numbers.
+/// The uniform number from which sample `index` of `pixel` draws its wavelengths: the van der
+/// Corput radical inverse of `index` (base 2) rotated by a per-pixel random offset (mod 1), so
+/// that every prefix of a pixel's samples (a pass, an adaptive stop, a time limit) covers the
+/// visible range evenly, independently of the path's own random numbers.
 #[inline]
-pub fn wavelength_u(seed: u64, pixel: u64, index: u32, spp: u32) -> f32 {
+pub fn wavelength_u(seed: u64, pixel: u64, index: u32) -> f32 {
     let r = crate::sampling::hash_u64(seed ^ SPECTRAL_SEED ^ crate::sampling::hash_u64(pixel)) >> 40;
-    let u = (index as f64 + 0.5) / spp.max(1) as f64 + r as f64 / (1u64 << 24) as f64;
+    let u = index.reverse_bits() as f64 / 4_294_967_296.0 + r as f64 / (1u64 << 24) as f64;
     (u - u.floor()).min(1.0 - f64::EPSILON) as f32
 }
 
@@ -563,7 +563,7 @@ fn render_tile<I: Integrator>(
                 let lens = rng.uniform2();
                 let ray = scene.camera.generate_ray(film_pos, lens);
                 let mut wl = if spectral {
-                    Wavelengths::sample(wavelength_u(opts.seed, pixel, s, opts.spp))
+                    Wavelengths::sample(wavelength_u(opts.seed, pixel, s))
                 } else {
                     Wavelengths::Rgb
                 };
@@ -588,6 +588,24 @@ fn render_tile<I: Integrator>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_prefix_of_a_pixels_wavelength_numbers_is_stratified() {
+        for pixel in [0u64, 17, 123_456] {
+            for n in [1u32, 2, 4, 16, 64] {
+                let mut strata = vec![0u32; n as usize];
+                for i in 0..n {
+                    let u = wavelength_u(9, pixel, i);
+                    assert!((0.0..1.0).contains(&u));
+                    // Rotated strata: each of the n cells of [r, r + 1) mod 1 gets one number.
+                    let r = wavelength_u(9, pixel, 0);
+                    let cell = (((u - r).rem_euclid(1.0)) * n as f32 + 1e-4) as usize % n as usize;
+                    strata[cell] += 1;
+                }
+                assert!(strata.iter().all(|&c| c == 1), "pixel {pixel}, {n} samples: {strata:?}");
+            }
+        }
+    }
 
     /// The passes a render of `spp` at `pixels` takes without a time limit.
     fn passes(spp: u32, pixels: u64) -> Vec<u32> {

@@ -223,7 +223,16 @@ fn bad_spectral_values_give_located_errors() {
         ("\"BK8\"", "unknown glass `BK8`"),
         ("-1.5", "positive"),
         ("{ cauchy = [1.5] }", "2"),
-        ("{ sellmeier = { B = [1.0, 0.0, 0.0], C = [0.2, 0.0, 0.0] } }", "index"),
+        (
+            "{ sellmeier = { B = [1.0, 0.0, 0.0], C = [0.2, 0.0, 0.0] } }",
+            "pole at 447",
+        ),
+        // A weak pole whose negative n² lies between whole nanometres' samples.
+        (
+            "{ sellmeier = { B = [1.0, 0.01, 0.0], C = [0.01, 0.2, 0.0] } }",
+            "pole at 447",
+        ),
+        ("{ cauchy = [-2.0, 0.01] }", "index"),
         (
             "{ cauchy = [1.5, 0.004], sellmeier = { B = [1.0, 0.0, 0.0], C = [0.0, 0.0, 0.0] } }",
             "either",

@@ -113,7 +113,7 @@ pub fn render_sppm(
                 let mut s = RayStats::default();
                 // Spectral passes draw each pixel's wavelengths from a stream of their own.
                 let mut wl = if scene.film.spectral {
-                    Wavelengths::sample(crate::render::wavelength_u(opts.seed, pixel, pass, opts.spp))
+                    Wavelengths::sample(crate::render::wavelength_u(opts.seed, pixel, pass))
                 } else {
                     Wavelengths::Rgb
                 };
@@ -134,7 +134,10 @@ pub fn render_sppm(
         let tree = KdTree::build(traced.photons);
         // 3. Gather and update.
         pixels.par_iter_mut().zip(&camera).for_each(|(px, (ld, vp, _))| {
-            px.ld += *ld;
+            // A non-finite value would stay in the pixel's sums for good: drop it.
+            if ld.is_finite() {
+                px.ld += *ld;
+            }
             let Some(vp) = vp else {
                 return;
             };
@@ -145,14 +148,16 @@ pub fn render_sppm(
                 let wi = vp.frame.to_local(ph.incoming());
                 let f = vp.bsdf.eval(wo, wi, TransportMode::Radiance);
                 if !f.is_black() {
-                    phi += f * vp.wl.illuminant(ph.flux());
+                    phi += f * vp.wl.illuminant_signed(ph.flux());
                 }
                 m += 1;
             });
             if m > 0 {
                 let n_new = px.n + cfg.alpha * m as f32;
                 let r_new = px.r * (n_new / (px.n + m as f32)).sqrt();
-                px.tau = (px.tau + vp.wl.to_rgb(vp.beta * phi)) * ((r_new * r_new) / (px.r * px.r));
+                let add = vp.wl.to_rgb(vp.beta * phi);
+                let add = if add.is_finite() { add } else { Spectrum::ZERO };
+                px.tau = (px.tau + add) * ((r_new * r_new) / (px.r * px.r));
                 px.n = n_new;
                 px.r = r_new;
             }

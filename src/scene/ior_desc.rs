@@ -97,9 +97,19 @@ impl<'de> Deserialize<'de> for IorDesc {
                     (None, Some(s)) => IorDesc::Sellmeier(Sellmeier { b: s.B, c: s.C }),
                     _ => return Err(de::Error::custom("give the index either `cauchy` or `sellmeier`")),
                 };
-                // The formula must give a finite index above zero over the visible range.
+                // No Sellmeier pole (λ² = Cᵢ) may lie in the visible range, and the formula must
+                // give a finite index above zero at every nanometre of it.
+                if let IorDesc::Sellmeier(s) = &ior {
+                    for (b, c) in s.b.iter().zip(&s.c) {
+                        let pole = c.max(0.0).sqrt() * 1000.0;
+                        if *b != 0.0 && (355.0..=835.0).contains(&pole) {
+                            return Err(de::Error::custom(format!(
+                                "this Sellmeier formula has a pole at {pole:.1} nm (C = {c} µm²), inside the visible range 360-830 nm"
+                            )));
+                        }
+                    }
+                }
                 let bad = (360..=830)
-                    .step_by(10)
                     .map(|l| ior.at(l as f32))
                     .find(|n| !(n.is_finite() && *n > 0.0));
                 if let Some(n) = bad {

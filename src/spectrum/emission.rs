@@ -73,9 +73,27 @@ impl EmissionSpectrum {
         }
     }
 
+    /// Its CIE XYZ, by the trapezoid rule at 0.1 nm over 360–830 nm (CIE curves interpolated), so
+    /// that a table narrower than the curves' 1 nm spacing still counts what spectral renders,
+    /// which evaluate it at continuous wavelengths, will see.
+    pub fn xyz(&self) -> [f32; 3] {
+        let n = ((cie::LAMBDA_MAX - cie::LAMBDA_MIN) * 10.0) as usize;
+        let mut acc = [0.0f64; 3];
+        for i in 0..=n {
+            let l = cie::LAMBDA_MIN + i as f32 * 0.1;
+            let w = if i == 0 || i == n { 0.05 } else { 0.1 };
+            let v = self.value(l) as f64 * w;
+            let c = cie::cie_xyz(l);
+            for k in 0..3 {
+                acc[k] += v * c[k] as f64;
+            }
+        }
+        acc.map(|a| (a / cie::CIE_Y_INTEGRAL as f64) as f32)
+    }
+
     /// The same spectrum scaled so that its luminance (CIE Y) is `luminance`.
     pub fn with_luminance(self, luminance: f32) -> Self {
-        let y = cie::spectrum_to_xyz(|l| self.value(l))[1];
+        let y = self.xyz()[1];
         let k = if y > 0.0 { luminance / y } else { 0.0 };
         match self {
             EmissionSpectrum::Rgb(u) => EmissionSpectrum::Rgb(u),
@@ -97,7 +115,7 @@ impl EmissionSpectrum {
     /// Its linear sRGB colour (CIE 1931 XYZ → sRGB), what RGB renders use; negative channels
     /// (colours outside sRGB's gamut) are clamped to zero.
     pub fn rgb(&self) -> Spectrum {
-        let xyz = cie::spectrum_to_xyz(|l| self.value(l));
+        let xyz = self.xyz();
         Spectrum::from_array(cie::xyz_to_linear_srgb(xyz).map(|c| c.max(0.0)))
     }
 }
@@ -117,6 +135,19 @@ mod tests {
         for c in rgb {
             assert!((c - 1.0).abs() < 3e-3, "{rgb:?}");
         }
+    }
+
+    #[test]
+    fn a_table_narrower_than_a_nanometre_still_emits() {
+        let t = crate::spectrum::illuminant::Tabulated::new(vec![500.2, 500.5, 500.8], vec![0.0, 1.0, 0.0]).unwrap();
+        let e = EmissionSpectrum::Tabulated {
+            table: Arc::new(t),
+            scale: 1.0,
+        };
+        // ∫ = 0.6 nm × 1 / 2 = 0.3, times ȳ(500.5) ≈ 0.33, over ∫ȳ.
+        let y = e.xyz()[1] as f64;
+        let expect = 0.3 * cie::cie_xyz(500.5)[1] as f64 / cie::CIE_Y_INTEGRAL as f64;
+        assert!((y - expect).abs() < 0.02 * expect, "{y} vs {expect}");
     }
 
     #[test]

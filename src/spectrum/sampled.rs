@@ -169,6 +169,21 @@ impl SampledWavelengths {
     }
 }
 
+impl SampledWavelengths {
+    /// The emission spectrum of an RGB value that may have negative channels (the linear sRGB
+    /// of a narrow-band photon lies outside the gamut): the spectra of its positive and
+    /// negative parts, subtracted, so that nothing is clamped and sums of such values keep
+    /// their colour (XYZ of the result = the value's, up to the fit error).
+    #[inline]
+    pub fn illuminant_signed(&self, rgb: Spectrum) -> Spectrum {
+        let neg = Spectrum(-rgb.0.min(Vec4::ZERO));
+        if neg.is_black() {
+            return self.illuminant(rgb);
+        }
+        self.illuminant(Spectrum(rgb.0.max(Vec4::ZERO))) - self.illuminant(neg)
+    }
+}
+
 /// What a camera sample's colour values mean: RGB channels, or four sampled wavelengths. It
 /// travels with the sample down the call chain; every scene colour becomes a sample value
 /// through it (identity in RGB mode, so RGB renders are unchanged).
@@ -239,6 +254,16 @@ impl Wavelengths {
                 super::EmissionSpectrum::Rgb(u) => u.illuminant(s),
                 sp => s.eval(|l| sp.value(l)),
             },
+        }
+    }
+
+    /// [`SampledWavelengths::illuminant_signed`] in spectral mode, `rgb` itself in RGB mode (the
+    /// photon maps' flux).
+    #[inline]
+    pub fn illuminant_signed(&self, rgb: Spectrum) -> Spectrum {
+        match self {
+            Wavelengths::Rgb => rgb,
+            Wavelengths::Sampled(s) => s.illuminant_signed(rgb),
         }
     }
 
@@ -330,6 +355,30 @@ mod tests {
                     let e = 2.0 * rgb2spec::eval(c, l[k]);
                     assert!((v[k] - e).abs() <= 1e-6, "{c:?}: {} vs {e}", v[k]);
                 }
+            }
+        }
+    }
+
+    /// Out-of-gamut RGB (a narrow-band photon's) comes back as itself on average over the
+    /// wavelengths: nothing is clamped.
+    #[test]
+    fn signed_upsampling_keeps_negative_channels() {
+        for rgb in [
+            Spectrum::rgb(-0.3, 1.0, 0.1),
+            Spectrum::rgb(0.5, -0.05, 0.9),
+            Spectrum::rgb(0.2, 0.4, 0.6),
+        ] {
+            let n = 4096;
+            let mut acc = [0.0f64; 3];
+            for i in 0..n {
+                let s = SampledWavelengths::sample_visible((i as f32 + 0.5) / n as f32);
+                let back = s.to_rgb(s.illuminant_signed(rgb)).to_array();
+                for k in 0..3 {
+                    acc[k] += back[k] as f64 / n as f64;
+                }
+            }
+            for k in 0..3 {
+                assert!((acc[k] - rgb.to_array()[k] as f64).abs() < 1e-2, "{rgb:?}: {acc:?}");
             }
         }
     }

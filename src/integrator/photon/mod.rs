@@ -234,12 +234,13 @@ impl PhotonIntegrator {
 
     /// Radiance reflected at `it` towards `wo` estimated from the `k` nearest photons of `map`.
     /// Photons hold linear RGB flux (a spectral photon's own wavelengths turned into RGB when
-    /// it was stored); a spectral camera sample reads it upsampled as an illuminant.
+    /// it was stored, negative channels kept); a spectral camera sample reads it upsampled as an
+    /// illuminant, its positive and negative parts apart (nothing clamped).
     fn reflected(&self, map: &KdTree, k: u32, it: &Interaction, bsdf: &Bsdf, wo: Vec3A, wl: &Wavelengths) -> Spectrum {
         let c = &self.config;
         estimate(map, it.geo.p, k as usize, c.max_radius, c.filter, |ph| {
             let wi = it.frame.to_local(ph.incoming());
-            bsdf.eval(wo, wi, TransportMode::Radiance) * wl.illuminant(ph.flux())
+            bsdf.eval(wo, wi, TransportMode::Radiance) * wl.illuminant_signed(ph.flux())
         })
     }
 

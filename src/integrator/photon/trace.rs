@@ -168,7 +168,13 @@ fn trace_one(
         }
         // Russian roulette on the change of throughput: survive with q = min(1, |β'|/|β|) and
         // divide by it, so surviving photons keep about the power they had.
-        let q = (next.luminance() / beta.luminance()).min(1.0);
+        // (Spectral photons weigh all four lanes: a lane may carry the whole flux.)
+        let q = if wl.is_spectral() {
+            next.0.element_sum() / beta.0.element_sum()
+        } else {
+            next.luminance() / beta.luminance()
+        }
+        .min(1.0);
         if q.is_nan() || q <= 0.0 || rng.uniform() >= q {
             break;
         }
