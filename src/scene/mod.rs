@@ -11,6 +11,7 @@ mod interaction;
 pub mod ior_desc;
 mod load;
 mod load_implicit;
+mod load_material;
 mod material_desc;
 mod parse;
 mod photon_desc;

@@ -1,0 +1,246 @@
+//! Materials of a scene file: `[materials.NAME]` tables (and their textures, thin films and
+//! images) turned into render-ready [`Material`]s, blends resolved; part of the loader.
+
+use super::description::*;
+use super::error::SpanError;
+use super::ior_desc::RGB_IOR_WAVELENGTH;
+use crate::image::Image;
+use crate::material::{
+    conductor_preset, fresnel_diffuse_reflectance, Dispersion, FilmMaterial, LobeMaterial, Material, MetalIndex,
+    Texture, Thickness,
+};
+use crate::spectrum::RgbSpectrum;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use toml::Spanned;
+
+/// Images read so far, by path, and the folder relative paths start from.
+pub(super) struct ImageCache<'a> {
+    /// The scene file's folder.
+    pub dir: &'a Path,
+    /// Images by path.
+    pub images: HashMap<PathBuf, Arc<Image>>,
+}
+
+impl ImageCache<'_> {
+    /// The image `file` (relative to the scene), read once.
+    pub fn get(&mut self, file: &str, span: std::ops::Range<usize>) -> Result<Arc<Image>, SpanError> {
+        let path = self.dir.join(file);
+        if let Some(img) = self.images.get(&path) {
+            return Ok(img.clone());
+        }
+        let img =
+            Arc::new(Image::load(&path).map_err(|e| SpanError::new(span, format!("cannot load the image: {e}")))?);
+        self.images.insert(path, img.clone());
+        Ok(img)
+    }
+}
+
+fn texture(t: &TextureDesc, images: &mut ImageCache, span: &std::ops::Range<usize>) -> Result<Texture, SpanError> {
+    Ok(match t {
+        TextureDesc::Constant(c) => Texture::constant(c.spectrum()),
+        TextureDesc::Procedural(ProceduralTexture::Checkerboard { color0, color1, scale }) => Texture::Checkerboard {
+            color0: RgbSpectrum::reflectance(color0.spectrum()),
+            color1: RgbSpectrum::reflectance(color1.spectrum()),
+            scale: scale.0,
+        },
+        TextureDesc::Procedural(ProceduralTexture::Bitmap { file }) => Texture::Image(images.get(file, span.clone())?),
+    })
+}
+
+/// The thin film of a material, its index taken relative to the exterior's `ext_ior`.
+fn film(
+    f: &Option<super::film_desc::ThinFilmDesc>,
+    ext_ior: f32,
+    images: &mut ImageCache,
+    span: &std::ops::Range<usize>,
+) -> Result<Option<FilmMaterial>, SpanError> {
+    let Some(f) = f else { return Ok(None) };
+    if !(f.ior.is_finite() && f.ior > 0.0) {
+        return Err(SpanError::new(
+            span.clone(),
+            format!("a thin film's `ior` must be a positive number, found {}", f.ior),
+        ));
+    }
+    Ok(Some(FilmMaterial {
+        ior: f.ior / ext_ior,
+        thickness: thickness(&f.thickness, images, span)?,
+    }))
+}
+
+/// A film's thickness, its bitmap read.
+fn thickness(
+    t: &super::film_desc::ThicknessDesc,
+    images: &mut ImageCache,
+    span: &std::ops::Range<usize>,
+) -> Result<Thickness, SpanError> {
+    use super::film_desc::ThicknessDesc;
+    Ok(match t {
+        ThicknessDesc::Constant(t) => Thickness::Constant(*t),
+        ThicknessDesc::Bitmap(b) => Thickness::Texture {
+            texture: Texture::Image(images.get(&b.file, span.clone())?),
+            min: b.min,
+            max: b.max,
+        },
+    })
+}
+
+/// The lobe of a non-blend material (`None` for blends, which `build_materials` resolves).
+fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Option<LobeMaterial>, SpanError> {
+    let span = &m.span;
+    let film_of =
+        |f: &Option<super::film_desc::ThinFilmDesc>, ext: f32, images: &mut ImageCache| film(f, ext, images, span);
+    let sheet = match &m.value {
+        MaterialDesc::ThinDielectric(d) => match &d.thickness {
+            Some(t) => Some(thickness(t, images, span)?),
+            None => None,
+        },
+        _ => None,
+    };
+    let films = match &m.value {
+        MaterialDesc::Dielectric(d) => film_of(&d.thin_film, d.ext_ior.0, images)?,
+        MaterialDesc::RoughDielectric(d) => film_of(&d.thin_film, d.ext_ior.0, images)?,
+        MaterialDesc::Conductor(c) => film_of(&c.thin_film, 1.0, images)?,
+        MaterialDesc::Plastic(p) => film_of(&p.thin_film, 1.0, images)?,
+        _ => None,
+    };
+    let mut texture = |t: &TextureDesc| texture(t, images, span);
+    Ok(Some(match &m.value {
+        MaterialDesc::Diffuse(d) => LobeMaterial::Diffuse {
+            reflectance: texture(&d.reflectance)?,
+        },
+        MaterialDesc::Mirror(d) => LobeMaterial::Mirror {
+            reflectance: texture(&d.reflectance)?,
+        },
+        MaterialDesc::Dielectric(d) => LobeMaterial::Dielectric {
+            eta: d.ior.at(RGB_IOR_WAVELENGTH) / d.ext_ior.0,
+            alpha: 0.0,
+            dispersion: Dispersion::of(d.ior, d.ext_ior.0),
+            film: films,
+        },
+        MaterialDesc::RoughDielectric(d) => LobeMaterial::Dielectric {
+            eta: d.ior.at(RGB_IOR_WAVELENGTH) / d.ext_ior.0,
+            alpha: d.alpha.0,
+            dispersion: Dispersion::of(d.ior, d.ext_ior.0),
+            film: films,
+        },
+        MaterialDesc::Phong(p) => {
+            let (kd, ks) = (texture(&p.diffuse)?, texture(&p.specular)?);
+            let sum = match (&kd, &ks) {
+                (Texture::Constant(a), Texture::Constant(b)) => (a.rgb + b.rgb).max_component(),
+                _ => kd.max_value() + ks.max_value(),
+            };
+            if sum > 1.0 + 1e-6 {
+                return Err(SpanError::new(
+                    m.span.clone(),
+                    format!(
+                        "phong: diffuse + specular must not exceed 1 in any channel (energy conservation), found {sum}"
+                    ),
+                ));
+            }
+            LobeMaterial::Phong {
+                diffuse: kd,
+                specular: ks,
+                exponent: p.exponent.0,
+            }
+        }
+        MaterialDesc::Conductor(c) => {
+            let (eta, k, spectral) = match (&c.preset, &c.eta, &c.k) {
+                (Some(p), None, None) => {
+                    let (eta, k) = conductor_preset(p.get_ref()).ok_or_else(|| {
+                        SpanError::new(
+                            p.span(),
+                            format!(
+                                "unknown conductor preset `{}`, expected one of `Au`, `Ag`, `Cu`, `Al`",
+                                p.get_ref()
+                            ),
+                        )
+                    })?;
+                    let measured = crate::spectrum::metals::metal(p.get_ref()).map(MetalIndex::Measured);
+                    (eta, k, measured.unwrap_or(MetalIndex::rgb(eta, k)))
+                }
+                (None, Some(eta), Some(k)) => {
+                    let (eta, k) = (eta.get_ref().spectrum(), k.get_ref().spectrum());
+                    (eta, k, MetalIndex::rgb(eta, k))
+                }
+                _ => {
+                    return Err(SpanError::new(
+                        m.span.clone(),
+                        "a conductor needs either `preset` or both `eta` and `k`",
+                    ))
+                }
+            };
+            LobeMaterial::Conductor {
+                eta,
+                k,
+                spectral,
+                alpha: c.alpha.0,
+                film: films,
+            }
+        }
+        MaterialDesc::ThinDielectric(d) => LobeMaterial::ThinDielectric {
+            ior: d.ior.0,
+            thickness: sheet,
+        },
+        MaterialDesc::Plastic(p) => {
+            let eta = p.ior.0;
+            LobeMaterial::Plastic {
+                diffuse: texture(&p.diffuse)?,
+                eta,
+                alpha: p.alpha.0,
+                fdr_internal: fresnel_diffuse_reflectance(1.0 / eta),
+                film: films,
+            }
+        }
+        MaterialDesc::Blend(_) => return Ok(None),
+    }))
+}
+
+/// Materials, their names, and the index of each name.
+pub(super) type MaterialTable = (Vec<Material>, Vec<String>, HashMap<String, u32>);
+
+/// All named materials, blends resolved to the lobes they name.
+pub(super) fn build_materials(descs: &[NamedMaterial], images: &mut ImageCache) -> Result<MaterialTable, SpanError> {
+    let mut lobes: HashMap<&str, LobeMaterial> = HashMap::new();
+    for (name, m) in descs {
+        if let Some(l) = build_lobe(m, images)? {
+            lobes.insert(name.get_ref().as_str(), l);
+        }
+    }
+    let mut materials = Vec::new();
+    let mut names = Vec::new();
+    let mut by_name = HashMap::new();
+    for (name, m) in descs {
+        let material = match &m.value {
+            MaterialDesc::Blend(b) => {
+                let find = |n: &Spanned<String>| {
+                    lobes.get(n.get_ref().as_str()).cloned().ok_or_else(|| {
+                        let what = if descs.iter().any(|(d, _)| d.get_ref() == n.get_ref()) {
+                            "is itself a blend (blends of blends are not supported)"
+                        } else {
+                            "is not defined"
+                        };
+                        SpanError::new(n.span(), format!("blend: material `{}` {what}", n.get_ref()))
+                    })
+                };
+                let w = b.weight.get_ref().0;
+                if w > 1.0 {
+                    return Err(SpanError::new(
+                        b.weight.span(),
+                        format!("blend: expected a weight in [0, 1], found {w}"),
+                    ));
+                }
+                Material {
+                    a: find(&b.materials[0])?,
+                    b: Some((find(&b.materials[1])?, w)),
+                }
+            }
+            _ => Material::single(lobes[name.get_ref().as_str()].clone()),
+        };
+        by_name.insert(name.get_ref().clone(), materials.len() as u32);
+        materials.push(material);
+        names.push(name.get_ref().clone());
+    }
+    Ok((materials, names, by_name))
+}
