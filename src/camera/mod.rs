@@ -3,9 +3,11 @@
 //! Camera space follows Mitsuba: the camera looks along +z, +y is up and +x points to the
 //! image's left, so `to_world` matrices and `look_at` transforms port from Mitsuba scenes.
 
+mod importance;
 mod perspective;
 mod thin_lens;
 
+pub use importance::CameraSample;
 pub use perspective::Perspective;
 pub use thin_lens::ThinLens;
 

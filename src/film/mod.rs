@@ -26,6 +26,12 @@ pub struct Film {
     count: Vec<u32>,
     /// Samples rejected because their value was NaN or infinite.
     pub rejected: u64,
+    /// Σ of the values splatted onto each pixel by light tracing and Metropolis (empty until
+    /// the first splat), added to the pixel's estimate divided by `splat_divisor`.
+    splat: Vec<[f32; 3]>,
+    /// What the splat sums are divided by: the light paths (or mutations) traced per pixel,
+    /// summed like the other sums when films merge.
+    pub splat_divisor: f64,
 }
 
 impl Film {
@@ -39,7 +45,32 @@ impl Film {
             weight: vec![0.0; n],
             count: vec![0; n],
             rejected: 0,
+            splat: Vec::new(),
+            splat_divisor: 0.0,
         }
+    }
+
+    /// Adds `l` to the splat sum of pixel (x, y) (pbrt's `AddSplat`): light carried to the
+    /// camera from another pixel's sample or by a Metropolis chain. Non-finite values are
+    /// counted in `rejected` instead.
+    #[inline]
+    pub fn add_splat(&mut self, x: u32, y: u32, l: Spectrum) {
+        if !l.is_finite() {
+            self.rejected += 1;
+            return;
+        }
+        if self.splat.is_empty() {
+            self.splat = vec![[0.0; 3]; self.weight.len()];
+        }
+        let s = &mut self.splat[(y * self.width + x) as usize];
+        s[0] += l.0.x;
+        s[1] += l.0.y;
+        s[2] += l.0.z;
+    }
+
+    /// True when something was splatted.
+    pub fn has_splats(&self) -> bool {
+        !self.splat.is_empty()
     }
 
     /// Adds the sample `l` with filter weight `w` to pixel (x, y). Non-finite samples never
@@ -76,19 +107,35 @@ impl Film {
                 }
                 self.weight[i] += other.weight[j];
                 self.count[i] += other.count[j];
+                if let Some(o) = other.splat.get(j) {
+                    if self.splat.is_empty() {
+                        self.splat = vec![[0.0; 3]; self.weight.len()];
+                    }
+                    for (d, o) in self.splat[i].iter_mut().zip(o) {
+                        *d += o;
+                    }
+                }
             }
         }
         self.rejected += other.rejected;
+        self.splat_divisor += other.splat_divisor;
     }
 
-    /// The estimate Σ w·L / Σ w of pixel (x, y); black where no sample landed.
+    /// The estimate Σ w·L / Σ w of pixel (x, y) (black where no sample landed), plus its
+    /// splat sum divided by `splat_divisor`.
     pub fn pixel(&self, x: u32, y: u32) -> Spectrum {
         let i = (y * self.width + x) as usize;
         let w = self.weight[i];
-        if w > 0.0 {
+        let camera = if w > 0.0 {
             Spectrum::from_array(self.sum[i]) / w
         } else {
             Spectrum::ZERO
+        };
+        match self.splat.get(i) {
+            Some(s) if self.splat_divisor > 0.0 => {
+                camera + Spectrum::from_array(*s) * (1.0 / self.splat_divisor) as f32
+            }
+            _ => camera,
         }
     }
 

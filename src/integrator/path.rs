@@ -84,6 +84,11 @@ fn light_sample(
     let (index, _) = dist.sample(u_select);
     let pmf = dist.pmf(index);
     let light = &scene.lights[index];
+    if let crate::light::Light::Area(a) = light {
+        if a.prim == it.prim && !a.lights_itself(&scene.shapes[a.prim as usize]) {
+            return Spectrum::ZERO;
+        }
+    }
     let Some(ls) = light.sample_li(&scene.shapes, it.geo.p, u, wl) else {
         return Spectrum::ZERO;
     };

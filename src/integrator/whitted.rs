@@ -98,6 +98,11 @@ impl Whitted {
         let wo = it.frame.to_local(it.wo);
         let mut l = Spectrum::ZERO;
         for light in &scene.lights {
+            if let crate::light::Light::Area(a) = light {
+                if a.prim == it.prim && !a.lights_itself(&scene.shapes[a.prim as usize]) {
+                    continue;
+                }
+            }
             let n = if light.is_delta() { 1 } else { self.light_samples };
             let mut sum = Spectrum::ZERO;
             for _ in 0..n {

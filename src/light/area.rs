@@ -22,6 +22,21 @@ pub struct AreaLight {
 }
 
 impl AreaLight {
+    /// False when no point of the emitter `shape` can receive its light directly: planar
+    /// emitters (rectangles, triangles) and one-sided spheres (they emit outwards, and
+    /// neither the outside nor the inside of a sphere sees the outer face of another of its
+    /// points). Light sampling from the emitter's own surface is then skipped: from a point on
+    /// the emitter, rounding can put the point a hair in front of its own plane, where a
+    /// sample would find light at grazing angles that is not there.
+    #[inline]
+    pub fn lights_itself(&self, shape: &Shape) -> bool {
+        match shape {
+            Shape::Rectangle(_) | Shape::Triangle(_) => false,
+            Shape::Sphere(_) => self.two_sided,
+            _ => true,
+        }
+    }
+
     /// Radiance leaving a point with normal `n` in direction `w`.
     #[inline]
     pub fn le(&self, n: Vec3A, w: Vec3A, wl: &Wavelengths) -> Spectrum {
@@ -46,6 +61,7 @@ impl AreaLight {
             li,
             pdf,
             is_delta: false,
+            n,
         })
     }
 

@@ -26,6 +26,7 @@ impl DirectionalLight {
             li: wl.emission(self.irradiance, &self.spectrum),
             pdf: 1.0,
             is_delta: true,
+            n: Vec3A::ZERO,
         })
     }
 }

@@ -29,6 +29,9 @@ pub struct EmissionSample {
     pub pdf_dir: f32,
     /// |cos θ| between `dir` and the emitter's normal (1 where there is none).
     pub cos: f32,
+    /// The emitting side's geometric normal (area lights), the direction of travel (lights at
+    /// infinity), or zero (point and spot lights).
+    pub n: Vec3A,
 }
 
 impl EmissionSample {
@@ -58,6 +61,7 @@ impl PointLight {
             pdf_pos: 1.0,
             pdf_dir: 1.0 / (4.0 * PI),
             cos: 1.0,
+            n: Vec3A::ZERO,
         })
     }
 }
@@ -77,6 +81,7 @@ impl SpotLight {
             pdf_pos: 1.0,
             pdf_dir: square_to_cone_pdf(self.cos_cutoff),
             cos: 1.0,
+            n: Vec3A::ZERO,
         })
     }
 }
@@ -115,6 +120,7 @@ impl AreaLight {
             pdf_pos: a.pdf_area,
             pdf_dir: local.z / PI * side_pdf,
             cos: local.z,
+            n,
         })
     }
 }
@@ -139,6 +145,7 @@ impl DirectionalLight {
             pdf_pos,
             pdf_dir: 1.0,
             cos: 1.0,
+            n: self.direction,
         })
     }
 }
@@ -162,6 +169,7 @@ impl ConstantEnvironment {
             pdf_pos,
             pdf_dir: 1.0 / (4.0 * PI),
             cos: 1.0,
+            n: dir,
         })
     }
 }
@@ -189,6 +197,7 @@ impl EnvMap {
             pdf_pos,
             pdf_dir: ls.pdf,
             cos: 1.0,
+            n: dir,
         })
     }
 }

@@ -1,7 +1,7 @@
 //! Constant environment light: radiance arriving from every direction at infinity.
 
 use super::LightSample;
-use crate::math::{Vec2, PI};
+use crate::math::{Vec2, Vec3A, PI};
 use crate::sampling::square_to_uniform_sphere;
 use crate::spectrum::{EmissionSpectrum, Spectrum, Wavelengths};
 
@@ -26,6 +26,7 @@ impl ConstantEnvironment {
             li: self.le(wl),
             pdf: 1.0 / (4.0 * PI),
             is_delta: false,
+            n: Vec3A::ZERO,
         })
     }
 

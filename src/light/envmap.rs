@@ -94,6 +94,7 @@ impl EnvMap {
             li,
             pdf: pdf_uv / (2.0 * PI * PI * sin),
             is_delta: false,
+            n: Vec3A::ZERO,
         })
     }
 

@@ -2,6 +2,7 @@
 //! integrator that hits an emitter can find its light (DESIGN.md).
 
 mod area;
+mod bidir;
 mod directional;
 mod emission;
 mod environment;
@@ -34,6 +35,8 @@ pub struct LightSample {
     pub pdf: f32,
     /// True for lights that cannot be hit by rays (point lights).
     pub is_delta: bool,
+    /// The geometric normal at the sampled point of an area light (zero for other lights).
+    pub n: Vec3A,
 }
 
 /// The closed set of lights.

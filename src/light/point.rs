@@ -39,6 +39,7 @@ impl PointLight {
             li: wl.emission(self.intensity, &self.spectrum) / r2,
             pdf: 1.0,
             is_delta: true,
+            n: Vec3A::ZERO,
         })
     }
 }

@@ -52,6 +52,7 @@ impl SpotLight {
             li: wl.emission(self.intensity, &self.spectrum) * (s / r2),
             pdf: 1.0,
             is_delta: true,
+            n: Vec3A::ZERO,
         })
     }
 
