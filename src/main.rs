@@ -308,8 +308,11 @@ fn run_render(args: RenderArgs) -> Result<i32> {
     if args.min_spp.is_some() && opts.adaptive.is_none() {
         eprintln!("warning: --min-spp has no effect without adaptive sampling (--adaptive-threshold or [film] adaptive_threshold)");
     }
-    if opts.adaptive.is_some() && matches!(scene.integrator, lancer::integrator::IntegratorConfig::Sppm(_)) {
-        bail!("adaptive sampling does not apply to the sppm integrator, whose passes each trace a new photon map");
+    if opts.adaptive.is_some() && lancer::integrator::whole_image::WholeImage::applies(&scene.integrator) {
+        bail!(
+            "adaptive sampling does not apply to the {} integrator, which renders whole images (not pixel by pixel)",
+            scene.integrator.name()
+        );
     }
 
     let cancel = Arc::new(AtomicBool::new(false));
@@ -444,6 +447,14 @@ fn run_render(args: RenderArgs) -> Result<i32> {
                 p.memory_bytes as f64 / 1e6
             );
         }
+        if !out.report.is_empty() {
+            let items: Vec<String> = out
+                .report
+                .iter()
+                .map(|(k, v)| format!("{k} {}", fmt_stat(*v)))
+                .collect();
+            eprintln!("{}: {}", scene.integrator.name(), items.join(", "));
+        }
         println!("wrote {}", args.output.display());
     }
     for w in scene.warnings() {
@@ -457,6 +468,7 @@ fn run_render(args: RenderArgs) -> Result<i32> {
             "interrupted": out.interrupted,
             "rays": {"camera": s.camera, "shadow": s.shadow, "secondary": s.secondary, "total": total},
             "photons": out.photons,
+            "integrator": out.report.iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
         });
         std::fs::write(path, format!("{json}\n")).with_context(|| format!("cannot write {}", path.display()))?;
     }
@@ -613,6 +625,15 @@ fn parse_seconds(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
         _ => Err(format!("expected a positive number of seconds, found `{s}`")),
+    }
+}
+
+/// A statistic for the report: integers as integers, others with four significant digits.
+fn fmt_stat(v: f64) -> String {
+    if v.fract() == 0.0 && v.abs() < 1e15 {
+        format!("{}", v as i64)
+    } else {
+        format!("{v:.4}")
     }
 }
 

@@ -8,7 +8,9 @@
 //! path's random numbers are those of the RGB render.
 
 use crate::film::{adaptive, Adaptive, Film};
-use crate::integrator::{photon::PhotonReport, Integrator, IntegratorConfig, PhotonIntegrator, RayStats};
+use crate::integrator::{
+    photon::PhotonReport, whole_image::WholeImage, Integrator, IntegratorConfig, PhotonIntegrator, RayStats, Splat,
+};
 use crate::math::Vec2;
 use crate::sampling::{sample_filter_offset, Sampler};
 use crate::scene::Scene;
@@ -87,6 +89,8 @@ pub struct RenderOutput {
     pub samples: u64,
     /// What the photon pass of a photon mapper did.
     pub photons: Option<PhotonReport>,
+    /// Named statistics of a whole-image algorithm (SPPM passes, MLT acceptance, …).
+    pub report: Vec<(&'static str, f64)>,
 }
 
 /// Progress seen by a [`render`] or [`render_progressive`] callback.
@@ -154,8 +158,8 @@ pub fn render(
 ) -> Result<RenderOutput, rayon::ThreadPoolBuildError> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(opts.threads).build()?;
     let start = Instant::now();
-    if let IntegratorConfig::Sppm(cfg) = &scene.integrator {
-        return Ok(pool.install(|| render_sppm_output(scene, cfg, opts, f64::INFINITY, cancel, on_progress, start)));
+    if WholeImage::applies(&scene.integrator) {
+        return Ok(pool.install(|| render_whole_image(scene, opts, f64::INFINITY, cancel, on_progress, start)));
     }
     let photons = pool.install(|| prepare_photons(scene, opts.seed));
     let (mut out, _) = pool.install(|| render_prepared(scene, photons.as_ref(), opts, None, cancel, on_progress));
@@ -173,25 +177,27 @@ fn prepare_photons(scene: &Scene, seed: u64) -> Option<PhotonIntegrator> {
     }
 }
 
-fn render_sppm_output(
+/// A render by a whole-image algorithm ([`WholeImage`]) under the shared driver.
+fn render_whole_image(
     scene: &Scene,
-    cfg: &crate::integrator::Sppm,
     opts: &RenderOptions,
     time_limit: f64,
     cancel: &AtomicBool,
     on_progress: &(dyn Fn(Progress) + Sync),
     start: Instant,
 ) -> RenderOutput {
-    let out = crate::integrator::sppm::render_sppm(scene, cfg, opts, time_limit, cancel, on_progress);
+    let algo = WholeImage::new(scene, opts).expect("called for whole-image integrators only");
+    let out = crate::integrator::whole_image::drive(scene, algo, opts, time_limit, start, cancel, on_progress);
     RenderOutput {
         film: out.film,
         stats: out.stats,
         seconds: start.elapsed().as_secs_f64(),
         threads: rayon::current_num_threads(),
-        interrupted: cancel.load(Ordering::Relaxed),
-        spp: out.passes,
+        interrupted: cancel.load(Ordering::Relaxed) && out.units < opts.spp,
+        spp: out.units,
         samples: 0,
         photons: None,
+        report: out.report,
     }
 }
 
@@ -218,6 +224,7 @@ fn render_prepared(
         stats,
         samples,
         interrupted,
+        ..
     } = match (&scene.integrator, photons) {
         (_, Some(p)) => render_with(scene, p, &t),
         (IntegratorConfig::Whitted(i), _) => render_with(scene, i, &t),
@@ -225,19 +232,13 @@ fn render_prepared(
         (IntegratorConfig::Direct(i), _) => render_with(scene, i, &t),
         (IntegratorConfig::Ao(i), _) => render_with(scene, i, &t),
         (IntegratorConfig::Aov(i), _) => render_with(scene, i, &t),
+        (IntegratorConfig::Bdpt(i), _) => render_with(scene, i, &t),
         (IntegratorConfig::Photon(cfg), None) => {
             let p = PhotonIntegrator::new(scene, cfg, opts.seed);
             render_with(scene, &p, &t)
         }
-        (IntegratorConfig::Sppm(cfg), None) => {
-            let out = crate::integrator::sppm::render_sppm(scene, cfg, opts, f64::INFINITY, cancel, on_progress);
-            Rendered {
-                film: out.film,
-                half: None,
-                stats: out.stats,
-                samples: 0,
-                interrupted: cancel.load(Ordering::Relaxed),
-            }
+        (IntegratorConfig::Sppm(_) | IntegratorConfig::Mlt(_), None) => {
+            unreachable!("whole-image integrators render under their own driver")
         }
     };
     let spp = opts
@@ -254,6 +255,7 @@ fn render_prepared(
         spp,
         samples,
         photons: None,
+        report: Vec::new(),
     };
     (out, half)
 }
@@ -278,8 +280,8 @@ pub fn render_progressive(
 ) -> Result<RenderOutput, rayon::ThreadPoolBuildError> {
     let start = Instant::now();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(opts.threads).build()?;
-    if let IntegratorConfig::Sppm(cfg) = &scene.integrator {
-        return Ok(pool.install(|| render_sppm_output(scene, cfg, opts, time_limit, cancel, on_progress, start)));
+    if WholeImage::applies(&scene.integrator) {
+        return Ok(pool.install(|| render_whole_image(scene, opts, time_limit, cancel, on_progress, start)));
     }
     let photons = pool.install(|| prepare_photons(scene, opts.seed));
     let never = AtomicBool::new(false);
@@ -367,6 +369,7 @@ pub fn render_progressive(
         spp: done,
         samples,
         photons: photons.map(|p| p.report),
+        report: Vec::new(),
     })
 }
 
@@ -464,6 +467,10 @@ struct Rendered {
     samples: u64,
     /// True when `cancel` left tiles out.
     interrupted: bool,
+    /// Light-tracing splats of the tile's samples, in the order they were made.
+    splats: Vec<Splat>,
+    /// With a mask: the splats of the even samples.
+    half_splats: Vec<Splat>,
 }
 
 fn render_with<I: Integrator>(scene: &Scene, integrator: &I, t: &Tiles) -> Rendered {
@@ -503,18 +510,40 @@ fn render_with<I: Integrator>(scene: &Scene, integrator: &I, t: &Tiles) -> Rende
     let mut film = Film::new(w, h);
     let mut half = mask.map(|_| Film::new(w, h));
     let mut stats = RayStats::default();
-    let (mut samples, mut interrupted) = (0, false);
+    let (mut samples, mut half_samples, mut interrupted) = (0, 0, false);
+    // Splats land anywhere on the image: applied tile after tile, in a fixed order.
+    let splat = |film: &mut Film, splats: &[Splat]| {
+        for s in splats {
+            let x = ((s.film.x * w as f32) as u32).min(w - 1);
+            let y = ((s.film.y * h as f32) as u32).min(h - 1);
+            film.add_splat(x, y, s.l);
+        }
+    };
     for r in results {
         match r {
             Some((x0, y0, tile)) => {
                 samples += tile.samples;
                 film.merge(&tile.film, x0, y0);
+                splat(&mut film, &tile.splats);
                 if let (Some(half), Some(tile_half)) = (&mut half, &tile.half) {
                     half.merge(tile_half, x0, y0);
+                    splat(half, &tile.half_splats);
+                    half_samples += (0..tile_half.height)
+                        .flat_map(|y| (0..tile_half.width).map(move |x| (x, y)))
+                        .map(|(x, y)| tile_half.sample_count(x, y) as u64)
+                        .sum::<u64>();
                 }
                 stats += tile.stats;
             }
             None => interrupted = true,
+        }
+    }
+    if I::SPLATS {
+        // Light paths traced per pixel: one per camera sample.
+        let pixels = (w as f64 * h as f64).max(1.0);
+        film.splat_divisor = samples as f64 / pixels;
+        if let Some(half) = &mut half {
+            half.splat_divisor = half_samples as f64 / pixels;
         }
     }
     Rendered {
@@ -523,6 +552,8 @@ fn render_with<I: Integrator>(scene: &Scene, integrator: &I, t: &Tiles) -> Rende
         stats,
         samples,
         interrupted,
+        splats: Vec::new(),
+        half_splats: Vec::new(),
     }
 }
 
@@ -542,8 +573,17 @@ fn render_tile<I: Integrator>(
     let mut half = mask.map(|_| Film::new(tw, th));
     let mut stats = RayStats::default();
     let mut samples = 0u64;
+    let (mut splats, mut half_splats) = (Vec::new(), Vec::new());
     let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
     let end = opts.first_sample.saturating_add(opts.sample_count).min(opts.spp);
+    // Light tracing splats each onto one pixel, which is the box filter's image: the camera
+    // samples of a splatting integrator use that filter too, so that both estimate the same
+    // pixel integral.
+    let filter = if I::SPLATS {
+        crate::film::Filter::Box
+    } else {
+        scene.film.filter
+    };
     // Views of first-hit values (normals, albedo, depth, occlusion) stay RGB.
     let spectral =
         scene.film.spectral && !matches!(scene.integrator, IntegratorConfig::Aov(_) | IntegratorConfig::Ao(_));
@@ -558,7 +598,7 @@ fn render_tile<I: Integrator>(
             for s in opts.first_sample..end {
                 let mut rng = Sampler::new(scene.sampler, opts.seed, pixel, s, opts.spp);
                 let jitter = rng.uniform2();
-                let (offset, weight) = sample_filter_offset(scene.film.filter, jitter);
+                let (offset, weight) = sample_filter_offset(filter, jitter);
                 let film_pos = (Vec2::new(px as f32 + 0.5, py as f32 + 0.5) + offset) * inv;
                 let lens = rng.uniform2();
                 let ray = scene.camera.generate_ray(film_pos, lens);
@@ -567,11 +607,17 @@ fn render_tile<I: Integrator>(
                 } else {
                     Wavelengths::Rgb
                 };
-                let l = integrator.li(scene, &ray, &mut rng, &mut stats, &mut wl);
+                let first_splat = splats.len();
+                let l = if I::SPLATS {
+                    integrator.li_splats(scene, &ray, &mut rng, &mut stats, &mut wl, &mut splats)
+                } else {
+                    integrator.li(scene, &ray, &mut rng, &mut stats, &mut wl)
+                };
                 let l = wl.to_rgb(l);
                 film.add_sample(x, y, l, weight);
                 if let (Some(half), 0) = (&mut half, s % 2) {
                     half.add_sample(x, y, l, weight);
+                    half_splats.extend_from_slice(&splats[first_splat..]);
                 }
             }
         }
@@ -582,6 +628,8 @@ fn render_tile<I: Integrator>(
         stats,
         samples,
         interrupted: false,
+        splats,
+        half_splats,
     }
 }
 

@@ -20,12 +20,9 @@ use super::RayStats;
 use crate::film::Film;
 use crate::material::{Bsdf, TransportMode};
 use crate::math::{Frame, Vec2, Vec3A, PI};
-use crate::render::{Progress, RenderOptions};
 use crate::sampling::Sampler;
 use crate::scene::Scene;
 use crate::spectrum::{Spectrum, Wavelengths};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
 
 /// Parameters of `type = "sppm"`.
 #[derive(Clone, Debug, PartialEq)]
@@ -60,60 +57,71 @@ struct PixelState {
     r: f32,
 }
 
-/// What an SPPM render produced.
+/// An SPPM render in progress: every pixel's statistics after the passes done.
 #[derive(Clone, Debug)]
-pub struct SppmOutput {
-    /// The image (one sample of weight 1 per pixel: the current estimate).
-    pub film: Film,
-    /// Rays traced (photon rays counted as secondary).
-    pub stats: RayStats,
+pub struct SppmState {
+    cfg: Sppm,
+    seed: u64,
+    /// The render's planned passes (the sampler's strata are laid out for them).
+    spp: u32,
+    pixels: Vec<PixelState>,
     /// Passes finished.
     pub passes: u32,
-    /// Photon paths traced.
-    pub photons: u64,
 }
 
-/// Renders `opts.spp` passes (fewer if `time_limit` seconds pass or `cancel` is set; both
-/// are looked at between passes), in the current rayon pool.
-pub fn render_sppm(
-    scene: &Scene,
-    cfg: &Sppm,
-    opts: &RenderOptions,
-    time_limit: f64,
-    cancel: &AtomicBool,
-    on_progress: &(dyn Fn(Progress) + Sync),
-) -> SppmOutput {
-    use rayon::prelude::*;
-    let start = Instant::now();
-    let (w, h) = (scene.film.width, scene.film.height);
-    let tiles_total = (w.div_ceil(crate::render::TILE) * h.div_ceil(crate::render::TILE)) as usize;
-    let mut pixels = vec![
-        PixelState {
+impl SppmState {
+    /// A render of `spp` passes with `seed`, none done yet.
+    pub fn new(scene: &Scene, cfg: &Sppm, seed: u64, spp: u32) -> Self {
+        let (w, h) = (scene.film.width, scene.film.height);
+        let px = PixelState {
             ld: Spectrum::ZERO,
             tau: Spectrum::ZERO,
             n: 0.0,
             r: cfg.initial_radius,
         };
-        (w * h) as usize
-    ];
-    let mut stats = RayStats::default();
-    let mut passes = 0u32;
-    let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
-    while passes < opts.spp {
-        let pass = passes;
+        Self {
+            cfg: cfg.clone(),
+            seed,
+            spp,
+            pixels: vec![px; (w * h) as usize],
+            passes: 0,
+        }
+    }
+
+    /// Photon paths traced so far.
+    pub fn photons(&self) -> u64 {
+        self.passes as u64 * self.cfg.photons
+    }
+
+    /// Runs passes until `passes` are done (in the current rayon pool); returns their rays.
+    pub fn run_to(&mut self, scene: &Scene, passes: u32) -> RayStats {
+        let mut stats = RayStats::default();
+        while self.passes < passes {
+            stats += self.pass(scene);
+        }
+        stats
+    }
+
+    /// One pass: camera paths, photons, gathering.
+    fn pass(&mut self, scene: &Scene) -> RayStats {
+        use rayon::prelude::*;
+        let (cfg, pass) = (&self.cfg, self.passes);
+        let (w, h) = (scene.film.width, scene.film.height);
+        let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
+        let mut stats = RayStats::default();
         // 1. Camera pass.
         let camera: Vec<(Spectrum, Option<VisiblePoint>, RayStats)> = (0..(w * h) as u64)
             .into_par_iter()
             .map(|pixel| {
                 let (px, py) = ((pixel % w as u64) as u32, (pixel / w as u64) as u32);
-                let mut rng = Sampler::new(scene.sampler, opts.seed, pixel, pass, opts.spp);
+                let mut rng = Sampler::new(scene.sampler, self.seed, pixel, pass, self.spp);
                 let film_pos = (Vec2::new(px as f32, py as f32) + rng.uniform2()) * inv;
                 let lens = rng.uniform2();
                 let ray = scene.camera.generate_ray(film_pos, lens);
                 let mut s = RayStats::default();
                 // Spectral passes draw each pixel's wavelengths from a stream of their own.
                 let mut wl = if scene.film.spectral {
-                    Wavelengths::sample(crate::render::wavelength_u(opts.seed, pixel, pass))
+                    Wavelengths::sample(crate::render::wavelength_u(self.seed, pixel, pass))
                 } else {
                     Wavelengths::Rgb
                 };
@@ -126,14 +134,14 @@ pub fn render_sppm(
             scene,
             pass as u64 * cfg.photons,
             cfg.photons,
-            opts.seed ^ 0x5350_504D,
+            self.seed ^ 0x5350_504D,
             cfg.max_depth,
             &|p| p.depth() > 0,
         );
         stats.secondary += traced.rays;
         let tree = KdTree::build(traced.photons);
         // 3. Gather and update.
-        pixels.par_iter_mut().zip(&camera).for_each(|(px, (ld, vp, _))| {
+        self.pixels.par_iter_mut().zip(&camera).for_each(|(px, (ld, vp, _))| {
             // A non-finite value would stay in the pixel's sums for good: drop it.
             if ld.is_finite() {
                 px.ld += *ld;
@@ -165,28 +173,21 @@ pub fn render_sppm(
         for (_, _, s) in &camera {
             stats += *s;
         }
-        passes += 1;
-        on_progress(Progress {
-            tiles_done: (tiles_total as u64 * passes as u64 / opts.spp as u64) as usize,
-            tiles_total,
-            rays: stats.total(),
-            done: passes as f64 / opts.spp.max(1) as f64,
-        });
-        if cancel.load(Ordering::Relaxed) || start.elapsed().as_secs_f64() >= time_limit {
-            break;
+        self.passes += 1;
+        stats
+    }
+
+    /// The image after the passes done: Ld/passes + τ/(passes·π R²) (one sample of weight 1
+    /// per pixel).
+    pub fn film(&self, scene: &Scene) -> Film {
+        let (w, h) = (scene.film.width, scene.film.height);
+        let mut film = Film::new(w, h);
+        let k = 1.0 / self.passes.max(1) as f32;
+        for (i, px) in self.pixels.iter().enumerate() {
+            let l = px.ld * k + px.tau * (k / (PI * px.r * px.r));
+            film.add_sample(i as u32 % w, i as u32 / w, l, 1.0);
         }
-    }
-    let mut film = Film::new(w, h);
-    let k = 1.0 / passes.max(1) as f32;
-    for (i, px) in pixels.iter().enumerate() {
-        let l = px.ld * k + px.tau * (k / (PI * px.r * px.r));
-        film.add_sample(i as u32 % w, i as u32 / w, l, 1.0);
-    }
-    SppmOutput {
-        film,
-        stats,
-        passes,
-        photons: passes as u64 * cfg.photons,
+        film
     }
 }
 

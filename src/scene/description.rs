@@ -5,6 +5,7 @@
 //! `parse.rs` so that errors inside them keep their exact position. `load.rs` turns these into
 //! the render-ready [`crate::scene::Scene`].
 
+pub use super::bidir_desc::*;
 pub use super::material_desc::*;
 pub use super::photon_desc::*;
 use super::values::{Bounded, Direction, Finite, Fov, NonNegative, Point3, Positive};
@@ -173,6 +174,10 @@ pub enum IntegratorKind {
     Photon,
     /// Stochastic progressive photon mapping.
     Sppm,
+    /// Bidirectional path tracing.
+    Bdpt,
+    /// Metropolis light transport.
+    Mlt,
 }
 
 /// `[integrator]` (default: Whitted).
@@ -194,6 +199,10 @@ pub enum IntegratorDesc {
     Photon(PhotonDesc),
     /// Stochastic progressive photon mapping.
     Sppm(SppmDesc),
+    /// Bidirectional path tracing.
+    Bdpt(BdptDesc),
+    /// Metropolis light transport.
+    Mlt(MltDesc),
 }
 
 /// Path tracing: `max_depth` (−1 = unlimited, default −1; 1 = direct light only), `rr_depth`

@@ -63,6 +63,20 @@ pub fn describe(scene: &Scene) -> String {
             "photons per pass {}, alpha {}, initial_radius {}, max_depth {}",
             p.photons, p.alpha, p.initial_radius, p.max_depth
         ),
+        IntegratorConfig::Bdpt(b) => match b.strategy {
+            Some((s, t)) => format!(
+                "max_depth {}, only strategy s = {s}, t = {t} (unweighted); box pixel filter",
+                b.max_depth
+            ),
+            None => format!(
+                "max_depth {}, every strategy, balance-heuristic MIS; box pixel filter",
+                b.max_depth
+            ),
+        },
+        IntegratorConfig::Mlt(m) => format!(
+            "max_depth {}, bootstrap_samples {}, chains {}, large_step_probability {}, sigma {}; spp = mutations per pixel; box pixel filter",
+            m.max_depth, m.bootstrap_samples, m.chains, m.large_step_probability, m.sigma
+        ),
     };
     let _ = writeln!(s, "integrator: {} ({params})", scene.integrator.name());
     let _ = writeln!(s, "materials: {}", scene.materials.len());

@@ -162,6 +162,33 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
             initial_radius: p.initial_radius.map_or(f32::NAN, |r| r.0),
             max_depth: p.max_depth.0,
         }),
+        IntegratorDesc::Bdpt(b) => IntegratorConfig::Bdpt(crate::integrator::Bdpt {
+            max_depth: b.max_depth.0,
+            strategy: match &b.strategy {
+                None => None,
+                Some(st) => {
+                    let [s, t] = *st.get_ref();
+                    let depth = (s as i64) + (t as i64) - 2;
+                    if t == 0 || depth < 0 || (s, t) == (1, 1) || depth > b.max_depth.0 as i64 {
+                        return Err(SpanError::new(
+                            st.span(),
+                            format!(
+                                "expected a strategy [s, t] with t ≥ 1, s + t ≥ 2, not [1, 1], and s + t − 2 ≤ max_depth ({}), found [{s}, {t}]",
+                                b.max_depth.0
+                            ),
+                        ));
+                    }
+                    Some((s, t))
+                }
+            },
+        }),
+        IntegratorDesc::Mlt(m) => IntegratorConfig::Mlt(crate::integrator::Mlt {
+            max_depth: m.max_depth.0,
+            bootstrap_samples: m.bootstrap_samples.0,
+            chains: m.chains.0,
+            large_step_probability: m.large_step_probability.0,
+            sigma: m.sigma.0,
+        }),
     };
 
     let mut images = ImageCache {

@@ -1,6 +1,7 @@
 //! Scenes: the file format (`description`, `parse`), loading into a render-ready [`Scene`]
 //! (`load`), the scenes compiled into the binary (`builtin`) and `lancer info` (`info`).
 
+mod bidir_desc;
 pub mod builtin;
 pub mod description;
 mod error;

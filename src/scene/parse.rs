@@ -129,6 +129,8 @@ fn parse_integrator(v: Val<'_>) -> Result<IntegratorDesc, SpanError> {
         IntegratorKind::Albedo => IntegratorDesc::Albedo(de(rest)?),
         IntegratorKind::Photon => IntegratorDesc::Photon(de(rest)?),
         IntegratorKind::Sppm => IntegratorDesc::Sppm(de(rest)?),
+        IntegratorKind::Bdpt => IntegratorDesc::Bdpt(de(rest)?),
+        IntegratorKind::Mlt => IntegratorDesc::Mlt(de(rest)?),
     })
 }
 

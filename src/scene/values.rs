@@ -36,6 +36,9 @@ validated_f32!(
     /// A finite number > 0.
     Positive, |v| v.is_finite() && v > 0.0, "a positive number");
 validated_f32!(
+    /// A probability: a number from 0 to 1.
+    Probability, |v| (0.0..=1.0).contains(&v), "a probability from 0 to 1");
+validated_f32!(
     /// A finite number ≥ 0.
     NonNegative, |v| v.is_finite() && v >= 0.0, "a number ≥ 0");
 validated_f32!(
