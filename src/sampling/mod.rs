@@ -29,6 +29,10 @@ pub trait PathSampler {
     /// Moves to the start of the next set of four numbers (nothing when already there), so
     /// that the next two pairs are each a 2D point of a stratified sequence.
     fn align4(&mut self);
+    /// Moves on to dimension `dim` (never back: dimensions already read stay behind), so that
+    /// a decision reads the same dimensions in every sample of a pixel (its strata) whatever
+    /// the earlier decisions read. Samplers without dimensions (Metropolis streams) ignore it.
+    fn seek(&mut self, dim: u32);
 }
 
 impl PathSampler for Sampler {
@@ -43,5 +47,9 @@ impl PathSampler for Sampler {
     #[inline]
     fn align4(&mut self) {
         Sampler::align4(self)
+    }
+    #[inline]
+    fn seek(&mut self, dim: u32) {
+        Sampler::seek(self, dim)
     }
 }

@@ -142,6 +142,12 @@ impl Sampler {
         self.dim = self.dim.next_multiple_of(4);
     }
 
+    /// Moves on to dimension `dim` if it lies ahead (dimensions are never read twice).
+    #[inline]
+    pub fn seek(&mut self, dim: u32) {
+        self.dim = self.dim.max(dim);
+    }
+
     /// Skips `n` dimensions without computing them: a decision that needs no random number
     /// keeps the dimensions of the others where they are.
     #[inline]

@@ -37,6 +37,35 @@ pub struct Bdpt {
     pub strategy: Option<(u32, u32)>,
 }
 
+/// Where each part of a BDPT sample reads its random numbers in a camera sample's sampler, so
+/// that every part reads the same dimensions in every sample of a pixel (and so keeps their
+/// strata) however many the parts before it used: the camera ray takes dimensions 0–3 and
+/// each camera bounce a set of four after them (at most `max_depth + 1` bounces); the light
+/// subpath starts at `light` (two sets for its start, a set per bounce); the connection of
+/// strategy (s, t) takes a set of its own from `connections` on.
+struct Dimensions {
+    light: u32,
+    connections: u32,
+    /// More than s's range (0 to max_depth + 1): max_depth + 3.
+    stride: u32,
+}
+
+impl Dimensions {
+    fn new(max_depth: usize) -> Self {
+        let sets = max_depth as u32 + 2;
+        Self {
+            light: 4 * sets,
+            connections: 8 * sets + 4,
+            stride: max_depth as u32 + 3,
+        }
+    }
+
+    fn connection(&self, s: usize, t: usize) -> u32 {
+        // In the order the strategies are visited (t, then s), so seeks only go forwards.
+        self.connections + 4 * (t as u32 * self.stride + s as u32)
+    }
+}
+
 thread_local! {
     /// Each thread's camera and light subpaths, reused from sample to sample.
     static SUBPATHS: RefCell<(Vec<Vertex>, Vec<Vertex>)> = const { RefCell::new((Vec::new(), Vec::new())) };
@@ -60,7 +89,11 @@ impl Bdpt {
         let first_splat = splats.len();
         let l = SUBPATHS.with(|cell| {
             let (camera, light) = &mut *cell.borrow_mut();
+            // Fixed dimensions for each part (see `dimensions`): the camera subpath's bounces
+            // follow the camera ray's four, then the light subpath, then the connections.
+            let dims = Dimensions::new(depth);
             walk::camera_subpath(scene, ray, rng, depth + 2, camera, stats, wl);
+            rng.seek(dims.light);
             walk::light_subpath(scene, &sphere, rng, depth + 1, light, stats, wl);
             if light.is_empty() {
                 // No light subpath: next-event estimation (s = 1) still has its vertex slot.
@@ -77,6 +110,7 @@ impl Bdpt {
                         continue;
                     }
                     let weighted = self.strategy.is_none();
+                    rng.seek(dims.connection(s, t));
                     let c = connect::connect(scene, &sphere, light, camera, s, t, rng, stats, wl, weighted);
                     if c.l.is_black() {
                         continue;

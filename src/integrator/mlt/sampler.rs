@@ -168,6 +168,10 @@ impl PathSampler for MltSampler {
     fn align4(&mut self) {
         self.index = self.index.next_multiple_of(4);
     }
+
+    /// Streams already keep each subpath's numbers apart.
+    #[inline]
+    fn seek(&mut self, _dim: u32) {}
 }
 
 /// The inverse error function, by Giles's single-precision approximation ("Approximating the
