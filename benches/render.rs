@@ -4,6 +4,10 @@
 //!   cores); the counter is camera samples, so divan reports samples per second.
 //! - `cornell_path_spectral`: the same renders in spectral mode (four sampled wavelengths per
 //!   sample), for the cost of spectral rendering against `cornell_path` in the same run.
+//! - `cornell_bdpt`: the same renders with bidirectional path tracing (max_depth 8): the cost
+//!   of a BDPT camera sample (with its light subpath and every connection) against a path one.
+//! - `cornell_mlt_mutations`: Metropolis light transport on the same box at 64 × 64, 16
+//!   mutations per pixel after a bootstrap of 10,000 paths per length; the counter is mutations.
 //! - `camera_rays_closest_hit`: primary rays only (generation + closest hit + hit geometry),
 //!   one thread, 65,536 rays per iteration.
 
@@ -35,6 +39,37 @@ fn cornell_path_spectral(bencher: Bencher) {
     let opts = RenderOptions::new(4, 0, 0);
     bencher
         .counter(ItemsCount::new(160usize * 160 * 4))
+        .bench(|| render(&scene, &opts, &AtomicBool::new(false), &|_| {}).unwrap().stats);
+}
+
+#[divan::bench(sample_count = 10)]
+fn cornell_bdpt(bencher: Bencher) {
+    let mut scene = lancer::scene::builtin::cornell().unwrap();
+    scene.set_resolution(160, 160);
+    scene.integrator = lancer::integrator::IntegratorConfig::Bdpt(lancer::integrator::Bdpt {
+        max_depth: 8,
+        strategy: None,
+    });
+    let opts = RenderOptions::new(4, 0, 0);
+    bencher
+        .counter(ItemsCount::new(160usize * 160 * 4))
+        .bench(|| render(&scene, &opts, &AtomicBool::new(false), &|_| {}).unwrap().stats);
+}
+
+#[divan::bench(sample_count = 10)]
+fn cornell_mlt_mutations(bencher: Bencher) {
+    let mut scene = lancer::scene::builtin::cornell().unwrap();
+    scene.set_resolution(64, 64);
+    scene.integrator = lancer::integrator::IntegratorConfig::Mlt(lancer::integrator::Mlt {
+        max_depth: 8,
+        bootstrap_samples: 10_000,
+        chains: 1000,
+        large_step_probability: 0.3,
+        sigma: 0.01,
+    });
+    let opts = RenderOptions::new(16, 0, 0);
+    bencher
+        .counter(ItemsCount::new(64usize * 64 * 16))
         .bench(|| render(&scene, &opts, &AtomicBool::new(false), &|_| {}).unwrap().stats);
 }
 

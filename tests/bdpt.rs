@@ -115,10 +115,16 @@ fn bdpt_equals_path_on_the_cornell_box() {
 #[test]
 fn bdpt_equals_path_through_mirrors_glass_and_phong() {
     // The built-in scene without its point light (whose caustics through the glass and off
-    // the mirror a path tracer cannot find), with the box filter that BDPT's samples use.
+    // the mirror a path tracer cannot find), with the box filter that BDPT's samples use, and
+    // its area light 3 × wider (and 9 × dimmer): the small one's caustics on the ceiling, off
+    // the mirror sphere, are rare, heavy-tailed events for the path tracer (its 2,048 samples
+    // per pixel read 20 % low there, which per-pixel z-scores flag).
     let src = lancer::scene::builtin::CORNELL;
     let start = src.find("[[lights]]").expect("the built-in scene has a point light");
-    let mut s = scene(&src[..start]);
+    let src = src[..start]
+        .replace("emission = [17.0, 12.0, 4.0]", "emission = [1.889, 1.333, 0.444]")
+        .replace("scale = [0.25, 0.2, 1.0]", "scale = [0.75, 0.6, 1.0]");
+    let mut s = scene(&src);
     s.set_resolution(24, 24);
     s.film.filter = lancer::film::Filter::Box;
     let reference = estimate(&with(&s, path(8)), 256, 8, 100);
@@ -361,4 +367,43 @@ fn bdpt_images_do_not_depend_on_the_thread_count() {
     let b = render_scene(&s, 4, 2, 5);
     assert_eq!(a.pixels(), b.pixels());
     assert!(a.has_splats());
+}
+
+/// Every `toml` block of docs/bidirectional.md loads (in a minimal scene) with the integrator
+/// it names, and renders.
+#[test]
+fn the_bidirectional_docs_examples_parse_and_render() {
+    let md = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/bidirectional.md")).unwrap();
+    let blocks: Vec<&str> = md
+        .split("```toml\n")
+        .skip(1)
+        .map(|b| b.split("```").next().unwrap())
+        .collect();
+    assert_eq!(blocks.len(), 3);
+    for b in blocks {
+        let src = format!(
+            "[camera]\ntype = \"perspective\"\norigin = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\n{b}\n[materials.m]\ntype = \"diffuse\"\n[[shapes]]\ntype = \"sphere\"\nmaterial = \"m\"\n[[shapes]]\ntype = \"rectangle\"\nmaterial = \"m\"\nto_world = [{{ scale = 4.0 }}, {{ rotate = {{ axis = [1.0, 0.0, 0.0], angle = -90.0 }} }}, {{ translate = [0.0, -1.0, 0.0] }}]\n[[lights]]\ntype = \"point\"\nposition = [0.0, 2.0, 2.0]\nintensity = 5.0\n"
+        );
+        let mut s = scene(&src);
+        s.set_resolution(8, 8);
+        let name = s.integrator.name();
+        assert!(b.contains(&format!("type = \"{name}\"")), "{b}");
+        if let IntegratorConfig::Mlt(m) = &mut s.integrator {
+            assert_eq!((m.bootstrap_samples, m.chains, s.film.spp), (100_000, 1000, 256));
+            m.bootstrap_samples = 100;
+            m.chains = 10;
+        }
+        let f = render_scene(&s, 2, 0, 1);
+        assert!(f.mean().max_component() > 0.0, "{name}: black");
+    }
+}
+
+#[test]
+fn spectral_bdpt_equals_spectral_path() {
+    // The light subpath carries the camera sample's wavelengths.
+    let mut s = diffuse_cornell(12);
+    s.film.spectral = true;
+    let reference = estimate(&with(&s, path(5)), 256, 8, 400);
+    let b = estimate(&with(&s, bdpt(5, None)), 64, 8, 500);
+    assert_agree(&b, &reference, 0.01, "spectral bdpt against spectral path");
 }
