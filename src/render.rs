@@ -162,11 +162,63 @@ pub fn render(
         return Ok(pool.install(|| render_whole_image(scene, opts, f64::INFINITY, cancel, on_progress, start)));
     }
     let photons = pool.install(|| prepare_photons(scene, opts.seed));
-    let (mut out, _) = pool.install(|| render_prepared(scene, photons.as_ref(), opts, None, cancel, on_progress));
+    let (mut out, _) = if scene.integrator.splats() {
+        pool.install(|| render_splatting(scene, opts, cancel, on_progress))
+    } else {
+        pool.install(|| render_prepared(scene, photons.as_ref(), opts, None, cancel, on_progress))
+    };
     out.threads = pool.current_num_threads();
     out.seconds = start.elapsed().as_secs_f64();
     out.photons = photons.map(|p| p.report);
     Ok(out)
+}
+
+/// Most samples per pixel of one range of [`render_splatting`].
+const SPLAT_RANGE_SPP: u32 = 1024;
+
+/// Most camera samples whose splats a render keeps at once before adding them to the film
+/// (in tile order): tiles are rendered in batches of about this many samples.
+const SPLAT_BATCH_SAMPLES: u64 = 1 << 18;
+
+/// [`render`] for an integrator that splats: its samples in ranges of at most
+/// [`SPLAT_RANGE_SPP`] per pixel, so that the splats held at once stay bounded whatever the
+/// spp (with the tile batches of `render_with`). `cancel` stops after the range in flight.
+fn render_splatting(
+    scene: &Scene,
+    opts: &RenderOptions,
+    cancel: &AtomicBool,
+    on_progress: &(dyn Fn(Progress) + Sync),
+) -> (RenderOutput, Option<Film>) {
+    let end = opts.first_sample.saturating_add(opts.sample_count).min(opts.spp);
+    let mut first = opts.first_sample;
+    let mut total: Option<RenderOutput> = None;
+    while first < end {
+        let count = (end - first).min(SPLAT_RANGE_SPP);
+        let o = RenderOptions {
+            first_sample: first,
+            sample_count: count,
+            ..*opts
+        };
+        let (out, _) = render_prepared(scene, None, &o, None, cancel, on_progress);
+        first += count;
+        let stop = out.interrupted || cancel.load(Ordering::Relaxed);
+        total = Some(match total {
+            None => out,
+            Some(mut t) => {
+                t.film.merge(&out.film, 0, 0);
+                t.stats += out.stats;
+                t.samples += out.samples;
+                t.spp += out.spp;
+                t.interrupted |= out.interrupted;
+                t
+            }
+        });
+        if stop {
+            break;
+        }
+    }
+    let out = total.unwrap_or_else(|| render_prepared(scene, None, opts, None, cancel, on_progress).0);
+    (out, None)
 }
 
 /// The photon pass of a photon-mapping scene (none for other integrators).
@@ -465,6 +517,8 @@ struct Rendered {
     stats: RayStats,
     /// Camera samples rendered (in the tiles finished).
     samples: u64,
+    /// With a mask: those of even index (the half film's light paths).
+    half_samples: u64,
     /// True when `cancel` left tiles out.
     interrupted: bool,
     /// Light-tracing splats of the tile's samples, in the order they were made.
@@ -488,25 +542,6 @@ fn render_with<I: Integrator>(scene: &Scene, integrator: &I, t: &Tiles) -> Rende
         .collect();
     let done = AtomicUsize::new(0);
     let rays = AtomicU64::new(0);
-    let results: Vec<Option<(u32, u32, Rendered)>> = tiles
-        .par_iter()
-        .map(|&(x0, y0)| {
-            if cancel.load(Ordering::Relaxed) {
-                return None;
-            }
-            let tile = render_tile(scene, integrator, opts, mask, x0, y0);
-            let stats = tile.stats;
-            let r = rays.fetch_add(stats.total(), Ordering::Relaxed) + stats.total();
-            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-            on_progress(Progress {
-                tiles_done: d,
-                tiles_total: tiles.len(),
-                rays: r,
-                done: d as f64 / tiles.len() as f64,
-            });
-            Some((x0, y0, tile))
-        })
-        .collect();
     let mut film = Film::new(w, h);
     let mut half = mask.map(|_| Film::new(w, h));
     let mut stats = RayStats::default();
@@ -519,23 +554,49 @@ fn render_with<I: Integrator>(scene: &Scene, integrator: &I, t: &Tiles) -> Rende
             film.add_splat(x, y, s.l);
         }
     };
-    for r in results {
-        match r {
-            Some((x0, y0, tile)) => {
-                samples += tile.samples;
-                film.merge(&tile.film, x0, y0);
-                splat(&mut film, &tile.splats);
-                if let (Some(half), Some(tile_half)) = (&mut half, &tile.half) {
-                    half.merge(tile_half, x0, y0);
-                    splat(half, &tile.half_splats);
-                    half_samples += (0..tile_half.height)
-                        .flat_map(|y| (0..tile_half.width).map(move |x| (x, y)))
-                        .map(|(x, y)| tile_half.sample_count(x, y) as u64)
-                        .sum::<u64>();
+    // A splatting integrator's tiles go in batches of about SPLAT_BATCH_SAMPLES samples, whose
+    // splats are added before the next batch starts (memory bounded whatever the image size).
+    let per_tile = (TILE * TILE) as u64 * opts.sample_count.max(1) as u64;
+    let batch = if I::SPLATS {
+        (SPLAT_BATCH_SAMPLES / per_tile).max(1) as usize
+    } else {
+        tiles.len().max(1)
+    };
+    for chunk in tiles.chunks(batch) {
+        let results: Vec<Option<(u32, u32, Rendered)>> = chunk
+            .par_iter()
+            .map(|&(x0, y0)| {
+                if cancel.load(Ordering::Relaxed) {
+                    return None;
                 }
-                stats += tile.stats;
+                let tile = render_tile(scene, integrator, opts, mask, x0, y0);
+                let stats = tile.stats;
+                let r = rays.fetch_add(stats.total(), Ordering::Relaxed) + stats.total();
+                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                on_progress(Progress {
+                    tiles_done: d,
+                    tiles_total: tiles.len(),
+                    rays: r,
+                    done: d as f64 / tiles.len() as f64,
+                });
+                Some((x0, y0, tile))
+            })
+            .collect();
+        for r in results {
+            match r {
+                Some((x0, y0, tile)) => {
+                    samples += tile.samples;
+                    half_samples += tile.half_samples;
+                    film.merge(&tile.film, x0, y0);
+                    splat(&mut film, &tile.splats);
+                    if let (Some(half), Some(tile_half)) = (&mut half, &tile.half) {
+                        half.merge(tile_half, x0, y0);
+                        splat(half, &tile.half_splats);
+                    }
+                    stats += tile.stats;
+                }
+                None => interrupted = true,
             }
-            None => interrupted = true,
         }
     }
     if I::SPLATS {
@@ -551,6 +612,7 @@ fn render_with<I: Integrator>(scene: &Scene, integrator: &I, t: &Tiles) -> Rende
         half,
         stats,
         samples,
+        half_samples,
         interrupted,
         splats: Vec::new(),
         half_splats: Vec::new(),
@@ -572,7 +634,7 @@ fn render_tile<I: Integrator>(
     let mut film = Film::new(tw, th);
     let mut half = mask.map(|_| Film::new(tw, th));
     let mut stats = RayStats::default();
-    let mut samples = 0u64;
+    let (mut samples, mut half_samples) = (0u64, 0u64);
     let (mut splats, mut half_splats) = (Vec::new(), Vec::new());
     let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
     let end = opts.first_sample.saturating_add(opts.sample_count).min(opts.spp);
@@ -618,6 +680,7 @@ fn render_tile<I: Integrator>(
                 if let (Some(half), 0) = (&mut half, s % 2) {
                     half.add_sample(x, y, l, weight);
                     half_splats.extend_from_slice(&splats[first_splat..]);
+                    half_samples += 1;
                 }
             }
         }
@@ -627,6 +690,7 @@ fn render_tile<I: Integrator>(
         half,
         stats,
         samples,
+        half_samples,
         interrupted: false,
         splats,
         half_splats,

@@ -407,3 +407,18 @@ fn spectral_bdpt_equals_spectral_path() {
     let b = estimate(&with(&s, bdpt(5, None)), 64, 8, 500);
     assert_agree(&b, &reference, 0.01, "spectral bdpt against spectral path");
 }
+
+#[test]
+fn bdpt_equals_path_on_a_smooth_shaded_mesh() {
+    // Interpolated normals make importance transport non-symmetric: light subpaths are
+    // corrected by |wo·ns| |wi·ng| / (|wo·ng| |wi·ns|) (Veach 1997 §5.3), or light tracing
+    // would disagree with the path tracer on the mesh.
+    let blob = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/assets/blob.ply");
+    let mesh = format!(
+        "[[shapes]]\ntype = \"mesh\"\nfile = \"{blob}\"\nsmooth = true\nmaterial = \"red\"\nto_world = [{{ scale = 0.6 }}, {{ translate = [-0.6, 0.6, 0.3] }}]\n[[shapes]]\ntype = \"rectangle\"\nmaterial = \"grey\"\nemission = 6.0\nto_world = [{{ scale = 0.4 }}, {{ rotate = {{ axis = [1.0, 0.0, 0.0], angle = 90.0 }} }}, {{ translate = [0.0, 2.0, 0.5] }}]"
+    );
+    let s = lit_by(&mesh, PINHOLE);
+    let reference = estimate(&with(&s, path(5)), 256, 8, 600);
+    let b = estimate(&with(&s, bdpt(5, None)), 64, 8, 700);
+    assert_agree(&b, &reference, 0.01, "smooth-shaded mesh");
+}

@@ -91,6 +91,12 @@ pub enum IntegratorConfig {
 }
 
 impl IntegratorConfig {
+    /// True when the integrator splats light onto other pixels than its samples' own
+    /// ([`Integrator::SPLATS`]).
+    pub fn splats(&self) -> bool {
+        matches!(self, IntegratorConfig::Bdpt(_))
+    }
+
     /// The name used in scene files.
     pub fn name(&self) -> &'static str {
         match self {

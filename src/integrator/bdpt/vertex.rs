@@ -97,9 +97,22 @@ impl Vertex {
     pub fn escaped(scene: &Scene, ray: &Ray, beta: Spectrum, pdf_fwd: f32) -> Self {
         let mut v = Self::base(Kind::Light, ray.o + ray.d, beta, pdf_fwd);
         v.n = -ray.d;
+        // The exact direction back, which ray.o + ray.d − prev.p only approximates.
+        v.wo = -ray.d;
         v.light = scene.environment;
         v.infinite = true;
         v
+    }
+
+    /// The unit direction from this vertex to `other`: for an escaped camera ray (towards the
+    /// vertex it left), the ray's own direction reversed.
+    #[inline]
+    fn towards(&self, other: &Vertex) -> Vec3A {
+        if self.infinite && self.wo != Vec3A::ZERO {
+            self.wo
+        } else {
+            (other.p - self.p).normalize_or_zero()
+        }
     }
 
     /// The surface vertex at `it` with BSDF `bsdf`, sampled from `prev` with solid-angle
@@ -221,12 +234,11 @@ impl Vertex {
     /// towards it: the emission's direction density converted to area, or for a light at
     /// infinity the density of the disk it shoots through, projected onto `next`.
     pub fn pdf_light(&self, scene: &Scene, sphere: &SceneSphere, next: &Vertex) -> f32 {
-        let w = next.p - self.p;
-        let d2 = w.length_squared();
+        let d2 = (next.p - self.p).length_squared();
         if d2 == 0.0 {
             return 0.0;
         }
-        let w = w / d2.sqrt();
+        let w = self.towards(next);
         let mut pdf = if self.infinite {
             1.0 / (PI * sphere.radius * sphere.radius)
         } else {
@@ -245,7 +257,7 @@ impl Vertex {
     /// surface) and heads for `next`: the light's selection probability times its area
     /// density, or for a light at infinity the solid-angle density of the direction.
     pub fn pdf_light_origin(&self, scene: &Scene, sphere: &SceneSphere, next: &Vertex) -> f32 {
-        let w = (next.p - self.p).normalize_or_zero();
+        let w = self.towards(next);
         if self.infinite {
             return infinite_light_density(scene, w);
         }
@@ -261,7 +273,7 @@ impl Vertex {
         if !self.is_light() {
             return Spectrum::ZERO;
         }
-        let w = (to.p - self.p).normalize_or_zero();
+        let w = self.towards(to);
         if self.infinite {
             return scene.escaped(&Ray::new(to.p, -w), wl);
         }
@@ -283,7 +295,7 @@ pub fn infinite_light_density(scene: &Scene, w: Vec3A) -> f32 {
 }
 
 /// Shading normals make importance transport non-symmetric (Veach 1997 §5.3): a light path
-/// scattering from `wo` to `wi` is weighted by |wo·ng| |wi·ns| / (|wo·ns| |wi·ng|).
+/// scattering from `wo` to `wi` is weighted by |wo·ns| |wi·ng| / (|wo·ng| |wi·ns|).
 #[inline]
 pub fn correct_shading_normal(ng: Vec3A, ns: Vec3A, wo: Vec3A, wi: Vec3A, mode: TransportMode) -> f32 {
     if mode == TransportMode::Radiance || ng == ns {

@@ -189,10 +189,11 @@ impl MltState {
                 .map_init(
                     || (Vec::new(), Vec::new()),
                     |subpaths, c| {
-                        let mut rng = Rng::new(seed ^ 0x4D4C_545F_4348_4149, c as u64);
+                        let mut rng = Rng::new(seed ^ 0x4D4C_545F_5354_4152, c as u64);
                         let (index, _) = d.sample(rng.uniform());
                         let mut sampler =
-                            MltSampler::new(seed, index as u64, depths as u64, cfg.sigma, cfg.large_step_probability);
+                            MltSampler::new(seed, index as u64, depths as u64, cfg.sigma, cfg.large_step_probability)
+                                .for_chain(c as u64);
                         let depth = index % depths;
                         let mut stats = RayStats::default();
                         let (l, film) = path(scene, &sphere, &mut sampler, depth, &mut stats, subpaths);

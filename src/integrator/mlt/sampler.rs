@@ -8,7 +8,7 @@
 //! A chain's first state is a bootstrap state: its numbers are those of a padded Sobol
 //! sequence per path depth (the bootstrap's i-th state of a depth is the sequence's i-th
 //! point), so that the bootstrap's estimate of the normalisation is stratified rather than
-//! plain Monte Carlo. Later numbers come from the chain's own PCG stream.
+//! plain Monte Carlo. Mutations draw from the chain's own PCG stream.
 
 use crate::math::Vec2;
 use crate::sampling::{PathSampler, Rng, Sampler, SamplerKind};
@@ -57,6 +57,7 @@ impl MltSampler {
         let index = (sequence / depths).min(u32::MAX as u64) as u32;
         Self {
             initial: (seed, sequence % depths, index),
+            // Bootstrap states draw nothing from it; chains replace it (`for_chain`).
             rng: Rng::new(seed, sequence),
             sigma,
             large_step_probability,
@@ -99,6 +100,25 @@ impl MltSampler {
         self.index = 0;
     }
 
+    /// Number `i` of the bootstrap state: each stream takes sets of four Sobol dimensions in
+    /// turn, so that the pairs a stream reads after `align4` are 2D Sobol points.
+    fn initial_value(&self, i: usize) -> f32 {
+        let (seed, depth, index) = self.initial;
+        let (stream, j) = (i as u32 % STREAMS, i as u32 / STREAMS);
+        let dim = 4 * (STREAMS * (j / 4) + stream) + j % 4;
+        let mut s = Sampler::new(SamplerKind::Sobol, seed, depth, index, 1);
+        s.skip(dim);
+        s.uniform()
+    }
+
+    /// The sampler of chain `chain`: its mutations and acceptance tests draw from a stream of
+    /// the chain's own, so that two chains started at the same bootstrap state still move
+    /// apart.
+    pub fn for_chain(mut self, chain: u64) -> Self {
+        self.rng = Rng::new(self.initial.0 ^ 0x4D4C_545F_4348_4149, chain);
+        self
+    }
+
     /// A uniform number from the chain's own generator (acceptance tests), not part of the
     /// vector.
     pub fn chain_uniform(&mut self) -> f32 {
@@ -110,21 +130,25 @@ impl MltSampler {
     /// (n small steps at once: one of deviation σ√n).
     fn ensure_ready(&mut self, i: usize) {
         if i >= self.x.len() {
-            self.x.resize(i + 1, PrimarySample::default());
+            let unread = PrimarySample {
+                value: f32::NAN,
+                ..PrimarySample::default()
+            };
+            self.x.resize(i + 1, unread);
+        }
+        // A number never read so far holds its value in the bootstrap state (then the
+        // mutations since, below), not a default 0.
+        if self.x[i].value.is_nan() {
+            let v = self.initial_value(i);
+            let xi = &mut self.x[i];
+            xi.value = v;
+            xi.modified = 0;
         }
         let (iteration, last_large) = (self.iteration, self.last_large_step);
         if iteration == 0 {
-            // The bootstrap state.
-            // Each stream takes sets of four Sobol dimensions in turn, so that the pairs a
-            // stream reads after `align4` are 2D Sobol points.
-            let (seed, depth, index) = self.initial;
-            let (stream, j) = (i as u32 % STREAMS, i as u32 / STREAMS);
-            let dim = 4 * (STREAMS * (j / 4) + stream) + j % 4;
-            let mut s = Sampler::new(SamplerKind::Sobol, seed, depth, index, 1);
-            s.skip(dim);
             let xi = &mut self.x[i];
-            xi.value = s.uniform();
             xi.backup = xi.value;
+            xi.backup_modified = 0;
             return;
         }
         let xi = &mut self.x[i];

@@ -152,16 +152,18 @@ fn trace_one(
         };
         let wi = it.frame.to_world(bs.wi);
         // Shading normals make importance transport non-symmetric (Veach 1997, §5.3):
-        // |wo·ng| |wi·ns| / (|wo·ns| |wi·ng|), 1 where the shading normal is the true one.
-        let correction = if it.geo.ns == it.geo.n {
-            1.0
-        } else {
-            let den = it.wo.dot(it.geo.ns).abs() * wi.dot(it.geo.n).abs();
-            if den == 0.0 {
-                break;
-            }
-            it.wo.dot(it.geo.n).abs() * wi.dot(it.geo.ns).abs() / den
-        };
+        // |wo·ns| |wi·ng| / (|wo·ng| |wi·ns|), 1 where the shading normal is the true one (as
+        // pbrt-v3's CorrectShadingNormal and BDPT's).
+        let correction = super::super::bdpt::vertex::correct_shading_normal(
+            it.geo.n,
+            it.geo.ns,
+            it.wo,
+            wi,
+            TransportMode::Importance,
+        );
+        if correction == 0.0 {
+            break;
+        }
         let next = beta * bs.weight * correction;
         if next.is_black() || !next.is_finite() {
             break;
