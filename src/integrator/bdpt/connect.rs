@@ -35,8 +35,8 @@ const NONE: Contribution = Contribution {
 pub fn connect<S: PathSampler>(
     scene: &Scene,
     sphere: &SceneSphere,
-    light: &mut [Vertex],
-    camera: &mut [Vertex],
+    light: &[Vertex],
+    camera: &[Vertex],
     s: usize,
     t: usize,
     sampler: &mut S,
@@ -156,7 +156,7 @@ pub fn connect<S: PathSampler>(
         return NONE;
     }
     if weighted {
-        l = l * mis_weight(scene, sphere, light, camera, sampled, s, t);
+        l = l * mis_weight(scene, sphere, light, camera, sampled.as_ref(), s, t);
     }
     Contribution { l, film }
 }
@@ -184,72 +184,84 @@ fn geometry_term(a: &Vertex, b: &Vertex) -> f32 {
 /// strategies that could sample the same path, the ratios built vertex by vertex from the
 /// forward and reverse densities (a density of 0, from a delta lobe, counts as 1 and the
 /// strategies that would need to connect to a delta vertex are left out). The endpoints'
-/// densities change with the connection; they are set on the vertices for the computation
-/// and restored after it.
+/// reverse densities change with the connection: they are computed here and read in place of
+/// the stored ones (the subpaths are not modified), and `sampled` stands for the light's
+/// vertex (s = 1) or the lens's (t = 1) that the connection sampled.
 pub fn mis_weight(
     scene: &Scene,
     sphere: &SceneSphere,
-    light: &mut [Vertex],
-    camera: &mut [Vertex],
-    sampled: Option<Vertex>,
+    light: &[Vertex],
+    camera: &[Vertex],
+    sampled: Option<&Vertex>,
     s: usize,
     t: usize,
 ) -> f32 {
     if s + t == 2 {
         return 1.0;
     }
-    let saved_light: [Option<Vertex>; 2] = [s.checked_sub(1), s.checked_sub(2)].map(|i| i.map(|i| light[i]));
-    let saved_camera: [Option<Vertex>; 2] = [t.checked_sub(1), t.checked_sub(2)].map(|i| i.map(|i| camera[i]));
-    if let Some(v) = sampled {
-        if s == 1 {
-            light[0] = v;
-        } else if t == 1 {
-            camera[0] = v;
-        }
-    }
-    // The connection's new reverse densities.
-    let pt = camera[t - 1];
-    let qs = (s > 0).then(|| light[s - 1]);
-    let pt_minus = (t > 1).then(|| camera[t - 2]);
-    let qs_minus = (s > 1).then(|| light[s - 2]);
-    let pt_rev = match &qs {
-        Some(qs) => qs.pdf(scene, sphere, qs_minus.as_ref(), &pt),
-        None => pt_minus.map_or(0.0, |m| pt.pdf_light_origin(scene, sphere, &m)),
+    // The vertices as the connected path has them.
+    let light_at = |i: usize| match sampled {
+        Some(v) if s == 1 && i == 0 => v,
+        _ => &light[i],
     };
-    let pt_minus_rev = pt_minus.map(|m| match &qs {
-        Some(qs) => pt.pdf(scene, sphere, Some(qs), &m),
-        None => pt.pdf_light(scene, sphere, &m),
+    let camera_at = |i: usize| match sampled {
+        Some(v) if t == 1 && i == 0 => v,
+        _ => &camera[i],
+    };
+    let pt = camera_at(t - 1);
+    let qs = (s > 0).then(|| light_at(s - 1));
+    let pt_minus = (t > 1).then(|| camera_at(t - 2));
+    let qs_minus = (s > 1).then(|| light_at(s - 2));
+    // The connection's new reverse densities.
+    let pt_rev = match qs {
+        Some(qs) => qs.pdf(scene, sphere, qs_minus, pt),
+        None => pt_minus.map_or(0.0, |m| pt.pdf_light_origin(scene, sphere, m)),
+    };
+    let pt_minus_rev = pt_minus.map_or(0.0, |m| match qs {
+        Some(qs) => pt.pdf(scene, sphere, Some(qs), m),
+        None => pt.pdf_light(scene, sphere, m),
     });
-    let qs_rev = qs.map(|q| pt.pdf(scene, sphere, pt_minus.as_ref(), &q));
-    let qs_minus_rev = qs_minus.map(|m| {
-        let q = qs.expect("qs exists when s > 1");
-        q.pdf(scene, sphere, Some(&pt), &m)
-    });
-    camera[t - 1].pdf_rev = pt_rev;
-    camera[t - 1].delta = false;
-    if let Some(r) = pt_minus_rev {
-        camera[t - 2].pdf_rev = r;
-    }
-    if let Some(r) = qs_rev {
-        light[s - 1].pdf_rev = r;
-        light[s - 1].delta = false;
-    }
-    if let Some(r) = qs_minus_rev {
-        light[s - 2].pdf_rev = r;
-    }
+    let qs_rev = qs.map_or(0.0, |q| pt.pdf(scene, sphere, pt_minus, q));
+    let qs_minus_rev = match (qs, qs_minus) {
+        (Some(q), Some(m)) => q.pdf(scene, sphere, Some(pt), m),
+        _ => 0.0,
+    };
+    // (pdf_rev, pdf_fwd, delta) of each vertex, with the connection's changes.
+    let camera_v = |i: usize| {
+        let v = camera_at(i);
+        if i == t - 1 {
+            (pt_rev, v.pdf_fwd, false)
+        } else if t > 1 && i == t - 2 {
+            (pt_minus_rev, v.pdf_fwd, v.delta)
+        } else {
+            (v.pdf_rev, v.pdf_fwd, v.delta)
+        }
+    };
+    let light_v = |i: usize| {
+        let v = light_at(i);
+        if i + 1 == s {
+            (qs_rev, v.pdf_fwd, false)
+        } else if i + 2 == s {
+            (qs_minus_rev, v.pdf_fwd, v.delta)
+        } else {
+            (v.pdf_rev, v.pdf_fwd, v.delta)
+        }
+    };
     // Next-event estimation samples an area light by solid angle (or cone), not by area as
     // light subpaths start: the strategy s' = 1 gets its own density for the light's vertex.
-    let nee = match s {
-        0 => pt_minus.map_or(1.0, |m| nee_factor(scene, &pt, &m)),
-        1 => nee_factor(scene, &light[0], &pt),
-        _ => nee_factor(scene, &light[0], &light[1]),
+    let nee = match (s, qs, pt_minus) {
+        (0, _, Some(m)) => nee_factor(scene, pt, m),
+        (0, _, None) => 1.0,
+        (1, Some(q), _) => nee_factor(scene, q, pt),
+        _ => nee_factor(scene, light_at(0), light_at(1)),
     };
     let remap = |f: f32| if f != 0.0 { f } else { 1.0 };
     let mut sum = 0.0f32;
     let mut ri = 1.0f32;
     for i in (1..t).rev() {
-        ri *= remap(camera[i].pdf_rev) / remap(camera[i].pdf_fwd);
-        if !camera[i].delta && !camera[i - 1].delta {
+        let (rev, fwd, delta) = camera_v(i);
+        ri *= remap(rev) / remap(fwd);
+        if !delta && !camera_v(i - 1).2 {
             // The strategy with s' = s + t − i light vertices.
             sum += match s {
                 0 if i == t - 1 => ri * nee,
@@ -260,30 +272,20 @@ pub fn mis_weight(
     }
     ri = 1.0;
     for i in (0..s).rev() {
-        ri *= remap(light[i].pdf_rev) / remap(light[i].pdf_fwd);
+        let (rev, fwd, delta) = light_v(i);
+        ri *= remap(rev) / remap(fwd);
         let delta_before = if i > 0 {
-            light[i - 1].delta
+            light_v(i - 1).2
         } else {
-            light[0].is_delta_light(scene)
+            light_at(0).is_delta_light(scene)
         };
-        if !light[i].delta && !delta_before {
+        if !delta && !delta_before {
             // The strategy with s' = i light vertices.
             sum += match (s, i) {
                 (1, 0) => ri / nee,
                 (2.., 1) => ri * nee,
                 _ => ri,
             };
-        }
-    }
-    // Restore the subpaths.
-    for (k, v) in saved_light.into_iter().enumerate() {
-        if let Some(v) = v {
-            light[s - 1 - k] = v;
-        }
-    }
-    for (k, v) in saved_camera.into_iter().enumerate() {
-        if let Some(v) = v {
-            camera[t - 1 - k] = v;
         }
     }
     let w = 1.0 / (1.0 + sum);

@@ -43,8 +43,14 @@ fn random_walk<S: PathSampler>(
         };
         let it = scene.interaction(&ray, &hit);
         let bsdf = scene.bsdf(&it, wl);
-        let prev = *path.last().expect("a walk starts after its first vertex");
-        path.push(Vertex::surface(&it, bsdf, beta, pdf_fwd, &prev));
+        let v = Vertex::surface(
+            &it,
+            bsdf,
+            beta,
+            pdf_fwd,
+            path.last().expect("a walk starts after its first vertex"),
+        );
+        path.push(v);
         added += 1;
         if added >= max_vertices {
             return;
