@@ -7,7 +7,7 @@ use lancer::render::{Progress, RenderOptions};
 
 /// Steps of the progress bar.
 const PROGRESS_STEPS: u64 = 1000;
-use lancer::scene::{self, builtin, Scene, MAX_PIXELS};
+use lancer::scene::{self, builtin, LoadOptions, Scene};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -41,8 +41,11 @@ enum Command {
     /// it, without rendering.
     #[command(after_help = "More: docs/scene-format.md.")]
     Info {
-        /// The scene file (TOML); the built-in Cornell box when omitted.
+        /// The scene file: lancer TOML, Mitsuba XML (.xml) or pbrt (.pbrt); the built-in Cornell box
+        /// when omitted.
         scene: Option<PathBuf>,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Solve a scene's radiosity (its `[integrator]` must be `type = "radiosity"`) and write
     /// the lit mesh: glTF binary (.glb: COLOR_0 with KHR_materials_unlit, for any glTF viewer)
@@ -50,7 +53,7 @@ enum Command {
     /// used and written as for rendering.
     #[command(after_help = "More: docs/radiosity.md.")]
     Radiosity {
-        /// The scene file (TOML).
+        /// The scene file: lancer TOML, Mitsuba XML (.xml) or pbrt (.pbrt).
         scene: PathBuf,
         /// Output file (.glb or .ply).
         #[arg(short, long)]
@@ -64,6 +67,8 @@ enum Command {
         /// Seed of the visibility rays.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Sum the partial films of `lancer render --part I/N` (any order) into the image: the
     /// result is bit-identical to one render with the same scene, seed and spp. Missing,
@@ -188,9 +193,81 @@ enum Backend {
     Embree,
 }
 
+/// What a scene may ask of the machine: `render`, `info` and `radiosity` share these.
+#[derive(Args, Debug, Clone, Default)]
+struct LimitArgs {
+    /// Raise (or lower) a limit on what a scene may ask for, as NAME=VALUE (repeatable):
+    /// triangles, texture_pixels, voxels, film_pixels, photons, patches, matrix_patches,
+    /// expression_ops, expression_depth, csg_depth. VALUE is a whole number: 1000000, 1e9 or
+    /// 2^31. Defaults and meanings: docs/command-line.md, "Limits".
+    #[arg(long = "limit", value_name = "NAME=VALUE", value_parser = parse_limit)]
+    limit: Vec<(scene::Limit, u64)>,
+    /// The most memory the scene and its render may take: bytes, or a size such as 512M, 8G
+    /// (powers of 1024), or `unlimited`. Checked from file headers before meshes, images and
+    /// volumes are read, and against an estimate of the render's memory before it starts
+    /// (default: the memory available when lancer starts, MemAvailable of /proc/meminfo).
+    #[arg(long, value_name = "SIZE", value_parser = parse_max_memory)]
+    max_memory: Option<MaxMemory>,
+}
+
+/// `--max-memory`: a size, or no check.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum MaxMemory {
+    /// At most this many bytes.
+    Bytes(u64),
+    /// `unlimited`: no check.
+    Unlimited,
+}
+
+/// `--limit NAME=VALUE`.
+fn parse_limit(s: &str) -> Result<(scene::Limit, u64), String> {
+    let mut limits = scene::Limits::default();
+    limits.apply(s)?;
+    let name = s.split_once('=').map_or(s, |(n, _)| n).trim();
+    let limit = scene::Limit::from_name(name)?;
+    Ok((limit, limits.get(limit)))
+}
+
+/// `--max-memory SIZE`.
+fn parse_max_memory(s: &str) -> Result<MaxMemory, String> {
+    match s.trim() {
+        "unlimited" | "none" => Ok(MaxMemory::Unlimited),
+        _ => scene::parse_memory(s).map(MaxMemory::Bytes),
+    }
+}
+
+impl LimitArgs {
+    /// The load options these arguments give: the limits, and the memory budget (by default
+    /// the memory available now; none when /proc/meminfo cannot be read).
+    fn options(&self) -> LoadOptions {
+        let mut limits = scene::Limits::default();
+        for &(limit, value) in &self.limit {
+            // Checked by `parse_limit` already.
+            let _ = limits.set(limit, value);
+        }
+        let max_memory = match self.max_memory {
+            Some(MaxMemory::Bytes(b)) => Some(b),
+            Some(MaxMemory::Unlimited) => None,
+            None => scene::available_memory(),
+        };
+        LoadOptions { limits, max_memory }
+    }
+}
+
+/// Refuses a render whose estimated memory (the scene as loaded, measured as this process's
+/// resident memory, plus the render's buffers) exceeds `max_memory`.
+fn check_memory(scene: &Scene, plan: &lancer::render::memory::RenderPlan, max_memory: Option<u64>) -> Result<()> {
+    use lancer::render::memory;
+    let Some(max) = max_memory else { return Ok(()) };
+    let loaded = memory::resident_bytes().unwrap_or_else(|| scene.meshes.iter().map(|m| m.bytes as u64).sum());
+    let estimate = memory::estimate(scene, plan).scene("the scene as loaded", loaded);
+    estimate.check(max).map_err(anyhow::Error::msg)
+}
+
 #[derive(Args, Debug)]
 struct RenderArgs {
-    /// The scene file (TOML); the built-in Cornell box when omitted.
+    /// The scene file: lancer TOML, Mitsuba XML (.xml) or pbrt (.pbrt); the built-in Cornell box
+    /// when omitted.
     scene: Option<PathBuf>,
     /// Output image: .png (8-bit sRGB, clamped after --exposure) or .exr (linear float RGB).
     #[arg(short, long, default_value = "lancer.png")]
@@ -272,6 +349,8 @@ struct RenderArgs {
     /// Print nothing but errors.
     #[arg(short, long)]
     quiet: bool,
+    #[command(flatten)]
+    limits: LimitArgs,
 }
 
 fn main() {
@@ -279,7 +358,7 @@ fn main() {
     let result = match cli.command {
         None => run_render(cli.render),
         Some(Command::Render(args)) => run_render(args),
-        Some(Command::Info { scene }) => run_info(scene.as_deref()),
+        Some(Command::Info { scene, limits }) => run_info(scene.as_deref(), &limits),
         Some(Command::BenchTrace(args)) => run_bench(args),
         Some(Command::BenchImplicit { size, threads, repeats }) => run_bench_implicit(size, threads, repeats),
         Some(Command::Phantom { output, size, dtype }) => run_phantom(&output, size, dtype),
@@ -296,7 +375,8 @@ fn main() {
             exposure,
             threads,
             seed,
-        }) => run_radiosity(&scene, &output, exposure, threads, seed),
+            limits,
+        }) => run_radiosity(&scene, &output, exposure, threads, seed, &limits),
     };
     match result {
         Ok(code) => std::process::exit(code),
@@ -307,18 +387,35 @@ fn main() {
     }
 }
 
-fn load(path: Option<&Path>) -> Result<Scene> {
+/// Loads a scene (TOML, Mitsuba XML or pbrt by extension; the built-in box without a path)
+/// and, for an imported one, what its import approximated or ignored, one line each.
+fn load_noted(path: Option<&Path>, opts: &LoadOptions, _strict: bool) -> Result<(Scene, Vec<String>)> {
     Ok(match path {
-        Some(p) => scene::load_file(p)?,
-        None => builtin::cornell()?,
+        Some(p) => (scene::load_file_with(p, opts)?, Vec::new()),
+        None => (builtin::cornell()?, Vec::new()),
     })
 }
 
-fn run_info(path: Option<&Path>) -> Result<i32> {
-    let scene = load(path)?;
+/// [`load_noted`], printing the notes as warnings.
+fn load(path: Option<&Path>, opts: &LoadOptions, strict: bool) -> Result<Scene> {
+    let (scene, notes) = load_noted(path, opts, strict)?;
+    for n in &notes {
+        eprintln!("warning: {n}");
+    }
+    Ok(scene)
+}
+
+fn run_info(path: Option<&Path>, limits: &LimitArgs) -> Result<i32> {
+    let (scene, notes) = load_noted(path, &limits.options(), false)?;
     let name = path.map_or(builtin::CORNELL_NAME.to_string(), |p| p.display().to_string());
     println!("scene: {name}");
     print!("{}", scene::describe(&scene));
+    if !notes.is_empty() {
+        println!("approximated or ignored by the import ({}):", notes.len());
+        for n in &notes {
+            println!("  {n}");
+        }
+    }
     println!("ok: the scene loads and can be rendered");
     Ok(0)
 }
@@ -394,16 +491,16 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         true => Some(lancer::film::denoise::Oidn::load()?),
         false => None,
     };
-    let mut scene = load(args.scene.as_deref())?;
+    let load_opts = args.limits.options();
+    let mut scene = load(args.scene.as_deref(), &load_opts, false)?;
     confine_cache(&mut scene, &args.output);
     if args.width.is_some() || args.height.is_some() {
         let (w, h) = (
             args.width.unwrap_or(scene.film.width),
             args.height.unwrap_or(scene.film.height),
         );
-        if w as u64 * h as u64 > MAX_PIXELS {
-            bail!("an image of {w} × {h} pixels is too large (at most {MAX_PIXELS} pixels)");
-        }
+        scene::check_film_pixels(w, h, load_opts.limits.film_pixels)
+            .map_err(|m| anyhow::anyhow!("--width/--height: {m}"))?;
         scene.set_resolution(w, h);
     }
     scene.film.spectral |= args.spectral;
@@ -516,6 +613,14 @@ fn run_render(args: RenderArgs) -> Result<i32> {
             }
         }
     }
+    // Refused before anything is rendered when it would not fit in memory.
+    let plan = lancer::render::memory::RenderPlan {
+        aov_layers: aovs.len(),
+        adaptive: opts.adaptive.is_some(),
+        denoise: denoiser.is_some(),
+        exr: ext.as_deref() == Some("exr"),
+    };
+    check_memory(&scene, &plan, load_opts.max_memory)?;
     // Parts, checkpoints and resumes: what the state files say about this render.
     use lancer::render::parts;
     let range = match args.part {
@@ -1005,13 +1110,21 @@ fn fmt_stat(v: f64) -> String {
 }
 
 /// `lancer radiosity`: solve (or read the cache), then export the lit mesh.
-fn run_radiosity(path: &Path, output: &Path, exposure: f32, threads: Option<u32>, seed: u64) -> Result<i32> {
+fn run_radiosity(
+    path: &Path,
+    output: &Path,
+    exposure: f32,
+    threads: Option<u32>,
+    seed: u64,
+    limits: &LimitArgs,
+) -> Result<i32> {
     use lancer::integrator::radiosity::{export, report};
     use lancer::integrator::IntegratorConfig;
     if !(exposure.is_finite() && exposure > 0.0) {
         bail!("--exposure must be a positive number, found {exposure}");
     }
-    let mut scene = scene::load_file(path)?;
+    let load_opts = limits.options();
+    let mut scene = load(Some(path), &load_opts, false)?;
     confine_cache(&mut scene, output);
     let IntegratorConfig::Radiosity(cfg) = &scene.integrator else {
         bail!(
@@ -1021,6 +1134,17 @@ fn run_radiosity(path: &Path, output: &Path, exposure: f32, threads: Option<u32>
         );
     };
     check_writable(output)?;
+    if let Some(max) = load_opts.max_memory {
+        use lancer::render::memory;
+        // No image is rendered: the solve's own terms only.
+        let mut estimate = memory::estimate(&scene, &memory::RenderPlan::default());
+        estimate.terms.retain(|t| t.0.starts_with("radiosity"));
+        let loaded = memory::resident_bytes().unwrap_or(0);
+        estimate
+            .scene("the scene as loaded", loaded)
+            .check(max)
+            .map_err(anyhow::Error::msg)?;
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0) as usize)
         .build()?;

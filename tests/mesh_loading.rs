@@ -236,7 +236,10 @@ const BROKEN: &[(&str, &[&str])] = &[
     ("gltf_position_type.gltf", &["accessor 0: POSITION must be"]),
     ("gltf_stride_too_small.gltf", &["accessor 0:", "byteStride 4"]),
     ("gltf_view_outside_buffer.gltf", &["buffer view 2:", "outside buffer 0"]),
-    ("huge_face_count.ply", &["triangles (3000000000) exceeds the limit"]),
+    (
+        "huge_face_count.ply",
+        &["triangles (3000000000) exceeds the format limit"],
+    ),
     ("huge_vertex_count.ply", &["vertex 0: the file ends early"]),
     ("missing_z.ply", &["no scalar property `z`"]),
     ("nan_coordinate.ply", &["vertex 2:"]),

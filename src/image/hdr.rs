@@ -1,10 +1,10 @@
 //! Radiance HDR (RGBE) images (Ward 1991), flat or run-length encoded scanlines.
 
-use super::{check_size, err, Image, ImageReadError};
+use super::{check_size, err, Image, ImageReadError, SizeCheck};
 use std::path::Path;
 
 /// Reads a `.hdr` file (`#?RADIANCE` or `#?RGBE`, `FORMAT=32-bit_rle_rgbe`, `-Y h +X w`).
-pub fn load_hdr(path: &Path) -> Result<Image, ImageReadError> {
+pub fn load_hdr(path: &Path, check: SizeCheck) -> Result<Image, ImageReadError> {
     let data = crate::files::read_regular(path).map_err(|e| err(path, e))?;
     let mut pos = 0;
     let mut line = || -> Option<String> {
@@ -40,7 +40,7 @@ pub fn load_hdr(path: &Path) -> Result<Image, ImageReadError> {
             format!("unsupported resolution line `{res}` (expected -Y h +X w)"),
         ));
     };
-    check_size(path, w as u64, h as u64)?;
+    check_size(path, w as u64, h as u64, check)?;
     let body = &data[pos..];
     let mut rgbe = vec![[0u8; 4]; (w * h) as usize];
     let mut i = 0usize;
@@ -123,7 +123,7 @@ mod tests {
         let mut flat = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 2\n".to_vec();
         flat.extend_from_slice(&[128, 64, 32, 129, 128, 128, 128, 130]);
         std::fs::write(dir.join("flat.hdr"), &flat).unwrap();
-        let img = load_hdr(&dir.join("flat.hdr")).unwrap();
+        let img = load_hdr(&dir.join("flat.hdr"), &|_, _| Ok(())).unwrap();
         assert_eq!(img.pixels, vec![[1.0, 0.5, 0.25], [2.0, 2.0, 2.0]]);
         // An 8 × 1 RLE image of one colour per channel run.
         let mut rle = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 8\n".to_vec();
@@ -132,10 +132,10 @@ mod tests {
             rle.extend_from_slice(&[128 + 8, v]);
         }
         std::fs::write(dir.join("rle.hdr"), &rle).unwrap();
-        let img = load_hdr(&dir.join("rle.hdr")).unwrap();
+        let img = load_hdr(&dir.join("rle.hdr"), &|_, _| Ok(())).unwrap();
         assert!(img.pixels.iter().all(|p| *p == [1.0, 0.5, 0.25]));
         std::fs::write(dir.join("bad.hdr"), b"#?RADIANCE\n\n-Y 1 +X 8\n\x02\x02\x00").unwrap();
-        assert!(load_hdr(&dir.join("bad.hdr")).is_err());
+        assert!(load_hdr(&dir.join("bad.hdr"), &|_, _| Ok(())).is_err());
         std::fs::remove_dir_all(&dir).ok();
     }
 }

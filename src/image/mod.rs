@@ -26,8 +26,29 @@ pub struct ImageReadError {
     pub message: String,
 }
 
-/// The most pixels an image may have (256 Mpixel).
+/// The most pixels [`Image::load`] accepts (256 Mpixel); scenes check their own, user-raisable
+/// limit over all their images ([`crate::scene::Limit::TexturePixels`]) through
+/// [`Image::load_checked`].
 pub const MAX_IMAGE_PIXELS: u64 = 1 << 28;
+
+/// The most pixels any image can have, a format limit: sizes are computed in 32 bits.
+pub const HARD_IMAGE_PIXELS: u64 = 1 << 31;
+
+/// A caller's check of an image's size, `(width, height)` from its header, run before its
+/// pixels are allocated: an `Err` (its message naming the limit and how to raise it) refuses
+/// the file.
+pub type SizeCheck<'a> = &'a dyn Fn(u64, u64) -> Result<(), String>;
+
+/// [`Image::load`]'s check: at most [`MAX_IMAGE_PIXELS`].
+fn default_check(w: u64, h: u64) -> Result<(), String> {
+    if w * h > MAX_IMAGE_PIXELS {
+        return Err(crate::scene::Limit::TexturePixels.exceeded(
+            format_args!("the image has {} pixels", crate::scene::grouped(w * h)),
+            MAX_IMAGE_PIXELS,
+        ));
+    }
+    Ok(())
+}
 
 fn err(path: &Path, m: impl std::fmt::Display) -> ImageReadError {
     ImageReadError {
@@ -46,8 +67,14 @@ pub fn srgb_to_linear(v: f32) -> f32 {
 }
 
 impl Image {
-    /// Reads `.png`, `.exr` or `.hdr` by extension.
+    /// Reads `.png`, `.exr` or `.hdr` by extension (at most [`MAX_IMAGE_PIXELS`] pixels).
     pub fn load(path: &Path) -> Result<Image, ImageReadError> {
+        Self::load_checked(path, &default_check)
+    }
+
+    /// [`Image::load`], with `check` run on the size the header declares before the pixels are
+    /// allocated (after the format limit [`HARD_IMAGE_PIXELS`]).
+    pub fn load_checked(path: &Path, check: SizeCheck) -> Result<Image, ImageReadError> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
@@ -55,9 +82,9 @@ impl Image {
         // A FIFO or device would block or never end: regular files only, for every format.
         crate::files::open_regular(path).map_err(|e| err(path, e))?;
         let img = match ext.as_deref() {
-            Some("png") => load_png(path)?,
-            Some("exr") => load_exr(path)?,
-            Some("hdr") => hdr::load_hdr(path)?,
+            Some("png") => load_png(path, check)?,
+            Some("exr") => load_exr(path, check)?,
+            Some("hdr") => hdr::load_hdr(path, check)?,
             _ => return Err(err(path, "unknown image format (expected .png, .exr or .hdr)")),
         };
         if img.pixels.iter().any(|p| p.iter().any(|c| !c.is_finite())) {
@@ -95,20 +122,29 @@ impl Image {
     }
 }
 
-fn check_size(path: &Path, w: u64, h: u64) -> Result<(), ImageReadError> {
-    if w == 0 || h == 0 || w * h > MAX_IMAGE_PIXELS {
+/// The format limits, then the caller's `check`.
+fn check_size(path: &Path, w: u64, h: u64, check: SizeCheck) -> Result<(), ImageReadError> {
+    if w == 0 || h == 0 {
         return Err(err(path, format!("unsupported image size {w} × {h}")));
     }
-    Ok(())
+    if w * h > HARD_IMAGE_PIXELS {
+        let found = format!(
+            "unsupported image size {w} × {h}: {} pixels",
+            crate::scene::grouped(w * h)
+        );
+        let why = "image sizes are 32-bit";
+        return Err(err(path, crate::scene::format_limit(found, HARD_IMAGE_PIXELS, why)));
+    }
+    check(w, h).map_err(|m| err(path, format!("{w} × {h} pixels: {m}")))
 }
 
-fn load_png(path: &Path) -> Result<Image, ImageReadError> {
+fn load_png(path: &Path, check: SizeCheck) -> Result<Image, ImageReadError> {
     let file = crate::files::open_regular(path).map_err(|e| err(path, e))?;
     let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder.read_info().map_err(|e| err(path, e))?;
     let (w, h) = (reader.info().width, reader.info().height);
-    check_size(path, w as u64, h as u64)?;
+    check_size(path, w as u64, h as u64, check)?;
     let mut buf = vec![
         0;
         reader
@@ -157,12 +193,17 @@ pub const EXR_MAX_EXPANSION: u64 = 4096;
 /// ([`EXR_MAX_EXPANSION`]). Used by every EXR reader of lancer (textures, environment maps,
 /// film states).
 pub fn check_exr_header(path: &Path) -> Result<(), ImageReadError> {
+    check_exr_header_with(path, &default_check)
+}
+
+/// [`check_exr_header`] with the caller's size check instead of [`MAX_IMAGE_PIXELS`].
+pub fn check_exr_header_with(path: &Path, check: SizeCheck) -> Result<(), ImageReadError> {
     let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| err(path, e))?;
     let file_len = std::fs::metadata(path).map_err(|e| err(path, e))?.len();
     let mut samples = 0u64;
     for h in &meta.headers {
         let (w, hgt) = (h.layer_size.width() as u64, h.layer_size.height() as u64);
-        check_size(path, w, hgt)?;
+        check_size(path, w, hgt, check)?;
         samples = samples.saturating_add(w * hgt * h.channels.list.len().max(1) as u64);
         // At least two bytes (a half float) per sample once decoded.
         if samples.saturating_mul(2) > file_len.saturating_mul(EXR_MAX_EXPANSION) {
@@ -175,9 +216,9 @@ pub fn check_exr_header(path: &Path) -> Result<(), ImageReadError> {
     Ok(())
 }
 
-fn load_exr(path: &Path) -> Result<Image, ImageReadError> {
+fn load_exr(path: &Path, check: SizeCheck) -> Result<Image, ImageReadError> {
     use exr::prelude::read_first_rgba_layer_from_file;
-    check_exr_header(path)?;
+    check_exr_header_with(path, check)?;
     let image = read_first_rgba_layer_from_file(
         path,
         |resolution, _| {
@@ -185,7 +226,7 @@ fn load_exr(path: &Path) -> Result<Image, ImageReadError> {
             (
                 w,
                 h,
-                vec![[0.0f32; 3]; w.saturating_mul(h).min(MAX_IMAGE_PIXELS as usize)],
+                vec![[0.0f32; 3]; w.saturating_mul(h).min(HARD_IMAGE_PIXELS as usize)],
             )
         },
         |(w, _h, px), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
@@ -197,7 +238,7 @@ fn load_exr(path: &Path) -> Result<Image, ImageReadError> {
     )
     .map_err(|e| err(path, e))?;
     let (w, h, pixels) = image.layer_data.channel_data.pixels;
-    check_size(path, w as u64, h as u64)?;
+    check_size(path, w as u64, h as u64, check)?;
     if pixels.len() != w * h {
         return Err(err(path, "image too large"));
     }

@@ -57,6 +57,12 @@ struct PixelState {
     r: f32,
 }
 
+/// Bytes SPPM keeps per pixel: its statistics, and a pass's camera results (the visible
+/// point with its BSDF), for the memory estimate of `--max-memory`.
+pub(crate) fn bytes_per_pixel() -> u64 {
+    (std::mem::size_of::<PixelState>() + std::mem::size_of::<(Spectrum, Option<VisiblePoint>, RayStats)>()) as u64
+}
+
 /// An SPPM render in progress: every pixel's statistics after the passes done.
 #[derive(Clone, Debug)]
 pub struct SppmState {

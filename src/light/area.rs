@@ -23,7 +23,7 @@ pub struct AreaLight {
 
 impl AreaLight {
     /// False when no point of the emitter `shape` can receive its light directly: planar
-    /// emitters (rectangles, triangles) and one-sided spheres (they emit outwards, and
+    /// emitters (rectangles, triangles, disks) and one-sided spheres and cylinders (they emit outwards, and
     /// neither the outside nor the inside of a sphere sees the outer face of another of its
     /// points). Light sampling from the emitter's own surface is then skipped: from a point on
     /// the emitter, rounding can put the point a hair in front of its own plane, where a
@@ -31,8 +31,9 @@ impl AreaLight {
     #[inline]
     pub fn lights_itself(&self, shape: &Shape) -> bool {
         match shape {
-            Shape::Rectangle(_) | Shape::Triangle(_) => false,
-            Shape::Sphere(_) => self.two_sided,
+            Shape::Rectangle(_) | Shape::Triangle(_) | Shape::Disk(_) => false,
+            // A cylinder's chords run inside it, where only the back of its outer face shows.
+            Shape::Sphere(_) | Shape::Cylinder(_) => self.two_sided,
             _ => true,
         }
     }

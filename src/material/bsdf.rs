@@ -21,6 +21,9 @@ pub enum Lobe {
     Plastic(Plastic),
     /// Thin sheet (delta reflection and straight transmission).
     ThinDielectric(ThinDielectric),
+    /// A coating over a diffuse or metal base, by a random walk (`coated_diffuse`,
+    /// `coated_conductor`).
+    Layered(Layered),
 }
 
 impl Lobe {
@@ -34,6 +37,7 @@ impl Lobe {
             Lobe::RoughDielectric(l) => l.eval(wo, wi, mode),
             Lobe::Conductor(l) => l.eval(wo, wi),
             Lobe::Plastic(l) => l.eval(wo, wi),
+            Lobe::Layered(l) => l.eval(wo, wi, mode),
         }
     }
 
@@ -47,6 +51,7 @@ impl Lobe {
             Lobe::RoughDielectric(l) => l.pdf(wo, wi),
             Lobe::Conductor(l) => l.pdf(wo, wi),
             Lobe::Plastic(l) => l.pdf(wo, wi),
+            Lobe::Layered(l) => l.pdf(wo, wi),
         }
     }
 
@@ -62,6 +67,7 @@ impl Lobe {
             Lobe::Conductor(l) => l.sample(wo, u),
             Lobe::Plastic(l) => l.sample(wo, uc, u),
             Lobe::ThinDielectric(l) => l.sample(wo, uc),
+            Lobe::Layered(l) => l.sample(wo, uc, u, mode),
         }
     }
 
@@ -76,6 +82,7 @@ impl Lobe {
                 | Lobe::RoughDielectric(_)
                 | Lobe::Plastic(_)
                 | Lobe::ThinDielectric(_)
+                | Lobe::Layered(_)
         )
     }
 
@@ -85,6 +92,7 @@ impl Lobe {
         match self {
             Lobe::Mirror(_) | Lobe::Dielectric(_) | Lobe::ThinDielectric(_) => true,
             Lobe::Conductor(c) => c.is_smooth(),
+            Lobe::Layered(l) => l.is_delta(),
             _ => false,
         }
     }
@@ -105,6 +113,7 @@ impl Lobe {
             Lobe::ThinDielectric(l) => l.specular(wo),
             Lobe::Conductor(c) if c.is_smooth() => mirror(c.fresnel(wo.z)),
             Lobe::Plastic(p) if p.alpha < SMOOTH_ALPHA => mirror(p.fresnel(wo.z.abs())),
+            Lobe::Layered(l) => l.specular(wo),
             _ => SpecularLobes::default(),
         }
     }
@@ -118,13 +127,15 @@ impl Lobe {
             Lobe::Dielectric(_) | Lobe::RoughDielectric(_) | Lobe::ThinDielectric(_) => Spectrum::ONE,
             Lobe::Conductor(c) => c.fresnel(1.0),
             Lobe::Plastic(p) => p.diffuse,
+            Lobe::Layered(l) => l.albedo(),
         }
     }
 
     /// The lobe's diffuse (Lambertian) reflectance, what radiosity solves with: ρ for
     /// `diffuse`, k_d for Phong, and for plastic the base seen through its coating,
     /// ρ·(1 − F̄)² / (η²·(1 − ρ·F̄_int)) with F̄ the diffuse Fresnel reflectance; zero for
-    /// mirrors, glass and metals.
+    /// mirrors, glass and metals. A coated diffuse base counts as plastic of the same index
+    /// (its slab's absorption and scattering ignored), a coated metal as a metal.
     pub fn diffuse_albedo(&self) -> Spectrum {
         match self {
             Lobe::Diffuse(l) => l.reflectance,
@@ -133,6 +144,15 @@ impl Lobe {
                 let t = 1.0 - super::fresnel_diffuse_reflectance(p.eta);
                 Spectrum((p.diffuse.0 * (t * t / (p.eta * p.eta))) / (1.0 - p.diffuse.0 * p.fdr_internal))
             }
+            Lobe::Layered(l) => match l.base {
+                super::layered::Base::Diffuse(rho) => {
+                    let eta = l.interface.eta;
+                    let t = 1.0 - super::fresnel_diffuse_reflectance(eta);
+                    let fdr = super::fresnel_diffuse_reflectance(1.0 / eta);
+                    Spectrum((rho.0 * (t * t / (eta * eta))) / (1.0 - rho.0 * fdr))
+                }
+                super::layered::Base::Conductor(_) => Spectrum::ZERO,
+            },
             _ => Spectrum::ZERO,
         }
     }

@@ -84,7 +84,7 @@ fn chi2(observed: &[f64], expected: &[f64]) -> (f64, usize) {
 }
 
 /// Upper quantile of χ²(k) at a normal score z (Wilson & Hilferty 1931).
-fn chi2_quantile(k: usize, z: f64) -> f64 {
+pub(super) fn chi2_quantile(k: usize, z: f64) -> f64 {
     let k = k as f64;
     let c = 2.0 / (9.0 * k);
     k * (1.0 - c + z * c.sqrt()).powi(3)

@@ -12,7 +12,7 @@
 //!   say `delta` and their pdf is the discrete probability of choosing them. Whitted ray
 //!   tracing uses [`Bsdf::specular`] instead, which lists every delta direction.
 //! - Two-sided handling: every reflection-only BSDF (diffuse, Phong, mirror, conductor,
-//!   plastic) reflects on both sides, evaluated in the hemisphere of wo; dielectrics know
+//!   plastic, the coated layers) reflects on both sides, evaluated in the hemisphere of wo; dielectrics know
 //!   inside from outside by the sign of `wo.z` (the normal points outside).
 //! - [`TransportMode`] says whether radiance (from the camera) or importance (from lights,
 //!   for photon mapping) is carried: refraction scales radiance by 1/η² but not importance.
@@ -23,6 +23,7 @@ mod conductor;
 mod dielectric;
 mod diffuse;
 mod fresnel;
+mod layered;
 mod microfacet;
 mod mirror;
 mod phong;
@@ -41,6 +42,7 @@ pub use conductor::{conductor_preset, Conductor};
 pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
 pub use fresnel::{fresnel_conductor, fresnel_dielectric, fresnel_diffuse_reflectance, reflect, refract};
+pub use layered::{Base as LayeredBase, BaseMaterial, Interface as LayeredInterface, Layered};
 pub use microfacet::{Ggx, SMOOTH_ALPHA};
 pub use mirror::Mirror;
 pub use phong::Phong;
@@ -173,6 +175,26 @@ pub enum LobeMaterial {
         /// A thin film on the coating.
         film: Option<FilmMaterial>,
     },
+    /// A dielectric coating over a diffuse or metal base with a scattering slab between, by
+    /// pbrt-v4's stochastic random walk (`coated_diffuse`, `coated_conductor`).
+    Layered {
+        /// The coating's index over the outside's.
+        eta: f32,
+        /// The coating's GGX roughness (0 = smooth).
+        alpha: f32,
+        /// The base.
+        base: BaseMaterial,
+        /// The slab's thickness in mean free paths.
+        thickness: f32,
+        /// The slab's single-scattering albedo (0: it only absorbs).
+        albedo: Texture,
+        /// Henyey–Greenstein asymmetry of the slab's medium.
+        g: f32,
+        /// Most bounces per random walk.
+        max_depth: u32,
+        /// Walks per evaluation.
+        samples: u32,
+    },
 }
 
 impl LobeMaterial {
@@ -261,6 +283,27 @@ impl LobeMaterial {
                 fdr_internal: *fdr_internal,
                 film: film.as_ref().map(|f| f.coating(uv, wl)),
             }),
+            LobeMaterial::Layered {
+                eta,
+                alpha,
+                base,
+                thickness,
+                albedo,
+                g,
+                max_depth,
+                samples,
+            } => Lobe::Layered(Layered {
+                interface: LayeredInterface {
+                    eta: *eta,
+                    alpha: *alpha,
+                },
+                base: base.at(uv, wl),
+                thickness: thickness.max(f32::MIN_POSITIVE),
+                albedo: albedo.eval_at(uv, wl),
+                g: *g,
+                max_depth: *max_depth,
+                samples: *samples,
+            }),
         }
     }
 
@@ -276,6 +319,11 @@ impl LobeMaterial {
             LobeMaterial::ThinDielectric { thickness: None, .. } => "thin dielectric",
             LobeMaterial::ThinDielectric { .. } => "thin dielectric film",
             LobeMaterial::Plastic { .. } => "plastic",
+            LobeMaterial::Layered {
+                base: BaseMaterial::Diffuse { .. },
+                ..
+            } => "coated diffuse",
+            LobeMaterial::Layered { .. } => "coated conductor",
         }
     }
 
@@ -310,6 +358,23 @@ impl LobeMaterial {
                 notes.extend(film_note(film));
             }
             LobeMaterial::Plastic { film, .. } => notes.extend(film_note(film)),
+            LobeMaterial::Layered {
+                base,
+                max_depth,
+                samples,
+                ..
+            } => {
+                notes.push(format!(
+                    "stochastic layered BSDF: {samples} walk(s) of at most {max_depth} bounces per evaluation"
+                ));
+                if let BaseMaterial::Conductor {
+                    spectral: MetalIndex::Measured(_),
+                    ..
+                } = base
+                {
+                    notes.push("measured η and k spectra in spectral renders".to_string());
+                }
+            }
             LobeMaterial::ThinDielectric {
                 thickness: Some(Thickness::Texture { min, max, .. }),
                 ..

@@ -57,9 +57,9 @@ pub enum MeshError {
         /// The offending value.
         value: Vec<f32>,
     },
-    /// The mesh is larger than lancer accepts; checked before allocating where the format
-    /// declares its sizes up front.
-    #[error("{file}: {what} ({count}) exceeds the limit of {limit}")]
+    /// The mesh is larger than its indices can address (a format limit, which no option
+    /// raises); checked before allocating where the format declares its sizes up front.
+    #[error("{file}: {what} ({count}) exceeds the format limit of {limit} (indices are 32-bit; no option raises it)")]
     TooLarge {
         /// The file, as given.
         file: String,
@@ -69,6 +69,15 @@ pub enum MeshError {
         count: u64,
         /// The largest accepted count.
         limit: u64,
+    },
+    /// The loader's caller refused the declared size before it was allocated (a scene's
+    /// triangle limit or memory budget), saying which limit and how to raise it.
+    #[error("{file}: {message}")]
+    Refused {
+        /// The file, as given.
+        file: String,
+        /// Which limit, the value found, and the option that raises it.
+        message: String,
     },
 }
 

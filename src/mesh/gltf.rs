@@ -17,10 +17,10 @@ use gltf::buffer::Source;
 use gltf::mesh::{Mode, Semantic};
 use gltf::{json, Accessor, Document, Node, Primitive};
 
-use super::{check_limits, read_file, MeshError, MeshMaterial, TriangleMesh};
+use super::{check_sizes, read_file, MeshCheck, MeshError, MeshMaterial, TriangleMesh};
 
 /// Loads a `.gltf` (JSON) or `.glb` (binary) file.
-pub(super) fn load(path: &Path, file: &str) -> Result<TriangleMesh, MeshError> {
+pub(super) fn load(path: &Path, file: &str, check: MeshCheck) -> Result<TriangleMesh, MeshError> {
     let bytes = read_file(path, file)?;
     let glb = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb")) || bytes.starts_with(b"glTF");
     let (json_bytes, blob) = if glb {
@@ -49,6 +49,7 @@ pub(super) fn load(path: &Path, file: &str) -> Result<TriangleMesh, MeshError> {
     }
     let mut loader = Loader {
         file,
+        check,
         buffers: &buffers,
         mesh: TriangleMesh::default(),
         normals: true,
@@ -286,6 +287,8 @@ fn scene_nodes<'a>(doc: &'a Document, file: &str) -> Result<Vec<(Node<'a>, Mat4)
 /// Accumulates primitives into one mesh.
 struct Loader<'b> {
     file: &'b str,
+    /// The caller's size check.
+    check: MeshCheck<'b>,
     buffers: &'b [Vec<u8>],
     mesh: TriangleMesh,
     /// Whether every primitive so far had normals (else they are all dropped), likewise uvs.
@@ -332,7 +335,7 @@ impl Loader<'_> {
         }
         let corners = prim.indices().map_or(n, |a| a.count()) as u64;
         let triangles = self.mesh.indices.len() as u64 + corners;
-        check_limits(file, triangles, (self.mesh.positions.len() + n) as u64)?;
+        check_sizes(file, triangles, (self.mesh.positions.len() + n) as u64, self.check)?;
 
         let buffers = self.buffers;
         let reader = prim.reader(|b| buffers.get(b.index()).map(Vec::as_slice));

@@ -23,17 +23,27 @@ mod gltf;
 mod icosphere;
 mod obj;
 mod ply;
+mod ply_write;
+pub mod serialized;
+pub mod subdivide;
 
 pub use error::MeshError;
 pub use icosphere::icosphere;
 
+pub use ply_write::{ply_bytes, write_ply};
 use std::path::Path;
 
-/// The most triangles a mesh may have (checked before allocating where the format declares
-/// its sizes up front).
+/// The most triangles a mesh can have, a format limit (triangle indices are `u32`), checked
+/// before allocating where the format declares its sizes up front. Scenes have a lower,
+/// user-raisable limit over all their meshes ([`crate::scene::Limit::Triangles`]).
 pub const MAX_TRIANGLES: u64 = 1 << 31;
-/// The most vertices a mesh may have: indices are `u32`.
+/// The most vertices a mesh can have, a format limit: indices are `u32`.
 pub const MAX_VERTICES: u64 = u32::MAX as u64;
+
+/// A caller's check of a mesh's size, `(triangles, vertices)` as the file declares them (or
+/// as counted from its text), run before they are allocated: an `Err` (its message naming the
+/// limit and how to raise it) refuses the file. See [`load_mesh_checked`].
+pub type MeshCheck<'a> = &'a dyn Fn(u64, u64) -> Result<(), String>;
 
 /// An indexed triangle mesh: every vertex stored once, triangles as index triples.
 ///
@@ -69,12 +79,19 @@ pub struct MeshMaterial {
 /// case), then validates it. Files an OBJ or glTF refers to (MTL libraries, buffers) are
 /// resolved relative to the file. A mesh left with no triangles is an error.
 pub fn load_mesh(path: &Path) -> Result<TriangleMesh, MeshError> {
+    load_mesh_checked(path, &|_, _| Ok(()))
+}
+
+/// [`load_mesh`], with `check` run on the mesh's size before it is allocated (after the
+/// format limits [`MAX_TRIANGLES`] and [`MAX_VERTICES`]); its `Err` becomes
+/// [`MeshError::Refused`]. Scenes check their triangle limit and memory budget this way.
+pub fn load_mesh_checked(path: &Path, check: MeshCheck) -> Result<TriangleMesh, MeshError> {
     let file = path.display().to_string();
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let mut mesh = match ext.as_deref() {
-        Some("obj") => obj::load(path, &file)?,
-        Some("ply") => ply::load(path, &file)?,
-        Some("gltf") | Some("glb") => gltf::load(path, &file)?,
+        Some("obj") => obj::load(path, &file, check)?,
+        Some("ply") => ply::load(path, &file, check)?,
+        Some("gltf") | Some("glb") => gltf::load(path, &file, check)?,
         _ => return Err(MeshError::UnknownFormat { file }),
     };
     mesh.validate_as(&file)?;
@@ -93,7 +110,16 @@ fn read_file(path: &Path, file: &str) -> Result<Vec<u8>, MeshError> {
     crate::files::read_regular(path).map_err(|e| MeshError::io(file, e))
 }
 
-/// Checks the triangle and vertex limits.
+/// Checks the format limits, then the caller's `check`.
+fn check_sizes(file: &str, triangles: u64, vertices: u64, check: MeshCheck) -> Result<(), MeshError> {
+    check_limits(file, triangles, vertices)?;
+    check(triangles, vertices).map_err(|message| MeshError::Refused {
+        file: file.into(),
+        message,
+    })
+}
+
+/// Checks the triangle and vertex format limits.
 fn check_limits(file: &str, triangles: u64, vertices: u64) -> Result<(), MeshError> {
     if triangles > MAX_TRIANGLES {
         let (count, limit) = (triangles, MAX_TRIANGLES);

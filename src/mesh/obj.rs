@@ -10,13 +10,13 @@ use std::collections::HashMap;
 use std::io::Cursor;
 use std::path::Path;
 
-use super::{check_limits, read_file, MeshError, MeshMaterial, TriangleMesh};
+use super::{check_sizes, read_file, MeshCheck, MeshError, MeshMaterial, TriangleMesh};
 
 /// Loads an OBJ file and the MTL libraries it names (a missing library means no materials).
-pub(super) fn load(path: &Path, file: &str) -> Result<TriangleMesh, MeshError> {
+pub(super) fn load(path: &Path, file: &str, check: MeshCheck) -> Result<TriangleMesh, MeshError> {
     let bytes = read_file(path, file)?;
     let text = utf8(&bytes, file)?;
-    precheck(text, file)?;
+    precheck(text, file, check)?;
     let dir = path.parent().unwrap_or(Path::new(""));
     let mtl_error = RefCell::new(None);
     let options = tobj::LoadOptions {
@@ -119,7 +119,7 @@ fn utf8<'a>(bytes: &'a [u8], file: &str) -> Result<&'a str, MeshError> {
 }
 
 /// Counts triangles against the limit and checks every face index, naming the line.
-fn precheck(text: &str, file: &str) -> Result<(), MeshError> {
+fn precheck(text: &str, file: &str, check: MeshCheck) -> Result<(), MeshError> {
     let mut totals = [0usize; 3]; // v, vt, vn
     for line in text.lines() {
         match line.split_whitespace().next() {
@@ -150,7 +150,7 @@ fn precheck(text: &str, file: &str) -> Result<(), MeshError> {
             _ => {}
         }
     }
-    check_limits(file, triangles, totals[0] as u64)
+    check_sizes(file, triangles, totals[0] as u64, check)
 }
 
 /// One face index: 1-based, or negative (relative to the `seen` elements so far).

@@ -13,14 +13,14 @@ use std::path::Path;
 use ply_rs_bw::parser::{ParseError, Parser, Reader};
 use ply_rs_bw::ply::{ElementDef, Encoding, Header, PropertyAccess, PropertyAccessResult, PropertyType, ScalarType};
 
-use super::{check_limits, read_file, MeshError, TriangleMesh};
+use super::{check_sizes, read_file, MeshCheck, MeshError, TriangleMesh};
 
 const U_NAMES: [&str; 4] = ["u", "s", "texture_u", "texture_s"];
 const V_NAMES: [&str; 4] = ["v", "t", "texture_v", "texture_t"];
 const FACE_LISTS: [&str; 2] = ["vertex_indices", "vertex_index"];
 
 /// Loads a PLY file.
-pub(super) fn load(path: &Path, file: &str) -> Result<TriangleMesh, MeshError> {
+pub(super) fn load(path: &Path, file: &str, check: MeshCheck) -> Result<TriangleMesh, MeshError> {
     let bytes = read_file(path, file)?;
     let (header_len, element_lines, property_lines) = scan_header(&bytes, file)?;
     let mut reader = Reader::new(Cursor::new(&bytes[..header_len]));
@@ -32,7 +32,7 @@ pub(super) fn load(path: &Path, file: &str) -> Result<TriangleMesh, MeshError> {
         return Err(MeshError::whole(file, "the header repeats an element or property name"));
     }
     let body = &bytes[header_len..];
-    let layout = Layout::new(&header, file)?;
+    let layout = Layout::new(&header, file, check)?;
     check_body_size(&header, body, file)?;
     read_body(&header, &layout, body, file)
 }
@@ -45,7 +45,7 @@ struct Layout {
 }
 
 impl Layout {
-    fn new(header: &Header, file: &str) -> Result<Self, MeshError> {
+    fn new(header: &Header, file: &str, check: MeshCheck) -> Result<Self, MeshError> {
         let Some(vertex) = header.elements.get("vertex") else {
             return Err(MeshError::whole(file, "the header has no `element vertex`"));
         };
@@ -61,9 +61,10 @@ impl Layout {
                 let msg = "the face element has no `vertex_indices` (or `vertex_index`) list of integers";
                 return Err(MeshError::whole(file, msg));
             }
-            check_limits(file, face.count as u64, vertex.count as u64)?;
+            check_sizes(file, face.count as u64, vertex.count as u64, check)?;
+        } else {
+            check_sizes(file, 0, vertex.count as u64, check)?;
         }
-        check_limits(file, 0, vertex.count as u64)?;
         Ok(Layout {
             vertices: vertex.count,
             normals: ["nx", "ny", "nz"].into_iter().all(scalar),

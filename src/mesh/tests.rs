@@ -115,7 +115,10 @@ fn bounds_cover_the_used_vertices() {
 #[test]
 fn limits_are_checked() {
     let e = check_limits("big.ply", MAX_TRIANGLES + 1, 3).unwrap_err().to_string();
-    assert_eq!(e, "big.ply: triangles (2147483649) exceeds the limit of 2147483648");
+    assert_eq!(
+        e,
+        "big.ply: triangles (2147483649) exceeds the format limit of 2147483648 (indices are 32-bit; no option raises it)"
+    );
     assert!(check_limits("big.ply", MAX_TRIANGLES, MAX_VERTICES).is_ok());
 }
 

@@ -9,6 +9,7 @@
 
 use crate::film::{adaptive, Adaptive, Film};
 
+pub mod memory;
 pub mod parts;
 use crate::integrator::{
     photon::PhotonReport, radiosity::RadiosityIntegrator, whole_image::WholeImage, Integrator, IntegratorConfig,

@@ -8,7 +8,7 @@
 pub use super::bidir_desc::*;
 pub use super::material_desc::*;
 pub use super::photon_desc::*;
-use super::values::{Bounded, Direction, Finite, Fov, NonNegative, Point3, Positive};
+use super::values::{Bounded, Direction, Finite, Fov, NonNegative, Point3, Positive, SweepAngle};
 use crate::camera::FovAxis;
 use crate::film::Filter;
 use serde::Deserialize;
@@ -302,6 +302,10 @@ pub enum ShapeKind {
     Cube,
     /// One triangle.
     Triangle,
+    /// A disk, annulus or sector in z = 0, facing +z.
+    Disk,
+    /// An open cylinder from `p0` to `p1`.
+    Cylinder,
     /// A triangle mesh from an OBJ, PLY or glTF file.
     Mesh,
     /// An implicit surface F(x, y, z) = 0.
@@ -345,6 +349,10 @@ pub enum GeometryDesc {
     Cube(EmptyDesc),
     /// `vertices`.
     Triangle(TriangleDesc),
+    /// `radius` (1), `inner_radius` (0), `phi_max` (360°).
+    Disk(DiskDesc),
+    /// `p0` (origin), `p1` (+z), `radius` (1), `phi_max` (360°).
+    Cylinder(CylinderDesc),
     /// `file`, `smooth`, `use_mtl`.
     Mesh(MeshDesc),
     /// `field`, `function`, `bounds`, `march`, … (see `implicit_desc.rs`).
@@ -364,6 +372,14 @@ pub struct MeshDesc {
     /// without one keep the shape's `material`.
     #[serde(default)]
     pub use_mtl: bool,
+    /// Loop subdivision levels (0: none): the mesh becomes the limit surface of its control
+    /// mesh (`mesh::subdivide`), smooth-shaded; its uvs and file materials are dropped.
+    #[serde(default = "no_subdivision")]
+    pub subdivision: super::values::Bounded<0, 10>,
+}
+
+fn no_subdivision() -> super::values::Bounded<0, 10> {
+    super::values::Bounded(0)
 }
 
 /// Sphere keys.
@@ -396,6 +412,55 @@ pub struct PlaneDesc {
 pub struct TriangleDesc {
     /// Three vertices, counter-clockwise seen from the front.
     pub vertices: Spanned<[Point3; 3]>,
+}
+
+/// Disk keys: the annular sector r_inner ≤ ρ ≤ r, 0 ≤ φ ≤ φ_max of the plane z = 0, facing +z.
+/// Mitsuba's `disk` is the default (its size comes from `to_world`); pbrt-v4's `disk`
+/// (`radius`, `innerradius`, `phimax`, `height`) maps key for key, `height` as a translation
+/// along z before its transform.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiskDesc {
+    /// Outer radius r.
+    #[serde(default = "unit")]
+    pub radius: Positive,
+    /// Inner radius (0: a whole disk), less than `radius`.
+    #[serde(default = "zero_spanned")]
+    pub inner_radius: Spanned<NonNegative>,
+    /// φ_max in degrees, in (0, 360].
+    #[serde(default = "full_turn")]
+    pub phi_max: SweepAngle,
+}
+
+/// Cylinder keys: the open cylinder (no caps) of radius r around the segment `p0` → `p1`,
+/// normals outwards, φ measured from the first axis of Mitsuba's frame around p1 − p0 (+x for
+/// an axis along +z). Mitsuba's `cylinder` (`p0`, `p1`, `radius`) maps key for key; pbrt-v4's
+/// (`radius`, `zmin`, `zmax`, `phimax`) is `p0 = [0, 0, zmin]`, `p1 = [0, 0, zmax]`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderDesc {
+    /// One end of the axis (φ's frame starts here, z = 0).
+    #[serde(default = "origin")]
+    pub p0: Point3,
+    /// The other end, distinct from `p0`.
+    #[serde(default = "plus_z_spanned")]
+    pub p1: Spanned<Point3>,
+    /// Radius.
+    #[serde(default = "unit")]
+    pub radius: Positive,
+    /// φ_max in degrees, in (0, 360].
+    #[serde(default = "full_turn")]
+    pub phi_max: SweepAngle,
+}
+
+fn zero_spanned() -> Spanned<NonNegative> {
+    Spanned::new(0..0, NonNegative(0.0))
+}
+fn plus_z_spanned() -> Spanned<Point3> {
+    Spanned::new(0..0, Point3([0.0, 0.0, 1.0]))
+}
+fn full_turn() -> SweepAngle {
+    SweepAngle(360.0)
 }
 
 /// A shape with no keys of its own.

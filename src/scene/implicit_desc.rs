@@ -220,8 +220,9 @@ pub struct SdfNodeDesc {
     pub children: Vec<SdfDesc>,
 }
 
-/// Deepest sdf tree accepted.
-const MAX_SDF_DEPTH: usize = 32;
+/// Deepest sdf tree a file can write, a hard limit (the tree is parsed, built and evaluated
+/// recursively); loading checks the user-raisable [`Limit::CsgDepth`](super::Limit::CsgDepth).
+pub const MAX_SDF_DEPTH: usize = 1024;
 
 /// Parses an `sdf = { type = …, … }` tree.
 pub fn parse_sdf(v: Val<'_>, depth: usize) -> Result<SdfDesc, SpanError> {
@@ -229,7 +230,11 @@ pub fn parse_sdf(v: Val<'_>, depth: usize) -> Result<SdfDesc, SpanError> {
     if depth > MAX_SDF_DEPTH {
         return Err(SpanError::new(
             span,
-            format!("the sdf tree is nested more than {MAX_SDF_DEPTH} levels deep"),
+            super::limits::format_limit(
+                "the sdf tree is nested deeper",
+                MAX_SDF_DEPTH as u64,
+                "the tree is built and evaluated recursively",
+            ),
         ));
     }
     let (kind, mut rest) = tagged::<SdfKindDesc>(v, "an sdf node")?;

@@ -3,6 +3,7 @@
 
 use super::description::*;
 use super::error::{SceneError, SpanError};
+use super::limits::{Budget, Limit, LoadOptions};
 use super::load_material::{build_materials, ImageCache};
 use super::parse::parse_scene;
 use super::{FilmSettings, PrimInfo, Scene};
@@ -13,21 +14,31 @@ use crate::light::{AreaLight, ConstantEnvironment, DirectionalLight, EnvMap, Lig
 use crate::material::Material;
 use crate::math::Frame;
 use crate::math::{Affine3A, Mat4, Transform, Vec3, Vec3A, Vec4};
-use crate::mesh::load_mesh;
+use crate::mesh::load_mesh_checked;
 use crate::sampling::Distribution1D;
+use crate::shape::{Cylinder, Disk, Plane, Rectangle, Shape, Sphere, Triangle};
 use crate::shape::{MeshData, MeshInstance};
-use crate::shape::{Plane, Rectangle, Shape, Sphere, Triangle};
 use crate::spectrum::{EmissionSpectrum, Spectrum};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use toml::Spanned;
 
-/// The most pixels an image may have (64 Mpixel: the film then needs about 1 GiB).
+/// The most pixels an image may have by default (64 Mpixel: the film then needs about 1 GiB);
+/// [`Limit::FilmPixels`] raises it.
 pub const MAX_PIXELS: u64 = 1 << 26;
 
-/// Reads and loads a scene file.
+/// Reads and loads a scene file, with the default [`Limits`](super::Limits) and no memory
+/// budget: [`load_file_with`] with `LoadOptions::default()`.
 pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
+    load_file_with(path, &LoadOptions::default())
+}
+
+/// Reads and loads a scene file under `opts`: every count the scene asks for is checked
+/// against `opts.limits`, and its meshes, images and volumes against `opts.max_memory`, from
+/// their headers, before they are allocated. Errors name the limit, the value found and the
+/// command-line option that raises it.
+pub fn load_file_with(path: &Path, opts: &LoadOptions) -> Result<Scene, SceneError> {
     let bytes = crate::files::read_regular(path).map_err(|error| SceneError::Io {
         path: path.to_path_buf(),
         error,
@@ -37,15 +48,48 @@ pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
         let src = String::from_utf8_lossy(e.as_bytes()).into_owned();
         SceneError::at(path, &src, valid..valid + 1, "the file is not valid UTF-8 text")
     })?;
-    load_str(&src, path)
+    load_str_with(&src, path, opts)
 }
 
 /// Loads a scene from its text; `path` names it in errors, and files it refers to (meshes)
-/// are found relative to its folder.
+/// are found relative to its folder. Default limits, no memory budget.
 pub fn load_str(src: &str, path: &Path) -> Result<Scene, SceneError> {
+    load_str_with(src, path, &LoadOptions::default())
+}
+
+/// [`load_str`] under `opts` (see [`load_file_with`]).
+pub fn load_str_with(src: &str, path: &Path, opts: &LoadOptions) -> Result<Scene, SceneError> {
     let desc = parse_scene(src).map_err(|e| e.in_file(path, src))?;
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
-    build(&desc, &dir).map_err(|e| e.in_file(path, src))
+    build(&desc, &dir, opts, src, HashMap::new()).map_err(|e| e.in_file(path, src))
+}
+
+/// Loads the lancer text of an imported scene (Mitsuba, pbrt): `path` is the original file
+/// (files are found relative to its folder) and `inline` holds the meshes that were inline in
+/// it, under the file names the text gives them. Errors are spans in `src`, for
+/// [`Imported::map_error`](super::import::Imported::map_error) to place in the original.
+pub fn load_imported(
+    src: &str,
+    path: &Path,
+    inline: Vec<(String, crate::mesh::TriangleMesh)>,
+    opts: &LoadOptions,
+) -> Result<Scene, SpanError> {
+    let desc = parse_scene(src)?;
+    let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    build(&desc, &dir, opts, src, inline.into_iter().collect())
+}
+
+/// The film limit's error for a `width` × `height` image, when it exceeds `limit` pixels.
+pub fn check_film_pixels(width: u32, height: u32, limit: u64) -> Result<(), String> {
+    let n = width as u64 * height as u64;
+    if n > limit {
+        let found = format!(
+            "an image of {width} × {height} = {} pixels is too large",
+            super::grouped(n)
+        );
+        return Err(Limit::FilmPixels.exceeded(found, limit));
+    }
+    Ok(())
 }
 
 fn v3(p: [f32; 3]) -> Vec3A {
@@ -94,15 +138,21 @@ pub fn transform(desc: &Spanned<TransformDesc>) -> Result<Transform, SpanError> 
     Transform::new(total.m).ok_or_else(|| bad("the composed transform is singular (not invertible)"))
 }
 
-fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
+/// `src` (the scene's text, or "") locates the errors of keys whose spans the description
+/// does not keep.
+fn build(
+    desc: &SceneDesc,
+    dir: &Path,
+    opts: &LoadOptions,
+    src: &str,
+    inline: HashMap<String, crate::mesh::TriangleMesh>,
+) -> Result<Scene, SpanError> {
+    let limits = &opts.limits;
+    let budget = std::cell::RefCell::new(Budget::new(opts));
     let film_desc = &desc.film.value;
     let (width, height) = (film_desc.width.0, film_desc.height.0);
-    if width as u64 * height as u64 > MAX_PIXELS {
-        return Err(SpanError::new(
-            desc.film.span.clone(),
-            format!("an image of {width} × {height} pixels is too large (at most {MAX_PIXELS} pixels)"),
-        ));
-    }
+    check_film_pixels(width, height, limits.film_pixels).map_err(|m| SpanError::new(desc.film.span.clone(), m))?;
+    check_photons(desc, limits.photons, src)?;
     let film = FilmSettings {
         width,
         height,
@@ -196,6 +246,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
     let mut images = ImageCache {
         dir,
         images: HashMap::new(),
+        budget: &budget,
     };
     let (mut materials, mut material_names, by_name) = build_materials(&desc.materials, &mut images)?;
 
@@ -203,7 +254,10 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
     let mut prims = Vec::new();
     let mut lights = Vec::new();
     let mut default_material = None;
-    let mut meshes = MeshCache::default();
+    let mut meshes = MeshCache {
+        inline,
+        ..MeshCache::default()
+    };
     for (source, s) in desc.shapes.iter().enumerate() {
         let common = &s.value.common;
         let material = match &common.material {
@@ -236,6 +290,7 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                 let mut lib = MaterialLibrary {
                     materials: &mut materials,
                     names: &mut material_names,
+                    budget: &budget,
                 };
                 let (instance, faces) = meshes.instance(m, dir, &to_world, emission.is_some(), material, &mut lib)?;
                 (vec![Shape::Mesh(instance)], faces)
@@ -247,8 +302,16 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
                         "an implicit surface cannot emit light (its area is not known in closed form); use a sphere, rectangle or mesh as the light",
                     ));
                 }
-                let shape = super::load_implicit::build_implicit(d, &s.span, &to_world, dir)?;
+                let shape = super::load_implicit::build_implicit(d, &s.span, &to_world, dir, &budget)?;
                 (vec![Shape::Implicit(shape)], None)
+            }
+            GeometryDesc::Triangle(_) => {
+                budget
+                    .borrow()
+                    .check_mesh(1, 3, false)
+                    .map_err(|m| SpanError::new(s.span.clone(), m))?;
+                budget.borrow_mut().add_mesh(1, 3);
+                (build_geometry(s, &to_world)?, None)
             }
             _ => (build_geometry(s, &to_world)?, None),
         };
@@ -391,9 +454,45 @@ fn build(desc: &SceneDesc, dir: &Path) -> Result<Scene, SpanError> {
         accel,
     };
     if let IntegratorDesc::Radiosity(r) = &desc.integrator {
-        cut_patches(&mut scene, r)?;
+        cut_patches(&mut scene, r, limits)?;
     }
     Ok(scene)
+}
+
+/// Refuses photon counts past `limit` (the scene format itself takes up to
+/// [`MAX_PHOTONS`]), at the key in `src`.
+fn check_photons(desc: &SceneDesc, limit: u64, src: &str) -> Result<(), SpanError> {
+    let counts = match &desc.integrator {
+        IntegratorDesc::Photon(p) => vec![
+            ("photons", p.photons.0),
+            ("caustic_photons", p.caustic_photons.unwrap_or(p.photons).0),
+        ],
+        IntegratorDesc::Sppm(p) => vec![("photons", p.photons.0)],
+        _ => return Ok(()),
+    };
+    for (key, n) in counts {
+        if n as u64 > limit {
+            let found = format!("{key} = {} asks for more photon paths", super::grouped(n as u64));
+            return Err(SpanError::new(
+                integrator_key_span(src, key),
+                Limit::Photons.exceeded(found, limit),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Where `[integrator] key` (or, when absent, the `[integrator]` table) is in `src`.
+fn integrator_key_span(src: &str, key: &str) -> std::ops::Range<usize> {
+    use toml::de::{DeTable, DeValue};
+    let Ok(doc) = DeTable::parse(src) else { return 0..0 };
+    let Some(table) = doc.get_ref().get("integrator") else {
+        return 0..0;
+    };
+    match table.get_ref() {
+        DeValue::Table(t) => t.get(key).map_or(table.span(), |v| v.span()),
+        _ => table.span(),
+    }
 }
 
 /// The radiosity parameters of `d`, before the patches are cut (`cache` resolved against the
@@ -424,8 +523,12 @@ fn radiosity_config(d: &super::radiosity_desc::RadiosityDesc, dir: &Path) -> cra
 
 /// Cuts the scene into radiosity patches (the default size: 1/50 of the bounding diagonal),
 /// and reads the cached solution if there is one.
-fn cut_patches(scene: &mut Scene, desc: &Located<super::radiosity_desc::RadiosityDesc>) -> Result<(), SpanError> {
-    use crate::integrator::radiosity::{cache, Method, Patches, Solution, MAX_MATRIX_PATCHES};
+fn cut_patches(
+    scene: &mut Scene,
+    desc: &Located<super::radiosity_desc::RadiosityDesc>,
+    limits: &super::Limits,
+) -> Result<(), SpanError> {
+    use crate::integrator::radiosity::{cache, Method, Patches, Solution};
     let IntegratorConfig::Radiosity(mut cfg) = scene.integrator.clone() else {
         return Ok(());
     };
@@ -435,11 +538,22 @@ fn cut_patches(scene: &mut Scene, desc: &Located<super::radiosity_desc::Radiosit
         let diagonal = if b.is_empty() { 1.0 } else { b.extent().length() };
         cfg.patch_size = diagonal / 50.0;
     }
-    let patches = Patches::build(scene, cfg.patch_size, cfg.max_patches).map_err(at)?;
-    if cfg.method == Method::Matrix && patches.elements.len() > MAX_MATRIX_PATCHES {
+    // The scene's own `max_patches`, within the command line's limit.
+    let (max, raise) = if limits.patches < cfg.max_patches {
+        (limits.patches, format!("raise it with --limit {}=N", Limit::Patches))
+    } else {
+        (cfg.max_patches, "raise `max_patches` in [integrator]".to_string())
+    };
+    let patches = Patches::build(scene, cfg.patch_size, max, &raise).map_err(at)?;
+    let n = patches.elements.len() as u64;
+    if cfg.method == Method::Matrix && n > limits.matrix_patches {
+        let found = format!(
+            "method = \"matrix\" stores every form factor (N² of them), and this scene has {} patches",
+            super::grouped(n)
+        );
         return Err(at(format!(
-            "method = \"matrix\" stores every form factor and takes at most {MAX_MATRIX_PATCHES} patches; this scene has {} (use \"hierarchical\", or a larger patch_size)",
-            patches.elements.len()
+            "{} (or use \"hierarchical\", or a larger patch_size)",
+            Limit::MatrixPatches.exceeded(found, limits.matrix_patches)
         )));
     }
     let settings = format!(
@@ -589,6 +703,38 @@ fn build_geometry(s: &Located<ShapeDesc>, t: &Transform) -> Result<Vec<Shape>, S
             }
             faces
         }
+        GeometryDesc::Disk(d) => {
+            let (r, ri) = (d.radius.0, d.inner_radius.get_ref().0);
+            let phi_max = sweep_radians(d.phi_max.0);
+            if ri >= r {
+                let span = Some(d.inner_radius.span()).filter(|r| !r.is_empty());
+                return Err(SpanError::new(
+                    where_(span),
+                    format!("a disk's inner_radius ({ri}) must be less than its radius ({r})"),
+                ));
+            }
+            vec![Shape::Disk(Disk::new(t, r, ri, phi_max).ok_or_else(|| {
+                SpanError::new(where_(tw_span), "this disk has zero area")
+            })?)]
+        }
+        GeometryDesc::Cylinder(d) => {
+            let (p0, p1) = (v3(d.p0.0), v3(d.p1.get_ref().0));
+            if p0 == p1 {
+                let span = Some(d.p1.span()).filter(|r| !r.is_empty());
+                return Err(SpanError::new(
+                    where_(span),
+                    "a cylinder's p0 and p1 must differ (they are the ends of its axis)",
+                ));
+            }
+            vec![Shape::Cylinder(
+                Cylinder::new(t, p0, p1, d.radius.0, sweep_radians(d.phi_max.0)).ok_or_else(|| {
+                    SpanError::new(
+                        where_(tw_span),
+                        "a cylinder's to_world may only rotate, translate, scale uniformly and scale along the cylinder's axis (a non-uniform scale across the axis or a shear would make an elliptic or oblique cylinder)",
+                    )
+                })?,
+            )]
+        }
         GeometryDesc::Mesh(_) => unreachable!("meshes are loaded by MeshCache"),
         GeometryDesc::Implicit(_) => unreachable!("implicit shapes are built by load_implicit"),
         GeometryDesc::Triangle(d) => {
@@ -605,13 +751,25 @@ fn build_geometry(s: &Located<ShapeDesc>, t: &Transform) -> Result<Vec<Shape>, S
     })
 }
 
+/// A `phi_max` in degrees, (0, 360], as radians in (0, 2π]: 360° is exactly 2π (the f32 product
+/// 360·π/180 could round above it).
+fn sweep_radians(degrees: f32) -> f32 {
+    if degrees >= 360.0 {
+        2.0 * crate::math::PI
+    } else {
+        degrees.to_radians()
+    }
+}
+
 /// Per-triangle scene material indices of a mesh instance.
 type FaceMaterials = Arc<[u32]>;
 
-/// The scene's materials, to which meshes that use their file's materials add theirs.
+/// The scene's materials, to which meshes that use their file's materials add theirs, and the
+/// scene's limits and memory, which each new mesh file is checked against.
 struct MaterialLibrary<'a> {
     materials: &'a mut Vec<Material>,
     names: &'a mut Vec<String>,
+    budget: &'a std::cell::RefCell<Budget>,
 }
 
 /// A mesh file loaded once, with the scene materials made from its own (when asked).
@@ -625,8 +783,10 @@ struct CachedMesh {
 /// shapes use it (instancing).
 #[derive(Default)]
 struct MeshCache {
-    entries: HashMap<(PathBuf, bool), CachedMesh>,
+    entries: HashMap<(PathBuf, bool, u32), CachedMesh>,
     summaries: Vec<super::MeshSummary>,
+    /// Meshes that an imported scene had inline, by the file name its text gives them.
+    inline: HashMap<String, crate::mesh::TriangleMesh>,
 }
 
 impl MeshCache {
@@ -641,16 +801,44 @@ impl MeshCache {
         fallback: u32,
         lib: &mut MaterialLibrary,
     ) -> Result<(MeshInstance, Option<FaceMaterials>), SpanError> {
+        let budget = lib.budget;
         let path = dir.join(m.file.get_ref());
-        let key = (std::fs::canonicalize(&path).unwrap_or_else(|_| path.clone()), m.smooth);
+        let levels = m.subdivision.0;
+        let key = (
+            std::fs::canonicalize(&path).unwrap_or_else(|_| path.clone()),
+            m.smooth,
+            levels,
+        );
         if !self.entries.contains_key(&key) {
-            let mut mesh =
-                load_mesh(&path).map_err(|e| SpanError::new(m.file.span(), format!("cannot load the mesh: {e}")))?;
+            let text = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+            let check = |t: u64, v: u64| budget.borrow().check_mesh(t, v, text);
+            let mut mesh = match self.inline.remove(m.file.get_ref()) {
+                Some(mesh) => {
+                    check(mesh.indices.len() as u64, mesh.positions.len() as u64)
+                        .map_err(|e| SpanError::new(m.file.span(), e.to_string()))?;
+                    mesh
+                }
+                None => load_mesh_checked(&path, &check)
+                    .map_err(|e| SpanError::new(m.file.span(), format!("cannot load the mesh: {e}")))?,
+            };
+            budget
+                .borrow_mut()
+                .add_mesh(mesh.indices.len() as u64, mesh.positions.len() as u64);
             if mesh.indices.is_empty() {
                 return Err(SpanError::new(
                     m.file.span(),
                     format!("{} has no triangles", path.display()),
                 ));
+            }
+            if levels > 0 {
+                let grown = (mesh.indices.len() as u64).saturating_mul(1 << (2 * levels));
+                check(grown, grown / 2 + mesh.positions.len() as u64)
+                    .map_err(|e| SpanError::new(m.file.span(), format!("subdivision = {levels}: {e}")))?;
+                mesh = crate::mesh::subdivide::loop_subdivide(&mesh.positions, &mesh.indices, levels)
+                    .map_err(|e| SpanError::new(m.file.span(), format!("subdivision = {levels}: {e}")))?;
+                budget
+                    .borrow_mut()
+                    .add_mesh(mesh.indices.len() as u64, mesh.positions.len() as u64);
             }
             if m.smooth && mesh.normals.is_empty() {
                 mesh.compute_smooth_normals();
@@ -705,7 +893,7 @@ impl MeshCache {
             None
         };
         Ok((
-            MeshInstance::new(entry.data.clone(), *to_world, m.smooth, emissive),
+            MeshInstance::new(entry.data.clone(), *to_world, m.smooth || levels > 0, emissive),
             faces,
         ))
     }

@@ -26,7 +26,9 @@ pub(super) fn build_implicit(
     span: &Range<usize>,
     to_world: &Transform,
     dir: &Path,
+    budget: &std::cell::RefCell<super::limits::Budget>,
 ) -> Result<Implicit, SpanError> {
+    let limits = budget.borrow().opts.limits;
     let kind = match &d.field {
         Some(k) => *k.get_ref(),
         None if d.function.is_some() => FieldKind::Expression,
@@ -64,14 +66,18 @@ pub(super) fn build_implicit(
         FieldKind::Expression => {
             let f = d.function.as_ref().ok_or_else(|| need("function"))?;
             let params: HashMap<String, f64> = d.params.iter().map(|(k, v)| (k.clone(), v.0 as f64)).collect();
-            let e = expr::parse(f.get_ref(), &params)
+            let e = expr::parse_with_depth(f.get_ref(), &params, limits.expression_depth as usize)
                 .map_err(|e| SpanError::new(f.span(), format!("in the function `{}`: {e}", f.get_ref())))?;
-            let prog = Program::compile(&e).map_err(|e| SpanError::new(f.span(), e))?;
+            let prog =
+                Program::compile_with(&e, limits.expression_ops as usize).map_err(|e| SpanError::new(f.span(), e))?;
             (Field::Expression(prog), given_bounds.ok_or_else(|| need("bounds"))?)
         }
         FieldKind::Sdf => {
             let s = d.sdf.as_ref().ok_or_else(|| need("sdf"))?;
-            (Field::Sdf(sdf_node(s)?), given_bounds.ok_or_else(|| need("bounds"))?)
+            (
+                Field::Sdf(sdf_node(s, 0, limits.csg_depth)?),
+                given_bounds.ok_or_else(|| need("bounds"))?,
+            )
         }
         FieldKind::Metaballs => {
             let b = d.balls.as_ref().ok_or_else(|| need("balls"))?;
@@ -119,7 +125,8 @@ pub(super) fn build_implicit(
                         ));
                     }
                 }
-                Volume::read_nrrd(&path, given_bounds.map(|b| (b.min, b.max))).map_err(err)?
+                let check = |n: u64| budget.borrow().check_volume(n);
+                Volume::read_nrrd_checked(&path, given_bounds.map(|b| (b.min, b.max)), &check).map_err(err)?
             } else {
                 let dims = d.dims.as_ref().ok_or_else(|| need("dims (a raw file has no header)"))?;
                 if dims.get_ref().iter().any(|&n| n < 2) {
@@ -133,8 +140,10 @@ pub(super) fn build_implicit(
                 let b = given_bounds.ok_or_else(|| need("bounds (a raw file has no header)"))?;
                 let dims = dims.get_ref().map(|n| n as usize);
                 let big = d.endian == Some(Endian::Big);
-                Volume::read_raw(&path, dims, dtype, big, b.min, b.max).map_err(err)?
+                let check = |n: u64| budget.borrow().check_volume(n);
+                Volume::read_raw_checked(&path, dims, dtype, big, (b.min, b.max), &check).map_err(err)?
             };
+            budget.borrow_mut().add_volume(volume.data().len() as u64);
             let bounds = Aabb::from_points(volume.min(), volume.max());
             (Field::Volume { volume, iso }, bounds)
         }
@@ -261,7 +270,15 @@ fn check_keys(d: &ImplicitDesc, kind: FieldKind) -> Result<(), SpanError> {
 }
 
 /// An sdf description node → a render-ready node.
-fn sdf_node(s: &SdfDesc) -> Result<SdfNode, SpanError> {
+/// The field of an sdf tree whose root is `depth` levels down, refused past `max_depth`.
+fn sdf_node(s: &SdfDesc, depth: usize, max_depth: u64) -> Result<SdfNode, SpanError> {
+    if depth as u64 > max_depth {
+        let found = format!("the sdf tree is nested {depth} levels deep");
+        return Err(SpanError::new(
+            s.span.clone(),
+            super::Limit::CsgDepth.exceeded(found, max_depth),
+        ));
+    }
     let k = &s.node.keys;
     let name = format!("{:?}", s.node.kind).to_lowercase();
     let req = |v: &Option<toml::Spanned<super::values::Positive>>, key: &str| {
@@ -301,7 +318,13 @@ fn sdf_node(s: &SdfDesc) -> Result<SdfNode, SpanError> {
             .map(|v| Vec3A::from_array(v.get_ref().map(|c| c.0)))
             .ok_or_else(|| SpanError::new(s.span.clone(), format!("this {name} node needs `size` = [x, y, z]")))
     };
-    let children = || s.node.children.iter().map(sdf_node).collect::<Result<Vec<_>, _>>();
+    let children = || {
+        s.node
+            .children
+            .iter()
+            .map(|c| sdf_node(c, depth + 1, max_depth))
+            .collect::<Result<Vec<_>, _>>()
+    };
     let kind = match s.node.kind {
         SdfKindDesc::Sphere => SdfKind::Prim(SdfPrim::Sphere {
             r: req(&k.radius, "radius")?,

@@ -6,10 +6,10 @@ use super::error::SpanError;
 use super::ior_desc::RGB_IOR_WAVELENGTH;
 use crate::image::Image;
 use crate::material::{
-    conductor_preset, fresnel_diffuse_reflectance, Dispersion, FilmMaterial, LobeMaterial, Material, MetalIndex,
-    Texture, Thickness,
+    conductor_preset, fresnel_diffuse_reflectance, BaseMaterial, Dispersion, FilmMaterial, LobeMaterial, Material,
+    MetalIndex, Texture, Thickness,
 };
-use crate::spectrum::RgbSpectrum;
+use crate::spectrum::{RgbSpectrum, Spectrum};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -21,6 +21,8 @@ pub(super) struct ImageCache<'a> {
     pub dir: &'a Path,
     /// Images by path.
     pub images: HashMap<PathBuf, Arc<Image>>,
+    /// The scene's limits and memory, checked before each image is read.
+    pub budget: &'a std::cell::RefCell<super::limits::Budget>,
 }
 
 impl ImageCache<'_> {
@@ -30,8 +32,12 @@ impl ImageCache<'_> {
         if let Some(img) = self.images.get(&path) {
             return Ok(img.clone());
         }
-        let img =
-            Arc::new(Image::load(&path).map_err(|e| SpanError::new(span, format!("cannot load the image: {e}")))?);
+        let budget = self.budget;
+        let check = |w: u64, h: u64| budget.borrow().check_image(w, h);
+        let img = Image::load_checked(&path, &check)
+            .map_err(|e| SpanError::new(span, format!("cannot load the image: {e}")))?;
+        budget.borrow_mut().add_image(img.width as u64, img.height as u64);
+        let img = Arc::new(img);
         self.images.insert(path, img.clone());
         Ok(img)
     }
@@ -146,31 +152,13 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
             }
         }
         MaterialDesc::Conductor(c) => {
-            let (eta, k, spectral) = match (&c.preset, &c.eta, &c.k) {
-                (Some(p), None, None) => {
-                    let (eta, k) = conductor_preset(p.get_ref()).ok_or_else(|| {
-                        SpanError::new(
-                            p.span(),
-                            format!(
-                                "unknown conductor preset `{}`, expected one of `Au`, `Ag`, `Cu`, `Al`",
-                                p.get_ref()
-                            ),
-                        )
-                    })?;
-                    let measured = crate::spectrum::metals::metal(p.get_ref()).map(MetalIndex::Measured);
-                    (eta, k, measured.unwrap_or(MetalIndex::rgb(eta, k)))
-                }
-                (None, Some(eta), Some(k)) => {
-                    let (eta, k) = (eta.get_ref().spectrum(), k.get_ref().spectrum());
-                    (eta, k, MetalIndex::rgb(eta, k))
-                }
-                _ => {
-                    return Err(SpanError::new(
-                        m.span.clone(),
-                        "a conductor needs either `preset` or both `eta` and `k`",
-                    ))
-                }
-            };
+            let (eta, k, spectral) = metal(
+                &c.preset,
+                &c.eta,
+                &c.k,
+                span,
+                "a conductor needs either `preset` or both `eta` and `k`",
+            )?;
             LobeMaterial::Conductor {
                 eta,
                 k,
@@ -193,8 +181,93 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
                 film: films,
             }
         }
+        MaterialDesc::CoatedDiffuse(d) => LobeMaterial::Layered {
+            eta: d.ior.0,
+            alpha: d.alpha.0,
+            base: BaseMaterial::Diffuse {
+                reflectance: texture(&d.reflectance)?,
+            },
+            thickness: d.thickness.0,
+            albedo: texture(&d.albedo)?,
+            g: asymmetry(&d.g)?,
+            max_depth: d.max_depth.0,
+            samples: d.samples.0,
+        },
+        MaterialDesc::CoatedConductor(d) => {
+            // pbrt-v4's default base is copper.
+            let copper = Spanned::new(span.clone(), "Cu".to_string());
+            let preset = match (&d.conductor_preset, &d.conductor_eta, &d.conductor_k) {
+                (None, None, None) => Some(copper),
+                (p, _, _) => p.clone(),
+            };
+            let (eta, k, spectral) = metal(
+                &preset,
+                &d.conductor_eta,
+                &d.conductor_k,
+                span,
+                "a coated conductor needs either `conductor_preset` or both `conductor_eta` and `conductor_k`",
+            )?;
+            LobeMaterial::Layered {
+                eta: d.ior.0,
+                alpha: d.alpha.0,
+                base: BaseMaterial::Conductor {
+                    eta,
+                    k,
+                    spectral,
+                    alpha: d.conductor_alpha.0,
+                },
+                thickness: d.thickness.0,
+                albedo: texture(&d.albedo)?,
+                g: asymmetry(&d.g)?,
+                max_depth: d.max_depth.0,
+                samples: d.samples.0,
+            }
+        }
         MaterialDesc::Blend(_) => return Ok(None),
     }))
+}
+
+/// A Henyey–Greenstein asymmetry, checked to lie in (−1, 1).
+fn asymmetry(g: &Spanned<crate::scene::values::Finite>) -> Result<f32, SpanError> {
+    let v = g.get_ref().0;
+    if v.abs() >= 1.0 {
+        return Err(SpanError::new(
+            g.span(),
+            format!("expected a Henyey-Greenstein asymmetry g with -1 < g < 1, found {v}"),
+        ));
+    }
+    Ok(v)
+}
+
+/// A metal's (η, k) for RGB renders and its index for spectral ones, from a preset name or
+/// explicit η and k; `missing` is the error when neither (or only one of η, k) is given.
+fn metal(
+    preset: &Option<Spanned<String>>,
+    eta: &Option<Spanned<crate::scene::values::Rgb>>,
+    k: &Option<Spanned<crate::scene::values::Rgb>>,
+    span: &std::ops::Range<usize>,
+    missing: &str,
+) -> Result<(Spectrum, Spectrum, MetalIndex), SpanError> {
+    match (preset, eta, k) {
+        (Some(p), None, None) => {
+            let (eta, k) = conductor_preset(p.get_ref()).ok_or_else(|| {
+                SpanError::new(
+                    p.span(),
+                    format!(
+                        "unknown conductor preset `{}`, expected one of `Au`, `Ag`, `Cu`, `Al`",
+                        p.get_ref()
+                    ),
+                )
+            })?;
+            let measured = crate::spectrum::metals::metal(p.get_ref()).map(MetalIndex::Measured);
+            Ok((eta, k, measured.unwrap_or(MetalIndex::rgb(eta, k))))
+        }
+        (None, Some(eta), Some(k)) => {
+            let (eta, k) = (eta.get_ref().spectrum(), k.get_ref().spectrum());
+            Ok((eta, k, MetalIndex::rgb(eta, k)))
+        }
+        _ => Err(SpanError::new(span.clone(), missing.to_string())),
+    }
 }
 
 /// Materials, their names, and the index of each name.

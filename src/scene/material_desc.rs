@@ -2,7 +2,7 @@
 //! [`super::description`].
 
 use super::description::unit;
-use super::values::{NonNegative, Positive, Reflectance, Rgb};
+use super::values::{Bounded, Finite, NonNegative, Positive, Reflectance, Rgb};
 use serde::Deserialize;
 use toml::Spanned;
 
@@ -28,6 +28,10 @@ pub enum MaterialKind {
     Blend,
     /// A sheet that reflects and transmits without bending rays (soap film, window pane).
     ThinDielectric,
+    /// A diffuse base under a dielectric coating, by pbrt-v4's stochastic layered BSDF.
+    CoatedDiffuse,
+    /// A metal under a dielectric coating, by pbrt-v4's stochastic layered BSDF.
+    CoatedConductor,
 }
 
 /// `[materials.NAME]`.
@@ -51,6 +55,96 @@ pub enum MaterialDesc {
     Blend(BlendDesc),
     /// `type = "thin_dielectric"`.
     ThinDielectric(ThinDielectricDesc),
+    /// `type = "coated_diffuse"`.
+    CoatedDiffuse(CoatedDiffuseDesc),
+    /// `type = "coated_conductor"`.
+    CoatedConductor(CoatedConductorDesc),
+}
+
+/// Coated diffuse (pbrt-v4's `coateddiffuse`): `reflectance` (0.5) under a coating of `ior`
+/// (1.5) and roughness `alpha` (0), with a slab of `thickness` (0.01), `albedo` (0) and `g` (0)
+/// between, evaluated by random walks of `max_depth` (10) bounces, `samples` (1) per query.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoatedDiffuseDesc {
+    /// The base's reflectance.
+    #[serde(default = "half_texture")]
+    pub reflectance: TextureDesc,
+    /// The coating's GGX roughness.
+    #[serde(default = "zero")]
+    pub alpha: NonNegative,
+    /// The coating's index.
+    #[serde(default = "glass_ior")]
+    pub ior: Positive,
+    /// The slab's thickness in mean free paths.
+    #[serde(default = "layer_thickness")]
+    pub thickness: NonNegative,
+    /// The slab's single-scattering albedo.
+    #[serde(default = "zero_texture")]
+    pub albedo: TextureDesc,
+    /// Henyey–Greenstein asymmetry, in (−1, 1).
+    #[serde(default = "zero_finite")]
+    pub g: Spanned<Finite>,
+    /// Most bounces per walk.
+    #[serde(default = "layer_depth")]
+    pub max_depth: Bounded<1, 1000>,
+    /// Walks per evaluation.
+    #[serde(default = "layer_samples")]
+    pub samples: Bounded<1, 256>,
+}
+
+/// Coated conductor (pbrt-v4's `coatedconductor`): a metal (`conductor_preset`, default "Cu",
+/// or `conductor_eta` and `conductor_k`; `conductor_alpha` 0) under a coating of `ior` (1.5)
+/// and roughness `alpha` (0), with the slab keys of [`CoatedDiffuseDesc`].
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoatedConductorDesc {
+    /// The coating's GGX roughness.
+    #[serde(default = "zero")]
+    pub alpha: NonNegative,
+    /// The coating's index.
+    #[serde(default = "glass_ior")]
+    pub ior: Positive,
+    /// Named metal of the base.
+    pub conductor_preset: Option<Spanned<String>>,
+    /// Real part of the base's index per channel.
+    pub conductor_eta: Option<Spanned<Rgb>>,
+    /// Absorption of the base per channel.
+    pub conductor_k: Option<Spanned<Rgb>>,
+    /// The base's GGX roughness.
+    #[serde(default = "zero")]
+    pub conductor_alpha: NonNegative,
+    /// The slab's thickness in mean free paths.
+    #[serde(default = "layer_thickness")]
+    pub thickness: NonNegative,
+    /// The slab's single-scattering albedo.
+    #[serde(default = "zero_texture")]
+    pub albedo: TextureDesc,
+    /// Henyey–Greenstein asymmetry, in (−1, 1).
+    #[serde(default = "zero_finite")]
+    pub g: Spanned<Finite>,
+    /// Most bounces per walk.
+    #[serde(default = "layer_depth")]
+    pub max_depth: Bounded<1, 1000>,
+    /// Walks per evaluation.
+    #[serde(default = "layer_samples")]
+    pub samples: Bounded<1, 256>,
+}
+
+fn layer_thickness() -> NonNegative {
+    NonNegative(0.01)
+}
+fn zero_texture() -> TextureDesc {
+    TextureDesc::Constant(Reflectance::from_grey(0.0))
+}
+fn zero_finite() -> Spanned<Finite> {
+    Spanned::new(0..0, Finite(0.0))
+}
+fn layer_depth() -> Bounded<1, 1000> {
+    Bounded(10)
+}
+fn layer_samples() -> Bounded<1, 256> {
+    Bounded(1)
 }
 
 /// Thin dielectric: `ior` (1.5) and, for interference, `thickness` in nanometres (or a bitmap

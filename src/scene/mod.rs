@@ -11,6 +11,7 @@ pub mod implicit_desc;
 mod info;
 mod interaction;
 pub mod ior_desc;
+mod limits;
 mod load;
 mod load_implicit;
 mod load_material;
@@ -24,7 +25,10 @@ pub mod values;
 pub use error::{SceneError, SpanError};
 pub use info::describe;
 pub use interaction::Interaction;
-pub use load::{load_file, load_str, MAX_PIXELS};
+pub use limits::{
+    available_memory, bytes, format_limit, grouped, parse_count, parse_memory, Limit, Limits, LoadOptions,
+};
+pub use load::{check_film_pixels, load_file, load_file_with, load_str, load_str_with, MAX_PIXELS};
 pub use parse::parse_scene;
 
 use crate::accel::Accel;

@@ -159,6 +159,8 @@ fn parse_materials(v: Val<'_>) -> Result<Vec<NamedMaterial>, SpanError> {
             MaterialKind::Plastic => MaterialDesc::Plastic(de(rest)?),
             MaterialKind::Blend => MaterialDesc::Blend(de(rest)?),
             MaterialKind::ThinDielectric => MaterialDesc::ThinDielectric(de(rest)?),
+            MaterialKind::CoatedDiffuse => MaterialDesc::CoatedDiffuse(de(rest)?),
+            MaterialKind::CoatedConductor => MaterialDesc::CoatedConductor(de(rest)?),
         };
         out.push((name, Located { span, value: m }));
     }
@@ -185,6 +187,8 @@ fn parse_shape(v: Val<'_>) -> Result<ShapeDesc, SpanError> {
         ShapeKind::Rectangle => GeometryDesc::Rectangle(de(rest)?),
         ShapeKind::Cube => GeometryDesc::Cube(de(rest)?),
         ShapeKind::Triangle => GeometryDesc::Triangle(de(rest)?),
+        ShapeKind::Disk => GeometryDesc::Disk(de(rest)?),
+        ShapeKind::Cylinder => GeometryDesc::Cylinder(de(rest)?),
         ShapeKind::Mesh => GeometryDesc::Mesh(de(rest)?),
         ShapeKind::Implicit => {
             let sdf = match rest.get_mut() {

@@ -5,9 +5,10 @@ use crate::integrator::KernelFilter;
 use serde::de::{self, Deserializer};
 use serde::Deserialize;
 
-/// Most photon paths a scene may ask for (per pass for SPPM): about 40 bytes are stored per
-/// bounce, so 10⁷ paths stay within a few GB.
-pub const MAX_PHOTONS: u32 = 10_000_000;
+/// Most photon paths a scene file can write (per pass for SPPM), a format limit. Loading
+/// checks the count against the user-raisable [`Limit::Photons`](super::Limit::Photons)
+/// (10⁷ by default: about 40 bytes are stored per bounce, so 10⁷ paths stay within a few GB).
+pub const MAX_PHOTONS: u32 = 2_000_000_000;
 
 /// Photon mapping (Jensen 1996).
 ///

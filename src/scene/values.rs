@@ -42,6 +42,10 @@ validated_f32!(
     /// A finite number ≥ 0.
     NonNegative, |v| v.is_finite() && v >= 0.0, "a number ≥ 0");
 validated_f32!(
+    /// An angle swept around an axis, in degrees: 0 < φ ≤ 360 (a disk's or cylinder's
+    /// `phi_max`, pbrt's `phimax`).
+    SweepAngle, |v| v.is_finite() && v > 0.0 && v <= 360.0, "an angle in degrees greater than 0 and at most 360");
+validated_f32!(
     /// A field of view in degrees, strictly between 0 and 180.
     Fov, |v| v.is_finite() && v > 0.0 && v < 180.0, "a field of view in degrees between 0 and 180 (exclusive)");
 

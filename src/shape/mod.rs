@@ -7,9 +7,11 @@
 //!
 //! Scene-level shapes map to these primitives at load time: `rectangle` is a [`Rectangle`]
 //! (a parallelogram once transformed), `cube` becomes six rectangles, `sphere` a [`Sphere`],
-//! `plane` a [`Plane`], `triangle` a [`Triangle`], `mesh` a [`MeshInstance`] and `implicit`
-//! an [`Implicit`].
+//! `plane` a [`Plane`], `triangle` a [`Triangle`], `disk` a [`Disk`], `cylinder` a
+//! [`Cylinder`], `mesh` a [`MeshInstance`] and `implicit` an [`Implicit`].
 
+mod cylinder;
+mod disk;
 pub mod implicit;
 mod mesh;
 mod plane;
@@ -17,6 +19,8 @@ mod rectangle;
 mod sphere;
 mod triangle;
 
+pub use cylinder::Cylinder;
+pub use disk::Disk;
 pub use implicit::Implicit;
 pub use mesh::{MeshData, MeshInstance};
 pub use plane::Plane;
@@ -57,8 +61,8 @@ pub struct Geometry {
     pub p: Vec3A,
     /// Bound on the absolute rounding error of `p`, per axis.
     pub p_err: Vec3A,
-    /// Unit geometric normal, pointing to the shape's outside (sphere), its +z side
-    /// (rectangle), its given normal (plane) or its counter-clockwise side (triangle).
+    /// Unit geometric normal, pointing to the shape's outside (sphere, cylinder), its +z side
+    /// (rectangle, disk), its given normal (plane) or its counter-clockwise side (triangle).
     pub n: Vec3A,
     /// Unit shading normal (interpolated vertex normals of smooth meshes; `n` otherwise), on
     /// the same side as `n`.
@@ -89,6 +93,11 @@ pub enum Shape {
     Rectangle(Rectangle),
     /// A triangle.
     Triangle(Triangle),
+    /// A disk, annulus or sector: Mitsuba's `disk` (unit disk in z = 0) with pbrt's inner
+    /// radius and φ_max, under an affine map.
+    Disk(Disk),
+    /// An open circular cylinder (no caps), Mitsuba's p₀ → p₁ with pbrt's φ_max.
+    Cylinder(Cylinder),
     /// An instance of a triangle mesh (its own BVH, shared between instances).
     Mesh(MeshInstance),
     /// An implicit surface F(x, y, z) = 0 clipped to a box.
@@ -109,6 +118,8 @@ impl Shape {
             Shape::Sphere(s) => simple(s.intersect(ray, t_max)),
             Shape::Plane(s) => simple(s.intersect(ray, t_max)),
             Shape::Triangle(s) => simple(s.intersect(ray, t_max)),
+            Shape::Disk(s) => simple(s.intersect(ray, t_max)),
+            Shape::Cylinder(s) => simple(s.intersect(ray, t_max)),
             Shape::Mesh(_) | Shape::Implicit(_) => self.intersect_compound(ray, t_max),
         }
     }
@@ -147,6 +158,8 @@ impl Shape {
             Shape::Plane(s) => s.geometry(ray, hit.t),
             Shape::Rectangle(s) => s.geometry(hit.uv),
             Shape::Triangle(s) => s.geometry(hit.uv),
+            Shape::Disk(s) => s.geometry(hit.uv),
+            Shape::Cylinder(s) => s.geometry(ray, hit.t),
             Shape::Mesh(m) => m.geometry(hit),
             Shape::Implicit(s) => s.geometry(ray, hit),
         }
@@ -159,6 +172,8 @@ impl Shape {
             Shape::Plane(_) => None,
             Shape::Rectangle(s) => Some(s.bounds()),
             Shape::Triangle(s) => Some(s.bounds()),
+            Shape::Disk(s) => Some(s.bounds()),
+            Shape::Cylinder(s) => Some(s.bounds()),
             Shape::Mesh(m) => Some(m.bounds),
             Shape::Implicit(s) => Some(s.bounds()),
         }
@@ -171,6 +186,8 @@ impl Shape {
             Shape::Plane(_) => f32::INFINITY,
             Shape::Rectangle(s) => s.area(),
             Shape::Triangle(s) => s.area(),
+            Shape::Disk(s) => s.area(),
+            Shape::Cylinder(s) => s.area(),
             Shape::Mesh(m) => m.area(),
             // Not known in closed form; implicit surfaces do not emit (refused when loading).
             Shape::Implicit(_) => f32::INFINITY,
@@ -184,6 +201,8 @@ impl Shape {
             Shape::Plane(_) => None,
             Shape::Rectangle(s) => Some(s.sample_area(u)),
             Shape::Triangle(s) => Some(s.sample_area(u)),
+            Shape::Disk(s) => Some(s.sample_area(u)),
+            Shape::Cylinder(s) => Some(s.sample_area(u)),
             Shape::Mesh(m) => m.sample_area(u),
             Shape::Implicit(_) => None,
         }
@@ -196,6 +215,8 @@ impl Shape {
             Shape::Plane(_) => "plane",
             Shape::Rectangle(_) => "rectangle",
             Shape::Triangle(_) => "triangle",
+            Shape::Disk(_) => "disk",
+            Shape::Cylinder(_) => "cylinder",
             Shape::Mesh(_) => "mesh",
             Shape::Implicit(_) => "implicit",
         }

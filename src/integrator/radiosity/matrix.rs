@@ -7,7 +7,8 @@ use super::formfactor::{element_pair, element_visibility};
 use super::problem::{Problem, Sides, SolveStats};
 use rayon::prelude::*;
 
-/// Most patches the matrix method takes (its form factors then need up to a few GiB).
+/// Most patches the matrix method takes by default (its form factors then need up to a few GiB);
+/// `--limit matrix_patches=N` ([`crate::scene::Limit::MatrixPatches`]) raises it.
 pub const MAX_MATRIX_PATCHES: usize = 20_000;
 
 /// One non-zero form factor of a row: source patch, F·V, receiver side, source side.

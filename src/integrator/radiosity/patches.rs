@@ -1,7 +1,8 @@
 //! Cutting the scene's surfaces into patches (the finite elements of radiosity).
 //!
 //! Every primitive is covered by a regular lattice whose edges are at most `patch_size`:
-//! rectangles (and so cubes) and spheres by a grid over their (u, v) parameterisation,
+//! rectangles (and so cubes), spheres, disks and cylinders by a grid over their (u, v)
+//! parameterisation,
 //! triangles and each triangle of a mesh by the n²-triangle subdivision of its barycentric
 //! lattice, infinite planes by a grid over the region around the scene and the camera,
 //! implicit surfaces by marching tetrahedra over a grid of cells of edge `patch_size`
@@ -330,8 +331,9 @@ fn cells(len: f32, size: f32, min: u32) -> u32 {
 
 impl Patches {
     /// Cuts every primitive of `scene` into patches of edge at most `patch_size`; an error
-    /// when there would be more than `max_patches` (checked before allocating).
-    pub fn build(scene: &Scene, patch_size: f32, max_patches: u64) -> Result<Self, String> {
+    /// when there would be more than `max_patches` (checked before allocating), which says
+    /// `raise` (how to raise the limit, such as "raise `max_patches` in `[integrator]`").
+    pub fn build(scene: &Scene, patch_size: f32, max_patches: u64, raise: &str) -> Result<Self, String> {
         let bounds = scene.bounds();
         // Infinite planes are cut over the region around the other shapes and the camera,
         // grown by half its diagonal on every side; beyond it, a hit reads the nearest edge
@@ -352,6 +354,17 @@ impl Patches {
                 Shape::Sphere(s) => Plan::Grid {
                     nu: cells(2.0 * PI * s.radius, patch_size, 8),
                     nv: cells(PI * s.radius, patch_size, 4),
+                    param: GridParam::Uv,
+                },
+                // Rings × sectors, and sectors × rows: the grid over (φ/φ_max, v).
+                Shape::Disk(d) => Plan::Grid {
+                    nu: cells(d.phi_max * d.outer_radius(), patch_size, 8),
+                    nv: cells((1.0 - d.inner) * d.outer_radius(), patch_size, 1),
+                    param: GridParam::Uv,
+                },
+                Shape::Cylinder(c) => Plan::Grid {
+                    nu: cells(c.phi_max * c.radius, patch_size, 8),
+                    nv: cells(c.height, patch_size, 1),
                     param: GridParam::Uv,
                 },
                 Shape::Triangle(t) => Plan::Tris {
@@ -413,7 +426,7 @@ impl Patches {
                     let res = polygonize::resolution(extent, patch_size / scale, 192);
                     let cells = res.iter().map(|&r| r as u64).product::<u64>();
                     if cells * 12 > max_patches.saturating_mul(64) {
-                        return Err(format!("polygonising an implicit surface over {res:?} cells could exceed the limit of {max_patches} patches; raise `max_patches` in [integrator] or make `patch_size` larger (it is {patch_size})"));
+                        return Err(format!("polygonising an implicit surface over {res:?} cells could exceed the limit of {max_patches} patches; {raise} or make `patch_size` larger (it is {patch_size})"));
                     }
                     let mut tris = polygonize::polygonize(&imp.surface, res);
                     if let Some(t) = &imp.to_world {
@@ -454,7 +467,7 @@ impl Patches {
         }
         if ne > max_patches || nv > u32::MAX as u64 / 2 {
             return Err(format!(
-                "the scene would be cut into {ne} patches, more than the limit of {max_patches}; raise `max_patches` in [integrator] or make `patch_size` larger (it is {patch_size})"
+                "the scene would be cut into {ne} patches, more than the limit of {max_patches}; {raise} or make `patch_size` larger (it is {patch_size})"
             ));
         }
         let mut out = Patches {
@@ -485,6 +498,8 @@ impl Patches {
                     match (shape, param) {
                         (Shape::Rectangle(r), _) => (r.center + (2.0 * u - 1.0) * r.ex + (2.0 * v - 1.0) * r.ey, r.n),
                         (Shape::Sphere(s), _) => sphere_point(s, u, v),
+                        (Shape::Disk(d), _) => d.point(u, v),
+                        (Shape::Cylinder(c), _) => c.point(u, v),
                         (Shape::Plane(pl), GridParam::Plane { origin, ax, ay }) => {
                             let (ex, ey) = (ax / ax.length_squared(), ay / ay.length_squared());
                             (origin + u * ex + v * ey, pl.normal)

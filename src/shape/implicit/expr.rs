@@ -84,24 +84,35 @@ pub enum Expr {
     Powi(Box<Expr>, i32),
 }
 
-/// Most nested sub-expressions accepted (a parenthesis counts twice), which keeps the recursive
-/// parser shallow.
-const MAX_DEPTH: usize = 128;
+/// Most nested sub-expressions [`parse`] accepts (a parenthesis counts twice), which keeps the
+/// recursive parser shallow; scenes check their own, user-raisable limit
+/// ([`crate::scene::Limit::ExpressionDepth`]).
+pub const MAX_DEPTH: usize = 128;
+
+/// The deepest nesting any expression may have (the parser recurses once per level).
+pub const HARD_MAX_DEPTH: usize = 1024;
 
 struct Parser<'a> {
     chars: Vec<char>,
     pos: usize,
     params: &'a HashMap<String, f64>,
     depth: usize,
+    max_depth: usize,
 }
 
-/// Parses `src` with the named parameters `params`.
+/// Parses `src` with the named parameters `params`, nested at most [`MAX_DEPTH`] levels.
 pub fn parse(src: &str, params: &HashMap<String, f64>) -> Result<Expr, ExprError> {
+    parse_with_depth(src, params, MAX_DEPTH)
+}
+
+/// [`parse`], nested at most `max_depth` levels (and never more than [`HARD_MAX_DEPTH`]).
+pub fn parse_with_depth(src: &str, params: &HashMap<String, f64>, max_depth: usize) -> Result<Expr, ExprError> {
     let mut p = Parser {
         chars: src.chars().collect(),
         pos: 0,
         params,
         depth: 0,
+        max_depth: max_depth.min(HARD_MAX_DEPTH),
     };
     p.skip_ws();
     if p.pos == p.chars.len() {
@@ -148,8 +159,9 @@ impl Parser<'_> {
 
     fn nest(&mut self) -> Result<(), ExprError> {
         self.depth += 1;
-        if self.depth > MAX_DEPTH {
-            return Err(self.error(&format!("the expression is nested more than {MAX_DEPTH} levels deep")));
+        if self.depth > self.max_depth {
+            let found = "the expression is nested deeper";
+            return Err(self.error(&crate::scene::Limit::ExpressionDepth.exceeded(found, self.max_depth as u64)));
         }
         Ok(())
     }

@@ -11,7 +11,8 @@ use crate::math::{Aabb, Vec3A};
 pub const MAX_STACK: usize = 32;
 /// Stack of the fast path (programs that need more use the generic evaluator).
 const FAST_STACK: usize = 16;
-/// Longest program accepted.
+/// Longest program [`Program::compile`] accepts; scenes check their own, user-raisable limit
+/// ([`crate::scene::Limit::ExpressionOps`]).
 pub const MAX_OPS: usize = 4096;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,18 +53,25 @@ pub struct Program {
 impl Program {
     /// Compiles a tree; `Err` names the limit it exceeds.
     pub fn compile(e: &Expr) -> Result<Program, String> {
+        Self::compile_with(e, MAX_OPS)
+    }
+
+    /// [`Program::compile`] with at most `max_ops` operations instead of [`MAX_OPS`]. The
+    /// evaluation stack's depth, [`MAX_STACK`], is fixed (a format limit).
+    pub fn compile_with(e: &Expr, max_ops: usize) -> Result<Program, String> {
         let mut ops = Vec::new();
         let depth = emit(e, &mut ops);
         if depth > MAX_STACK {
             return Err(format!(
-                "the expression needs an evaluation stack of {depth} values; at most {MAX_STACK} are supported (split long sums with parentheses)"
+                "the expression needs an evaluation stack of {depth} values; at most {MAX_STACK} are supported, a format limit that no option raises (split long sums with parentheses)"
             ));
         }
-        if ops.len() > MAX_OPS {
-            return Err(format!(
-                "the expression has {} operations; at most {MAX_OPS} are supported",
-                ops.len()
-            ));
+        if ops.len() > max_ops {
+            let found = format!(
+                "the expression has {} operations",
+                crate::scene::grouped(ops.len() as u64)
+            );
+            return Err(crate::scene::Limit::ExpressionOps.exceeded(found, max_ops as u64));
         }
         let fast = fast_ops(&ops);
         Ok(Program { ops, fast, depth })

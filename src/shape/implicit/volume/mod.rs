@@ -12,8 +12,25 @@ use std::path::Path;
 
 use crate::math::Vec3A;
 
-/// Largest number of samples a file reader accepts (2^28, i.e. 1 GiB of `f32`), checked before allocating.
+/// Largest number of samples the file readers accept by default (2^28, i.e. 1 GiB of `f32`), checked before
+/// allocating; scenes check their own, user-raisable limit over all their volumes
+/// ([`crate::scene::Limit::Voxels`]) through the `_checked` readers.
 pub const MAX_SAMPLES: usize = 1 << 28;
+
+/// A caller's check of a volume's sample count (from the header or the given dims), run before the samples are
+/// allocated: an `Err` (its message naming the limit and how to raise it) refuses the file.
+pub type SampleCheck<'a> = &'a dyn Fn(u64) -> Result<(), String>;
+
+/// The readers' default check: at most [`MAX_SAMPLES`].
+fn default_check(n: u64) -> Result<(), String> {
+    if n > MAX_SAMPLES as u64 {
+        return Err(crate::scene::Limit::Voxels.exceeded(
+            format_args!("the volume has {} samples", crate::scene::grouped(n)),
+            MAX_SAMPLES as u64,
+        ));
+    }
+    Ok(())
+}
 
 /// Sample type of a raw file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -141,8 +158,8 @@ fn dims_str(dims: [usize; 3]) -> String {
     format!("{} × {} × {}", dims[0], dims[1], dims[2])
 }
 
-/// Checks that every dim is at least 2 and that the sample count fits `limit`; returns the count.
-fn check_dims(name: &str, dims: [usize; 3], limit: usize) -> Result<usize, VolumeError> {
+/// Checks that every dim is at least 2 and that the sample count passes `check`; returns the count.
+fn check_dims(name: &str, dims: [usize; 3], check: SampleCheck) -> Result<usize, VolumeError> {
     if dims.iter().any(|&d| d < 2) {
         return Err(err(
             name,
@@ -150,11 +167,9 @@ fn check_dims(name: &str, dims: [usize; 3], limit: usize) -> Result<usize, Volum
         ));
     }
     match dims[0].checked_mul(dims[1]).and_then(|n| n.checked_mul(dims[2])) {
-        Some(n) if n <= limit => Ok(n),
-        Some(_) => Err(err(
-            name,
-            format_args!("{} samples is too many (the limit is {limit} samples)", dims_str(dims)),
-        )),
+        Some(n) => check(n as u64)
+            .map(|()| n)
+            .map_err(|m| err(name, format_args!("{} samples is too many: {m}", dims_str(dims)))),
         None => Err(err(
             name,
             format_args!("{} samples is too many (the count overflows)", dims_str(dims)),
@@ -241,7 +256,7 @@ impl Volume {
 
     /// `new` with the name used in error messages.
     fn from_parts(name: &str, dims: [usize; 3], data: Vec<f32>, min: Vec3A, max: Vec3A) -> Result<Self, VolumeError> {
-        let n = check_dims(name, dims, usize::MAX)?;
+        let n = check_dims(name, dims, &|_| Ok(()))?;
         if data.len() != n {
             return Err(err(
                 name,
@@ -285,8 +300,21 @@ impl Volume {
         min: Vec3A,
         max: Vec3A,
     ) -> Result<Self, VolumeError> {
+        Self::read_raw_checked(path, dims, dtype, big_endian, (min, max), &default_check)
+    }
+
+    /// [`Volume::read_raw`] with the caller's sample-count `check` instead of [`MAX_SAMPLES`]; `bounds` is
+    /// (min, max).
+    pub fn read_raw_checked(
+        path: &Path,
+        dims: [usize; 3],
+        dtype: VoxelType,
+        big_endian: bool,
+        (min, max): (Vec3A, Vec3A),
+        check: SampleCheck,
+    ) -> Result<Self, VolumeError> {
         let name = path.display().to_string();
-        let n = check_dims(&name, dims, MAX_SAMPLES)?;
+        let n = check_dims(&name, dims, check)?;
         check_bounds(&name, min, max)?;
         let expected = n * dtype.size();
         let file = crate::files::open_regular(path).map_err(|e| err(&name, format_args!("cannot open: {e}")))?;

@@ -13,6 +13,16 @@ impl Volume {
         Self::read_nrrd_geometry(path, fallback).map(|(vol, _)| vol)
     }
 
+    /// [`Volume::read_nrrd`] with the caller's sample-count `check` (run on the header's `sizes`, before anything
+    /// is allocated) instead of [`MAX_SAMPLES`].
+    pub fn read_nrrd_checked(
+        path: &Path,
+        fallback: Option<(Vec3A, Vec3A)>,
+        check: SampleCheck,
+    ) -> Result<Self, VolumeError> {
+        Self::read_nrrd_with(path, fallback, check).map(|(vol, _)| vol)
+    }
+
     /// Reads a NRRD file and also returns whether the header gave its geometry (`true`) or `fallback` / unit spacing
     /// was used (`false`).
     ///
@@ -25,6 +35,14 @@ impl Volume {
     /// header ends at the first empty line. Detached headers (`data file`) are rejected. Errors name the file and
     /// the header line.
     pub fn read_nrrd_geometry(path: &Path, fallback: Option<(Vec3A, Vec3A)>) -> Result<(Self, bool), VolumeError> {
+        Self::read_nrrd_with(path, fallback, &default_check)
+    }
+
+    fn read_nrrd_with(
+        path: &Path,
+        fallback: Option<(Vec3A, Vec3A)>,
+        check: SampleCheck,
+    ) -> Result<(Self, bool), VolumeError> {
         let name = path.display().to_string();
         let file = crate::files::open_regular(path).map_err(|e| err(&name, format_args!("cannot open: {e}")))?;
         let file_len = file
@@ -32,7 +50,7 @@ impl Volume {
             .map_err(|e| err(&name, format_args!("cannot read: {e}")))?
             .len();
         let mut reader = BufReader::new(file);
-        let header = NrrdHeader::parse(&name, &mut reader)?;
+        let header = NrrdHeader::parse(&name, &mut reader, check)?;
         let n = header.dims.iter().product::<usize>();
         let expected = n * header.dtype.size();
         let after_header = file_len.saturating_sub(header.bytes);
@@ -151,7 +169,7 @@ fn split_vectors(s: &str) -> Vec<&str> {
 }
 
 impl NrrdHeader {
-    fn parse(name: &str, reader: &mut impl BufRead) -> Result<Self, VolumeError> {
+    fn parse(name: &str, reader: &mut impl BufRead, check: SampleCheck) -> Result<Self, VolumeError> {
         const MAX_LINE: u64 = 1 << 16;
         const MAX_LINES: usize = 10_000;
         let mut line_no = 0usize;
@@ -270,7 +288,7 @@ impl NrrdHeader {
                             .parse()
                             .map_err(|_| at(&format_args!("sizes: {p:?} is not a whole number")))?;
                     }
-                    check_dims(name, d, MAX_SAMPLES)
+                    check_dims(name, d, check)
                         .map_err(|e| VolumeError(e.0.replacen(name, &format!("{name}: line {line_no}: sizes"), 1)))?;
                     sizes = Some((d, line_no));
                 }

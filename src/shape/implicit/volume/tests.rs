@@ -300,7 +300,7 @@ fn raw_errors() {
     // too many samples: rejected before any allocation or read
     assert_err(
         Volume::read_raw(&f.0, [1 << 10, 1 << 10, 1 << 9], VoxelType::F32, false, min, max),
-        &[&name, "too many", "268435456"],
+        &[&name, "too many", "268,435,456", "--limit voxels=N"],
     );
     assert_err(
         Volume::read_raw(&f.0, [usize::MAX / 2, 3, 3], VoxelType::F32, false, min, max),
