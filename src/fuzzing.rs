@@ -117,3 +117,20 @@ pub fn image(bytes: &[u8]) -> bool {
 pub fn film_state(bytes: &[u8]) -> bool {
     file("fuzz-state.exr", bytes).is_some_and(|p| crate::film::state::read(&p).is_ok())
 }
+
+/// A Mitsuba XML scene, imported and loaded (its meshes and includes resolve in the scratch
+/// folder).
+pub fn scene_mitsuba(bytes: &[u8]) -> bool {
+    imported(bytes, "fuzz.xml")
+}
+
+/// A pbrt scene, imported and loaded.
+pub fn scene_pbrt(bytes: &[u8]) -> bool {
+    imported(bytes, "fuzz.pbrt")
+}
+
+fn imported(bytes: &[u8], name: &str) -> bool {
+    let Some(p) = file(name, bytes) else { return false };
+    let opts = crate::scene::LoadOptions::default();
+    crate::scene::import::load_any(&p, &opts, &Default::default()).is_ok()
+}

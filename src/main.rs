@@ -70,6 +70,20 @@ enum Command {
         #[command(flatten)]
         limits: LimitArgs,
     },
+    /// Convert a Mitsuba 3 XML (.xml) or pbrt-v4 (.pbrt) scene to lancer's TOML. Meshes that
+    /// were inline in the original are written as PLY files beside the output; file names are
+    /// made relative to the output's folder. What could not be converted exactly is listed.
+    #[command(after_help = "More: docs/importing.md.")]
+    Convert {
+        /// The scene to convert (.xml or .pbrt).
+        scene: PathBuf,
+        /// The lancer scene to write (.toml).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Refuse what lancer can only approximate or would ignore, instead of listing it.
+        #[arg(long)]
+        strict: bool,
+    },
     /// Sum the partial films of `lancer render --part I/N` (any order) into the image: the
     /// result is bit-identical to one render with the same scene, seed and spp. Missing,
     /// duplicate, overlapping or mismatched parts are refused, naming them.
@@ -208,6 +222,10 @@ struct LimitArgs {
     /// (default: the memory available when lancer starts, MemAvailable of /proc/meminfo).
     #[arg(long, value_name = "SIZE", value_parser = parse_max_memory)]
     max_memory: Option<MaxMemory>,
+    /// Mitsuba (.xml) and pbrt (.pbrt) scenes: refuse what lancer can only approximate or
+    /// would ignore, instead of warning (docs/importing.md).
+    #[arg(long)]
+    strict: bool,
 }
 
 /// `--max-memory`: a size, or no check.
@@ -359,6 +377,7 @@ fn main() {
         None => run_render(cli.render),
         Some(Command::Render(args)) => run_render(args),
         Some(Command::Info { scene, limits }) => run_info(scene.as_deref(), &limits),
+        Some(Command::Convert { scene, output, strict }) => run_convert(&scene, &output, strict),
         Some(Command::BenchTrace(args)) => run_bench(args),
         Some(Command::BenchImplicit { size, threads, repeats }) => run_bench_implicit(size, threads, repeats),
         Some(Command::Phantom { output, size, dtype }) => run_phantom(&output, size, dtype),
@@ -389,9 +408,14 @@ fn main() {
 
 /// Loads a scene (TOML, Mitsuba XML or pbrt by extension; the built-in box without a path)
 /// and, for an imported one, what its import approximated or ignored, one line each.
-fn load_noted(path: Option<&Path>, opts: &LoadOptions, _strict: bool) -> Result<(Scene, Vec<String>)> {
+fn load_noted(path: Option<&Path>, opts: &LoadOptions, strict: bool) -> Result<(Scene, Vec<String>)> {
     Ok(match path {
-        Some(p) => (scene::load_file_with(p, opts)?, Vec::new()),
+        Some(p) => {
+            let import = scene::import::ImportOptions { strict, base: None };
+            let (scene, imported) = scene::import::load_any(p, opts, &import)?;
+            let notes = imported.map_or(Vec::new(), |i| i.notes.iter().map(|n| i.note_line(n)).collect());
+            (scene, notes)
+        }
         None => (builtin::cornell()?, Vec::new()),
     })
 }
@@ -406,7 +430,7 @@ fn load(path: Option<&Path>, opts: &LoadOptions, strict: bool) -> Result<Scene> 
 }
 
 fn run_info(path: Option<&Path>, limits: &LimitArgs) -> Result<i32> {
-    let (scene, notes) = load_noted(path, &limits.options(), false)?;
+    let (scene, notes) = load_noted(path, &limits.options(), limits.strict)?;
     let name = path.map_or(builtin::CORNELL_NAME.to_string(), |p| p.display().to_string());
     println!("scene: {name}");
     print!("{}", scene::describe(&scene));
@@ -492,7 +516,7 @@ fn run_render(args: RenderArgs) -> Result<i32> {
         false => None,
     };
     let load_opts = args.limits.options();
-    let mut scene = load(args.scene.as_deref(), &load_opts, false)?;
+    let mut scene = load(args.scene.as_deref(), &load_opts, args.limits.strict)?;
     confine_cache(&mut scene, &args.output);
     if args.width.is_some() || args.height.is_some() {
         let (w, h) = (
@@ -1124,7 +1148,7 @@ fn run_radiosity(
         bail!("--exposure must be a positive number, found {exposure}");
     }
     let load_opts = limits.options();
-    let mut scene = load(Some(path), &load_opts, false)?;
+    let mut scene = load(Some(path), &load_opts, limits.strict)?;
     confine_cache(&mut scene, output);
     let IntegratorConfig::Radiosity(cfg) = &scene.integrator else {
         bail!(
@@ -1186,6 +1210,51 @@ fn run_radiosity(
         output.display(),
         mesh.triangles.len(),
         mesh.positions.len()
+    );
+    Ok(0)
+}
+
+/// `lancer convert`: writes the imported scene's TOML and its inline meshes (as PLY).
+fn run_convert(path: &Path, output: &Path, strict: bool) -> Result<i32> {
+    if output.extension().and_then(|e| e.to_str()) != Some("toml") {
+        bail!(
+            "the output of convert is a lancer scene: name it NAME.toml (got {})",
+            output.display()
+        );
+    }
+    let dir = match output.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let import = scene::import::ImportOptions {
+        strict,
+        base: Some(dir.clone()),
+    };
+    let mut imp = scene::import::import_file(path, &import)?;
+    // Inline meshes get files of their own beside the output, named after it.
+    let stem = output
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("scene")
+        .to_string();
+    let mut toml = std::mem::take(&mut imp.toml);
+    for (name, mesh) in &imp.meshes {
+        let file = format!("{stem}_{name}");
+        check_writable(&dir.join(&file))?;
+        lancer::mesh::write_ply(mesh, &dir.join(&file)).with_context(|| format!("cannot write {file}"))?;
+        toml = toml.replace(&format!("file = \"{name}\""), &format!("file = \"{file}\""));
+    }
+    check_writable(output)?;
+    std::fs::write(output, &toml).with_context(|| format!("cannot write {}", output.display()))?;
+    for n in &imp.notes {
+        eprintln!("note: {}", imp.note_line(n));
+    }
+    eprintln!(
+        "wrote {} ({} materials, {} meshes written beside it, {} notes)",
+        output.display(),
+        toml.matches("[materials.").count(),
+        imp.meshes.len(),
+        imp.notes.len()
     );
     Ok(0)
 }

@@ -7,6 +7,7 @@ fn every_help_names_an_existing_docs_page() {
         None,
         Some("render"),
         Some("info"),
+        Some("convert"),
         Some("radiosity"),
         Some("merge"),
         Some("bench-trace"),

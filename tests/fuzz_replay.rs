@@ -18,6 +18,8 @@ const TARGETS: &[(&str, Entry)] = &[
     ("expr", lancer::fuzzing::expr),
     ("image", lancer::fuzzing::image),
     ("film_state", lancer::fuzzing::film_state),
+    ("scene_mitsuba", lancer::fuzzing::scene_mitsuba),
+    ("scene_pbrt", lancer::fuzzing::scene_pbrt),
 ];
 
 /// Runs `entry` on every file of `dir` (if it exists); returns (files, accepted).

@@ -498,3 +498,37 @@ fn max_memory_refuses_a_render_before_it_starts() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("expected a memory size such as 8G"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn includes_of_imported_scenes_cannot_loop_or_read_devices() {
+    let dir = temp_dir("includes");
+    let sensor = r#"<sensor type="perspective"><film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>"#;
+    let e = refused_as(
+        &dir,
+        "scene.xml",
+        &format!("<scene version=\"3.0.0\">{sensor}<include filename=\"scene.xml\"/></scene>"),
+        &[],
+    );
+    assert!(
+        e.contains("scene.xml:1:") && e.contains("the include makes a cycle"),
+        "{e}"
+    );
+    let e = refused_as(
+        &dir,
+        "scene.pbrt",
+        "Camera \"perspective\"\nWorldBegin\nInclude \"/dev/zero\"\n",
+        &[],
+    );
+    assert!(
+        e.contains("scene.pbrt:3:9") && e.contains("cannot include /dev/zero"),
+        "{e}"
+    );
+    let e = refused_as(
+        &dir,
+        "fifo.pbrt",
+        "Camera \"perspective\"\nWorldBegin\nImport \"fifo.pbrt\"\n",
+        &[],
+    );
+    assert!(e.contains("cycle"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

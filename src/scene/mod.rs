@@ -8,6 +8,7 @@ mod error;
 pub mod film_desc;
 mod hash;
 pub mod implicit_desc;
+pub mod import;
 mod info;
 mod interaction;
 pub mod ior_desc;

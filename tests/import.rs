@@ -1,0 +1,378 @@
+//! Mitsuba XML and pbrt scenes: they render the same image as the lancer scene they mean
+//! (written by hand beside them), `lancer convert` then `render` gives the same bytes as
+//! rendering the original, broken files give located errors, includes cannot loop, and what
+//! cannot be mapped exactly is reported (and refused with --strict).
+
+use lancer::scene::import::{import_file, load_any, ImportOptions};
+use lancer::scene::{LoadOptions, Scene};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/import")
+        .join(name)
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("lancer-import-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn load(path: &Path) -> Scene {
+    load_any(path, &LoadOptions::default(), &ImportOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"))
+        .0
+}
+
+/// The pixels of a render of `scene` (fixed seed).
+fn render(scene: &Scene) -> Vec<f32> {
+    let opts = lancer::render::RenderOptions::new(scene.film.spp, 2, 7);
+    let out = lancer::render::render(scene, &opts, &std::sync::atomic::AtomicBool::new(false), &|_| {}).unwrap();
+    out.film.pixels().iter().flat_map(|p| p.to_array()).collect()
+}
+
+fn error_of(path: &Path) -> String {
+    match load_any(path, &LoadOptions::default(), &ImportOptions::default()) {
+        Ok(_) => panic!("{} loaded", path.display()),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn mitsuba_scene_renders_exactly_as_the_lancer_scene_it_means() {
+    let a = render(&load(&data("box.xml")));
+    let b = render(&load(&data("box.toml")));
+    assert_eq!(a, b, "box.xml and box.toml differ");
+    assert!(a.iter().any(|&v| v > 0.0));
+}
+
+#[test]
+fn pbrt_scene_renders_exactly_as_the_lancer_scene_it_means() {
+    let a = render(&load(&data("box.pbrt")));
+    let b = render(&load(&data("boxp.toml")));
+    assert_eq!(a, b, "box.pbrt and boxp.toml differ");
+}
+
+#[test]
+fn convert_then_render_equals_rendering_the_original() {
+    let dir = temp_dir("convert");
+    for (src, out) in [("box.xml", "m.toml"), ("box.pbrt", "p.toml")] {
+        let o = Command::new(env!("CARGO_BIN_EXE_lancer"))
+            .arg("convert")
+            .arg(data(src))
+            .arg("-o")
+            .arg(dir.join(out))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let converted = load(&dir.join(out));
+        assert_eq!(render(&converted), render(&load(&data(src))), "{src}");
+    }
+    // pbrt's inline trianglemesh was written beside the output as PLY.
+    assert!(dir.join("p_mesh_1.ply").is_file());
+    let text = std::fs::read_to_string(dir.join("p.toml")).unwrap();
+    assert!(text.contains("file = \"p_mesh_1.ply\""), "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn converted_file_names_follow_the_output_folder() {
+    let dir = temp_dir("paths");
+    std::fs::create_dir_all(dir.join("scene/meshes")).unwrap();
+    std::fs::copy(data("floor.ply"), dir.join("scene/meshes/floor.ply")).unwrap();
+    std::fs::write(
+        dir.join("scene/s.xml"),
+        r#"<scene version="3.0.0"><sensor type="perspective"><float name="fov" value="40"/>
+           <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
+           <shape type="ply"><string name="filename" value="meshes/floor.ply"/></shape></scene>"#,
+    )
+    .unwrap();
+    std::fs::create_dir_all(dir.join("out")).unwrap();
+    let opts = ImportOptions {
+        strict: false,
+        base: Some(dir.join("out")),
+    };
+    let imp = import_file(&dir.join("scene/s.xml"), &opts).unwrap();
+    assert!(
+        imp.toml.contains("file = \"../scene/meshes/floor.ply\""),
+        "{}",
+        imp.toml
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Writes `text` as `name` in a fresh folder and returns the load error.
+fn broken(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    error_of(&p)
+}
+
+#[test]
+fn broken_files_give_located_errors() {
+    let dir = temp_dir("broken");
+    let sensor = r#"<sensor type="perspective"><film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>"#;
+    let cases: Vec<(&str, String, &str, &str)> = vec![
+        ("a.xml", "<scene version=\"3.0.0\">\n<shape type=\"sphere\">\n".into(), "a.xml:", "invalid XML"),
+        ("b.xml", "<scene>\n</scene>".into(), "b.xml:1:1", "no `version`"),
+        ("c.xml", format!("<scene version=\"3.0.0\">{sensor}\n<shape type=\"sphere\"><float name=\"radius\" value=\"abc\"/></shape></scene>"), "c.xml:2:", "finite number"),
+        ("d.xml", format!("<scene version=\"3.0.0\">{sensor}\n<shape type=\"sphere\"><ref id=\"nope\"/></shape></scene>"), "d.xml:2:", "names no element"),
+        ("e.xml", format!("<scene version=\"3.0.0\">{sensor}\n<shape type=\"obj\"><string name=\"filename\" value=\"none.obj\"/></shape></scene>"), "e.xml:2:", "cannot load the mesh"),
+        ("f.xml", format!("<scene version=\"3.0.0\">{sensor}\n<shape type=\"sphere\"><float name=\"radius\" value=\"-1\"/></shape></scene>"), "f.xml:2:", "radius"),
+        ("g.xml", "<scene version=\"3.0.0\"><sensor type=\"perspective\"><float name=\"fov\" value=\"$fov\"/></sensor></scene>".into(), "g.xml:1:", "$fov"),
+        ("h.xml", "<!DOCTYPE x [<!ENTITY a \"b\">]><scene version=\"3.0.0\"/>".into(), "h.xml:1:", "DTD"),
+        ("i.xml", "<scene version=\"3.0.0\"/>".into(), "i.xml:1:1", "no <sensor>"),
+        ("a.pbrt", "Camera \"perspective\"\nWorldBegin\nShape \"sphere\" \"float radius\" [ 1\n".into(), "a.pbrt:3:", "not closed"),
+        ("b.pbrt", "Camera \"perspective\"\nWorldBegin\nFrobnicate 1 2\n".into(), "b.pbrt:3:1", "unknown directive"),
+        ("c.pbrt", "Camera \"perspective\"\nWorldBegin\nAttributeBegin\n".into(), "c.pbrt:3:1", "without a matching"),
+        ("d.pbrt", "Camera \"perspective\"\nWorldBegin\nNamedMaterial \"x\"\n".into(), "d.pbrt:3:", "no material named"),
+        ("e.pbrt", "Camera \"perspective\"\nWorldBegin\nShape \"trianglemesh\" \"point3 P\" [0 0 0 1 0 0 0 1 0] \"integer indices\" [0 1 7]\n".into(), "e.pbrt:3:1", "out of range"),
+        ("f.pbrt", "LookAt 0 0 1 0 0 1 0 1 0\nCamera \"perspective\"\n".into(), "f.pbrt:1:1", "distinct"),
+        ("g.pbrt", "Camera \"perspective\"\nWorldBegin\nShape \"sphere\" \"float radius\" -2\n".into(), "g.pbrt:3:1", "radius"),
+        ("h.pbrt", "Camera \"perspective\" \"float fov\" 200\n".into(), "h.pbrt:1:1", "fov"),
+        ("i.pbrt", "WorldBegin\n".into(), "i.pbrt:1:1", "no Camera"),
+        ("j.pbrt", "Camera \"perspective\"\nWorldBegin\nShape \"sphere\" \"float radius\" \"big\"\n".into(), "j.pbrt:3:", "needs numbers"),
+        ("x.pbrt", "<scene version=\"3.0.0\"/>".into(), "x.pbrt:1:1", "looks like Mitsuba XML"),
+    ];
+    for (name, text, at, what) in &cases {
+        let e = broken(&dir, name, text);
+        assert!(
+            e.contains(at) && e.contains(what),
+            "{name}: expected `{at}` and `{what}` in:\n{e}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn includes_work_and_cannot_loop() {
+    let dir = temp_dir("include");
+    let cam = "LookAt 0 0 3  0 0 0  0 1 0\nCamera \"perspective\"\nFilm \"rgb\" \"integer xresolution\" 8 \"integer yresolution\" 8\n";
+    std::fs::write(dir.join("geo.pbrt"), "Shape \"sphere\"\n").unwrap();
+    std::fs::write(dir.join("ok.pbrt"), format!("{cam}WorldBegin\nInclude \"geo.pbrt\"\n")).unwrap();
+    assert_eq!(load(&dir.join("ok.pbrt")).shapes.len(), 1);
+    std::fs::write(
+        dir.join("loop.pbrt"),
+        format!("{cam}WorldBegin\nInclude \"loop2.pbrt\"\n"),
+    )
+    .unwrap();
+    std::fs::write(dir.join("loop2.pbrt"), "Import \"loop.pbrt\"\n").unwrap();
+    let e = error_of(&dir.join("loop.pbrt"));
+    assert!(e.contains("loop2.pbrt:1:8") && e.contains("cycle"), "{e}");
+    // A chain of 40 distinct files is refused at the depth limit.
+    for i in 0..40 {
+        std::fs::write(dir.join(format!("d{i}.pbrt")), format!("Include \"d{}.pbrt\"\n", i + 1)).unwrap();
+    }
+    std::fs::write(dir.join("deep.pbrt"), format!("{cam}WorldBegin\nInclude \"d0.pbrt\"\n")).unwrap();
+    assert!(error_of(&dir.join("deep.pbrt")).contains("nest deeper than"));
+    // Mitsuba.
+    let sensor = r#"<sensor type="perspective"><film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>"#;
+    std::fs::write(
+        dir.join("geo.xml"),
+        "<scene version=\"3.0.0\"><shape type=\"sphere\"/></scene>",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("ok.xml"),
+        format!("<scene version=\"3.0.0\">{sensor}<include filename=\"geo.xml\"/></scene>"),
+    )
+    .unwrap();
+    assert_eq!(load(&dir.join("ok.xml")).shapes.len(), 1);
+    std::fs::write(
+        dir.join("loop.xml"),
+        format!("<scene version=\"3.0.0\">{sensor}<include filename=\"loop.xml\"/></scene>"),
+    )
+    .unwrap();
+    assert!(error_of(&dir.join("loop.xml")).contains("cycle"));
+    std::fs::write(
+        dir.join("dev.xml"),
+        format!("<scene version=\"3.0.0\">{sensor}<include filename=\"/dev/zero\"/></scene>"),
+    )
+    .unwrap();
+    assert!(error_of(&dir.join("dev.xml")).contains("cannot include"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn what_cannot_be_mapped_is_noted_and_refused_with_strict() {
+    let dir = temp_dir("notes");
+    let p = dir.join("s.xml");
+    std::fs::write(
+        &p,
+        r#"<scene version="3.0.0">
+<sensor type="perspective"><float name="fov" value="30"/>
+  <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
+<shape type="sphere">
+  <bsdf type="roughconductor"><string name="material" value="Au"/></bsdf>
+  <float name="frobnication" value="3"/>
+</shape>
+<medium type="homogeneous"/>
+</scene>"#,
+    )
+    .unwrap();
+    let imp = import_file(&p, &ImportOptions::default()).unwrap();
+    let notes: Vec<String> = imp.notes.iter().map(|n| imp.note_line(n)).collect();
+    let all = notes.join("\n");
+    assert!(all.contains("s.xml:5:3") && all.contains("Beckmann"), "{all}");
+    assert!(all.contains("s.xml:6:3") && all.contains("`frobnication`"), "{all}");
+    assert!(all.contains("s.xml:8:1") && all.contains("media"), "{all}");
+    // `lancer info` lists them; --strict refuses the first.
+    let info = Command::new(env!("CARGO_BIN_EXE_lancer"))
+        .arg("info")
+        .arg(&p)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&info.stdout);
+    assert!(
+        info.status.success() && out.contains("approximated or ignored by the import (3)"),
+        "{out}"
+    );
+    let strict = Command::new(env!("CARGO_BIN_EXE_lancer"))
+        .args(["info", "--strict"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&strict.stderr);
+    assert!(
+        !strict.status.success() && err.contains("s.xml:5:3") && err.contains("--strict"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn mitsuba_serialized_meshes_and_instances_load() {
+    let dir = temp_dir("serialized");
+    let quad = lancer::mesh::TriangleMesh {
+        positions: vec![[-1., -1., 0.], [1., -1., 0.], [1., 1., 0.], [-1., 1., 0.]],
+        normals: vec![[0., 0., 1.]; 4],
+        indices: vec![[0, 1, 2], [0, 2, 3]],
+        ..Default::default()
+    };
+    let tri = lancer::mesh::TriangleMesh {
+        positions: vec![[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]],
+        indices: vec![[0, 1, 2]],
+        ..Default::default()
+    };
+    std::fs::write(
+        dir.join("m.serialized"),
+        lancer::mesh::serialized::write(&[&quad, &tri]),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("s.xml"),
+        r#"<scene version="3.0.0">
+<sensor type="perspective"><film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
+<shape type="serialized"><string name="filename" value="m.serialized"/><integer name="shape_index" value="1"/></shape>
+<shape type="shapegroup" id="g"><shape type="serialized"><string name="filename" value="m.serialized"/></shape></shape>
+<shape type="instance"><ref id="g"/><transform name="to_world"><translate z="-2"/></transform></shape>
+<shape type="instance"><ref id="g"/><transform name="to_world"><translate z="-4"/></transform></shape>
+</scene>"#,
+    )
+    .unwrap();
+    let scene = load(&dir.join("s.xml"));
+    assert_eq!(scene.shapes.len(), 3);
+    let tris: Vec<usize> = scene.meshes.iter().map(|m| m.triangles).collect();
+    assert!(tris.contains(&1) && tris.contains(&2), "{tris:?}");
+    std::fs::write(
+        dir.join("bad.xml"),
+        std::fs::read_to_string(dir.join("s.xml"))
+            .unwrap()
+            .replace("value=\"1\"", "value=\"5\""),
+    )
+    .unwrap();
+    assert!(error_of(&dir.join("bad.xml")).contains("holds 2 meshes"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn pbrt_instances_lights_and_materials_map() {
+    let dir = temp_dir("pbrt-map");
+    std::fs::write(
+        dir.join("s.pbrt"),
+        r#"LookAt 0 0 5  0 0 0  0 1 0
+Camera "perspective" "float fov" 45 "float lensradius" 0.1 "float focaldistance" 5
+Film "rgb" "integer xresolution" 16 "integer yresolution" 8
+Sampler "halton" "integer pixelsamples" 4
+Integrator "bdpt" "integer maxdepth" 6
+WorldBegin
+LightSource "spot" "point3 from" [0 2 0] "point3 to" [0 0 0] "float coneangle" 40 "float conedelta" 10 "blackbody I" 3000
+LightSource "distant" "point3 from" [0 1 0] "point3 to" [0 0 0] "rgb L" [1 1 1] "float scale" 2
+LightSource "infinite" "rgb L" [0.1 0.1 0.1]
+Texture "checks" "spectrum" "checkerboard" "float uscale" 4 "float vscale" 4 "rgb tex1" [1 0 0] "rgb tex2" [0 0 1]
+MakeNamedMaterial "a" "string type" "diffuse" "texture reflectance" "checks"
+MakeNamedMaterial "b" "string type" "dielectric" "spectrum eta" "glass-BK7"
+MakeNamedMaterial "c" "string type" "mix" "string materials" ["a" "b"] "float amount" 0.25
+ObjectBegin "tri"
+NamedMaterial "c"
+Shape "trianglemesh" "point3 P" [0 0 0 1 0 0 0 1 0] "normal N" [0 0 1 0 0 1 0 0 1]
+ObjectEnd
+ObjectInstance "tri"
+Translate 2 0 0
+ObjectInstance "tri"
+Material "coateddiffuse" "rgb reflectance" [0.5 0.2 0.1] "float roughness" 0.01
+Shape "cylinder" "float radius" 0.5 "float zmin" 0 "float zmax" 1
+"#,
+    )
+    .unwrap();
+    let imp = import_file(&dir.join("s.pbrt"), &ImportOptions::default()).unwrap();
+    let t = &imp.toml;
+    for want in [
+        "type = \"thin_lens\"",
+        "aperture_radius = 0.1",
+        "type = \"bdpt\"",
+        "max_depth = 6",
+        "cutoff_angle = 40.0",
+        "falloff_start = 30.0",
+        "{ type = \"blackbody\", temperature = 3000.0 }",
+        "irradiance = [2.0, 2.0, 2.0]",
+        "direction = [0.0, -1.0, 0.0]",
+        "scale = 4.0",
+        "ior = \"BK7\"",
+        "weight = 0.25",
+        "alpha = 0.1",
+        "type = \"cylinder\"",
+    ] {
+        assert!(t.contains(want), "missing `{want}` in\n{t}");
+    }
+    // Both instances share one mesh.
+    let scene = load(&dir.join("s.pbrt"));
+    assert_eq!(scene.meshes.len(), 1);
+    assert_eq!(scene.meshes[0].instances, 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn random_corruptions_of_both_formats_never_panic() {
+    let dir = temp_dir("corrupt");
+    let mut rng = 0x9e3779b97f4a7c15u64;
+    let mut next = move || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        rng
+    };
+    for (name, src) in [("c.xml", data("box.xml")), ("c.pbrt", data("box.pbrt"))] {
+        let text = std::fs::read(&src).unwrap();
+        let p = dir.join(name);
+        for _ in 0..300 {
+            let mut t = text.clone();
+            for _ in 0..1 + next() % 4 {
+                let i = (next() % t.len() as u64) as usize;
+                match next() % 3 {
+                    0 => t[i] = (next() % 128) as u8,
+                    1 => {
+                        t.remove(i);
+                    }
+                    _ => t.truncate(i.max(1)),
+                }
+            }
+            std::fs::write(&p, &t).unwrap();
+            let _ = load_any(&p, &LoadOptions::default(), &ImportOptions::default());
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
