@@ -129,8 +129,14 @@ pub fn scene_pbrt(bytes: &[u8]) -> bool {
     imported(bytes, "fuzz.pbrt")
 }
 
+/// Imported scenes are loaded with at most 2^18 triangles: a few bytes of pbrt can ask for a
+/// level-10 Loop subdivision (millions of triangles, seconds of work, legitimately), which
+/// would only slow the fuzzer down; the limit's own check is what is exercised.
 fn imported(bytes: &[u8], name: &str) -> bool {
     let Some(p) = file(name, bytes) else { return false };
-    let opts = crate::scene::LoadOptions::default();
+    let mut opts = crate::scene::LoadOptions::default();
+    if opts.limits.set(crate::scene::Limit::Triangles, 1 << 18).is_err() {
+        return false;
+    }
     crate::scene::import::load_any(&p, &opts, &Default::default()).is_ok()
 }

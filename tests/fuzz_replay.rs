@@ -104,3 +104,26 @@ fn a_film_state_header_larger_than_its_file_can_hold_is_refused() {
         "{e}"
     );
 }
+
+/// Found by `cargo fuzz run scene_pbrt` (timeout): 1.9 KB of pbrt whose `loopsubdiv` asks for
+/// 9 levels, a million triangles from a tetrahedron. That is legitimate (about 2 s in a release
+/// build), so it is not refused by default; it counts against the triangle limit, which stops
+/// it at once when lowered, at the shape's line.
+#[test]
+fn a_deep_loop_subdivision_counts_against_the_triangle_limit() {
+    use lancer::scene::{import, Limit, LoadOptions};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let input = root.join("tests/fuzz_regressions/scene_pbrt/timeout-loopsubdiv-levels-9.pbrt");
+    let mut opts = LoadOptions::default();
+    opts.limits.set(Limit::Triangles, 1 << 18).unwrap();
+    let t = std::time::Instant::now();
+    let e = import::load_any(&input, &opts, &Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(t.elapsed().as_secs_f64() < 2.0);
+    assert!(
+        e.contains("levels-9.pbrt:19:3") && e.contains("1,048,580 triangles"),
+        "{e}"
+    );
+    assert!(e.contains("--limit triangles=N"), "{e}");
+}

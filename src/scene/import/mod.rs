@@ -194,6 +194,33 @@ pub const MAX_INCLUDE_DEPTH: usize = 32;
 /// The most files one scene may consist of.
 pub const MAX_INCLUDED_FILES: usize = 4096;
 
+/// Reads the file an include names (`file`, relative to `dir`) into `sources`, refusing a
+/// cycle (the file is in `chain`, the includes being read), a chain deeper than
+/// [`MAX_INCLUDE_DEPTH`] and more than [`MAX_INCLUDED_FILES`] files. Returns the new source's
+/// index and the file's canonical path (to push on `chain` while it is read), or the message.
+pub(crate) fn read_include(
+    dir: &Path,
+    file: &str,
+    chain: &[PathBuf],
+    sources: &mut Vec<Source>,
+) -> Result<(usize, PathBuf), String> {
+    let path = dir.join(file);
+    let canon = std::fs::canonicalize(&path).unwrap_or_else(|_| path.clone());
+    if chain.contains(&canon) {
+        let c: Vec<String> = chain.iter().chain([&canon]).map(|p| p.display().to_string()).collect();
+        return Err(format!("the include makes a cycle: {}", c.join(" → ")));
+    }
+    if chain.len() >= MAX_INCLUDE_DEPTH {
+        return Err(format!("includes nest deeper than {MAX_INCLUDE_DEPTH} files"));
+    }
+    if sources.len() >= MAX_INCLUDED_FILES {
+        return Err(format!("the scene includes more than {MAX_INCLUDED_FILES} files"));
+    }
+    let text = read_text(&path).map_err(|e| format!("cannot include {file}: {}", e.message()))?;
+    sources.push(Source { path, text });
+    Ok((sources.len() - 1, canon))
+}
+
 /// Reads a scene's text (regular files only, UTF-8).
 pub(crate) fn read_text(path: &Path) -> Result<String, SceneError> {
     let bytes = crate::files::read_regular(path).map_err(|error| SceneError::Io {

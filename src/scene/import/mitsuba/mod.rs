@@ -10,7 +10,7 @@ mod objects;
 mod props;
 
 use super::toml_out::Origin;
-use super::{ImportOptions, Imported, Notes, Source, MAX_INCLUDED_FILES, MAX_INCLUDE_DEPTH};
+use super::{ImportOptions, Imported, Notes, Source};
 use crate::scene::SceneError;
 use std::path::{Path, PathBuf};
 
@@ -239,24 +239,10 @@ impl Reader {
 
     /// Reads an included file, refusing cycles, deep chains and too many files.
     fn include(&mut self, file: &str, o: &Origin, stack: &mut Vec<PathBuf>) -> R<Elem> {
-        let path = self.dir.join(file);
-        let canon = canonical(&path);
-        if stack.contains(&canon) {
-            let chain: Vec<String> = stack.iter().chain([&canon]).map(|p| p.display().to_string()).collect();
-            return err(o, format!("the include makes a cycle: {}", chain.join(" → ")));
-        }
-        if stack.len() >= MAX_INCLUDE_DEPTH {
-            return err(o, format!("includes nest deeper than {MAX_INCLUDE_DEPTH} files"));
-        }
-        if self.sources.len() >= MAX_INCLUDED_FILES {
-            return err(o, format!("the scene includes more than {MAX_INCLUDED_FILES} files"));
-        }
-        let text = match super::read_text(&path) {
-            Ok(t) => t,
-            Err(e) => return err(o, format!("cannot include {file}: {}", e.message())),
+        let (index, canon) = match super::read_include(&self.dir, file, stack, &mut self.sources) {
+            Ok(v) => v,
+            Err(m) => return err(o, m),
         };
-        self.sources.push(Source { path, text });
-        let index = self.sources.len() - 1;
         stack.push(canon);
         let r = self.read(index, stack, false);
         stack.pop();

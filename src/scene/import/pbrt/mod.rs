@@ -15,7 +15,7 @@ mod objects;
 
 use super::toml_out::{Origin, SceneOut};
 use super::xform::M4;
-use super::{ImportOptions, Imported, Notes, Source, MAX_INCLUDED_FILES, MAX_INCLUDE_DEPTH};
+use super::{ImportOptions, Imported, Notes, Source};
 use crate::mesh::TriangleMesh;
 use crate::scene::SceneError;
 use lexer::{Kind, Lexer, Param, Value};
@@ -569,25 +569,11 @@ impl Parser<'_> {
     }
 
     fn include(&mut self, file: &str, o: &Origin, chain: &mut Vec<PathBuf>) -> R<()> {
-        let path = self.dir.join(file);
-        let canon = std::fs::canonicalize(&path).unwrap_or_else(|_| path.clone());
-        if chain.contains(&canon) {
-            let c: Vec<String> = chain.iter().chain([&canon]).map(|p| p.display().to_string()).collect();
-            return err(o, format!("the include makes a cycle: {}", c.join(" → ")));
-        }
-        if chain.len() >= MAX_INCLUDE_DEPTH {
-            return err(o, format!("includes nest deeper than {MAX_INCLUDE_DEPTH} files"));
-        }
-        if self.sources.len() >= MAX_INCLUDED_FILES {
-            return err(o, format!("the scene includes more than {MAX_INCLUDED_FILES} files"));
-        }
-        let text = match super::read_text(&path) {
-            Ok(t) => t,
-            Err(e) => return err(o, format!("cannot include {file}: {}", e.message())),
+        let (index, canon) = match super::read_include(&self.dir, file, chain, &mut self.sources) {
+            Ok(v) => v,
+            Err(m) => return err(o, m),
         };
-        self.sources.push(Source { path, text });
         chain.push(canon);
-        let index = self.sources.len() - 1;
         let r = self.run(index, chain);
         chain.pop();
         r
