@@ -1,6 +1,6 @@
 //! pbrt-v4 scene files (and pbrt-v3 ones where they read the same): the directives are run
 //! against a graphics state (transform, material, area light, orientation), as pbrt's own
-//! parser does, and `objects.rs` maps cameras, materials, shapes and lights to lancer tables.
+//! parser does; `camera.rs`, `material.rs`, `light.rs` and `shape.rs` map them to lancer tables.
 //!
 //! Conventions converted: pbrt's camera space is left-handed (+x is the image's right; lancer
 //! follows Mitsuba, +x to the left), so the camera gets a mirror in x; `fov` is along the
@@ -10,8 +10,12 @@
 //!
 //! Reference: "The pbrt-v4 scene description format", <https://pbrt.org/fileformat-v4>.
 
+mod camera;
 mod lexer;
-mod objects;
+mod light;
+mod material;
+mod params;
+mod shape;
 
 use super::toml_out::{Origin, SceneOut};
 use super::xform::M4;
