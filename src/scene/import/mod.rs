@@ -178,6 +178,26 @@ impl Imported {
     }
 }
 
+/// An importer's error at an origin, before the file's text is attached.
+#[derive(Debug)]
+pub(crate) struct Err {
+    /// Where in the original files.
+    pub origin: Origin,
+    /// What was wrong and what was expected.
+    pub message: String,
+}
+
+/// Results inside the importers.
+pub(crate) type R<T> = Result<T, Err>;
+
+/// Shorthand for an error at `origin`.
+pub(crate) fn err<T>(origin: &Origin, message: impl Into<String>) -> R<T> {
+    Err(Err {
+        origin: origin.clone(),
+        message: message.into(),
+    })
+}
+
 /// 1-based line and column (in characters) of byte `at` in `text`.
 pub fn line_col(text: &str, at: usize) -> (usize, usize) {
     let at = at.min(text.len());

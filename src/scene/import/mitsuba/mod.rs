@@ -37,23 +37,7 @@ impl Elem {
     }
 }
 
-/// An error at an origin, before the file's text is attached.
-#[derive(Debug)]
-pub(crate) struct Err {
-    pub origin: Origin,
-    pub message: String,
-}
-
-/// Results of the Mitsuba importer.
-pub(crate) type R<T> = Result<T, Err>;
-
-/// Shorthand for an error at `origin`.
-pub(crate) fn err<T>(origin: &Origin, message: impl Into<String>) -> R<T> {
-    Err(Err {
-        origin: origin.clone(),
-        message: message.into(),
-    })
-}
+pub(crate) use super::{err, R};
 
 /// Reads the files: the scene and, recursively, what it includes.
 struct Reader {

@@ -74,22 +74,7 @@ pub const DIRECTIVES: [&str; 44] = [
     "Identity",
 ];
 
-/// An error at an origin.
-#[derive(Debug)]
-pub(crate) struct Err {
-    pub origin: Origin,
-    pub message: String,
-}
-
-/// Results of the pbrt importer.
-pub(crate) type R<T> = Result<T, Err>;
-
-pub(crate) fn err<T>(origin: &Origin, message: impl Into<String>) -> R<T> {
-    Err(Err {
-        origin: origin.clone(),
-        message: message.into(),
-    })
-}
+pub(crate) use super::{err, Err, R};
 
 /// The state that `AttributeBegin`/`AttributeEnd` save and restore.
 #[derive(Clone, Debug)]
