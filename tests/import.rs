@@ -376,3 +376,62 @@ fn random_corruptions_of_both_formats_never_panic() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn tabulated_conductor_spectra_are_kept_spectral() {
+    // pbrt: eta from a .spd file, k inline; Mitsuba: eta from the same file, k as pairs. Both
+    // become lancer tables (no note), which load and render in RGB and spectral modes.
+    let dir = temp_dir("spd");
+    std::fs::copy(data("gold-eta.spd"), dir.join("gold-eta.spd")).unwrap();
+    let pbrt = "LookAt 0 0 4  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 40\n\
+        Film \"rgb\" \"integer xresolution\" 8 \"integer yresolution\" 8\n\
+        Sampler \"halton\" \"integer pixelsamples\" 4\nIntegrator \"path\"\nWorldBegin\n\
+        LightSource \"infinite\" \"rgb L\" [1 1 1]\n\
+        Material \"conductor\" \"spectrum eta\" \"gold-eta.spd\" \"spectrum k\" [400 1.95 500 1.84 600 3.0 700 3.9]\n\
+        Shape \"sphere\" \"float radius\" 1\n";
+    std::fs::write(dir.join("s.pbrt"), pbrt).unwrap();
+    let xml = r#"<scene version="3.0.0">
+<sensor type="perspective"><float name="fov" value="40"/>
+  <transform name="to_world"><lookat origin="0, 0, 4" target="0, 0, 0" up="0, 1, 0"/></transform>
+  <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
+<emitter type="constant"><rgb name="radiance" value="1"/></emitter>
+<shape type="sphere">
+  <bsdf type="conductor">
+    <spectrum name="eta" filename="gold-eta.spd"/>
+    <spectrum name="k" value="400:1.95, 500:1.84, 600:3.0, 700:3.9"/>
+  </bsdf>
+</shape>
+</scene>"#;
+    std::fs::write(dir.join("s.xml"), xml).unwrap();
+    for name in ["s.pbrt", "s.xml"] {
+        let p = dir.join(name);
+        let imp = import_file(&p, &ImportOptions::default()).unwrap();
+        assert!(
+            imp.toml
+                .contains("eta = { wavelengths = [400.0, 500.0, 600.0, 700.0], values = [1.47, 0.97, 0.25, 0.13] }")
+                && imp
+                    .toml
+                    .contains("k = { wavelengths = [400.0, 500.0, 600.0, 700.0], values = [1.95, 1.84, 3.0, 3.9] }"),
+            "{name}:\n{}",
+            imp.toml
+        );
+        let notes: Vec<String> = imp.notes.iter().map(|n| imp.note_line(n)).collect();
+        assert!(!notes.iter().any(|n| n.contains("spectr")), "{name}: {notes:?}");
+        // The converted TOML loads; both modes render a gold sphere (red > blue).
+        let toml = dir.join(format!("{name}.toml"));
+        std::fs::write(&toml, &imp.toml).unwrap();
+        for spectral in [false, true] {
+            let text = imp
+                .toml
+                .replacen("[film]", &format!("[film]\nspectral = {spectral}"), 1);
+            std::fs::write(&toml, &text).unwrap();
+            let px = render(&load(&toml));
+            let (r, b): (f32, f32) = (px.iter().step_by(3).sum(), px.iter().skip(2).step_by(3).sum());
+            assert!(
+                px.iter().all(|c| c.is_finite()) && r > 1.2 * b && b > 0.0,
+                "{name} spectral {spectral}: {r} {b}"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

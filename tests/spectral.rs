@@ -150,6 +150,46 @@ fn measured_gold_looks_like_rgb_gold() {
     }
 }
 
+/// A conductor whose `eta` and `k` are tables copied from a preset's measured spectra.
+fn tabulated_copy(name: &str, alpha: f32) -> String {
+    let rows = lancer::spectrum::metals::metal(name).unwrap().rows();
+    let col = |f: fn(&(f32, f32, f32)) -> f32| {
+        let v: Vec<String> = rows.iter().map(|r| format!("{:?}", f(r))).collect();
+        format!("[{}]", v.join(", "))
+    };
+    let w = col(|r| r.0);
+    format!(
+        "[materials.floor]\ntype = \"conductor\"\nalpha = {alpha}\neta = {{ wavelengths = {w}, values = {} }}\nk = {{ wavelengths = {w}, values = {} }}\n",
+        col(|r| r.1),
+        col(|r| r.2)
+    )
+}
+
+#[test]
+fn a_tabulated_copy_of_a_preset_renders_as_the_preset() {
+    // Spectral renders evaluate the table as the preset's measured spectrum: the same image,
+    // bit for bit. RGB renders use the table's sRGB colour under D65, where the presets use
+    // Mitsuba's RGB values (from other measurements): close, not equal.
+    let e = "[1.0, 1.0, 1.0]";
+    for name in ["Au", "Cu"] {
+        let preset = format!("[materials.floor]\ntype = \"conductor\"\npreset = \"{name}\"\nalpha = 0.3\n");
+        let copy = tabulated_copy(name, 0.3);
+        let a = render_scene(&scene(&lit_square(e, &preset, true)), 16, 0, 1);
+        let b = render_scene(&scene(&lit_square(e, &copy, true)), 16, 0, 1);
+        assert!(a.pixels() == b.pixels(), "{name}: spectral renders differ");
+        let rgb_preset = channel_means(&render_scene(&scene(&lit_square(e, &preset, false)), 16, 0, 1));
+        let rgb_copy = channel_means(&render_scene(&scene(&lit_square(e, &copy, false)), 16, 0, 1));
+        let spec = channel_means(&a);
+        eprintln!("{name}: RGB preset {rgb_preset:?}, RGB table {rgb_copy:?}, spectral {spec:?}");
+        for c in 0..3 {
+            assert!(
+                (rgb_copy[c] - rgb_preset[c]).abs() < 0.15 * rgb_preset[0],
+                "{name} channel {c}: {rgb_copy:?} vs {rgb_preset:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn dispersive_glass_uses_its_550_nm_index_in_rgb_and_the_hero_index_in_spectral_mode() {
     use lancer::material::{Lobe, LobeMaterial};

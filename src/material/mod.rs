@@ -352,9 +352,7 @@ impl LobeMaterial {
                 notes.extend(film_note(film));
             }
             LobeMaterial::Conductor { spectral, film, .. } => {
-                if matches!(spectral, MetalIndex::Measured(_)) {
-                    notes.push("measured η and k spectra in spectral renders".to_string());
-                }
+                notes.extend(spectral.note());
                 notes.extend(film_note(film));
             }
             LobeMaterial::Plastic { film, .. } => notes.extend(film_note(film)),
@@ -367,12 +365,8 @@ impl LobeMaterial {
                 notes.push(format!(
                     "stochastic layered BSDF: {samples} walk(s) of at most {max_depth} bounces per evaluation"
                 ));
-                if let BaseMaterial::Conductor {
-                    spectral: MetalIndex::Measured(_),
-                    ..
-                } = base
-                {
-                    notes.push("measured η and k spectra in spectral renders".to_string());
+                if let BaseMaterial::Conductor { spectral, .. } = base {
+                    notes.extend(spectral.note());
                 }
             }
             LobeMaterial::ThinDielectric {
@@ -416,7 +410,7 @@ impl Dispersion {
 }
 
 /// A conductor's complex index η + i·k in spectral renders.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum MetalIndex {
     /// Upsampled from RGB values.
     Rgb {
@@ -427,6 +421,33 @@ pub enum MetalIndex {
     },
     /// Measured spectra of a preset metal.
     Measured(crate::spectrum::metals::MetalSpectrum),
+    /// η and k given by the scene, at least one of them as a table.
+    Tabulated {
+        /// η.
+        eta: IndexSpectrum,
+        /// k.
+        k: IndexSpectrum,
+    },
+}
+
+/// One of a conductor's η and k in spectral renders: a table, or upsampled from RGB.
+#[derive(Clone, Debug, PartialEq)]
+pub enum IndexSpectrum {
+    /// Piecewise linear, the end values held outside the table.
+    Table(std::sync::Arc<crate::spectrum::metals::IndexTable>),
+    /// Upsampled from an RGB value (an unbounded spectrum).
+    Rgb(RgbSpectrum),
+}
+
+impl IndexSpectrum {
+    /// The values at the four wavelengths.
+    #[inline]
+    pub fn at(&self, s: &crate::spectrum::SampledWavelengths) -> Spectrum {
+        match self {
+            IndexSpectrum::Table(t) => Spectrum::lanes(s.lambda.to_array().map(|l| t.value(l))),
+            IndexSpectrum::Rgb(u) => u.at(&Wavelengths::Sampled(*s)),
+        }
+    }
 }
 
 impl MetalIndex {
@@ -435,6 +456,15 @@ impl MetalIndex {
         MetalIndex::Rgb {
             eta: RgbSpectrum::unbounded(eta),
             k: RgbSpectrum::unbounded(k),
+        }
+    }
+
+    /// What `lancer info` says of the index, when it is not upsampled RGB.
+    fn note(&self) -> Option<String> {
+        match self {
+            MetalIndex::Rgb { .. } => None,
+            MetalIndex::Measured(_) => Some("measured η and k spectra in spectral renders".into()),
+            MetalIndex::Tabulated { .. } => Some("tabulated η and k spectra in spectral renders".into()),
         }
     }
 
@@ -450,6 +480,7 @@ impl MetalIndex {
                 let ek = s.lambda.to_array().map(|l| m.eta_k(l));
                 (Spectrum::lanes(ek.map(|e| e.0)), Spectrum::lanes(ek.map(|e| e.1)))
             }
+            MetalIndex::Tabulated { eta, k } => (eta.at(s), k.at(s)),
         }
     }
 }

@@ -243,8 +243,8 @@ fn asymmetry(g: &Spanned<crate::scene::values::Finite>) -> Result<f32, SpanError
 /// explicit η and k; `missing` is the error when neither (or only one of η, k) is given.
 fn metal(
     preset: &Option<Spanned<String>>,
-    eta: &Option<Spanned<crate::scene::values::Rgb>>,
-    k: &Option<Spanned<crate::scene::values::Rgb>>,
+    eta: &Option<Spanned<crate::scene::material_desc::IndexDesc>>,
+    k: &Option<Spanned<crate::scene::material_desc::IndexDesc>>,
     span: &std::ops::Range<usize>,
     missing: &str,
 ) -> Result<(Spectrum, Spectrum, MetalIndex), SpanError> {
@@ -263,8 +263,29 @@ fn metal(
             Ok((eta, k, measured.unwrap_or(MetalIndex::rgb(eta, k))))
         }
         (None, Some(eta), Some(k)) => {
-            let (eta, k) = (eta.get_ref().spectrum(), k.get_ref().spectrum());
-            Ok((eta, k, MetalIndex::rgb(eta, k)))
+            use crate::material::IndexSpectrum;
+            use crate::scene::material_desc::IndexDesc;
+            // RGB renders use a table's sRGB colour, clamped as the importers clamp RGB
+            // indices (η ≥ 10⁻⁴, k ≥ 0); spectral renders the table itself.
+            let rgb = |d: &IndexDesc, min: f32| match d {
+                IndexDesc::Rgb(c) => c.spectrum(),
+                IndexDesc::Table(t) => Spectrum::from_array(t.rgb().map(|c| c.max(min))),
+            };
+            let (eta_rgb, k_rgb) = (rgb(eta.get_ref(), 1e-4), rgb(k.get_ref(), 0.0));
+            let spectral = match (eta.get_ref(), k.get_ref()) {
+                (IndexDesc::Rgb(_), IndexDesc::Rgb(_)) => MetalIndex::rgb(eta_rgb, k_rgb),
+                (e, k) => {
+                    let spectrum = |d: &IndexDesc, rgb: Spectrum| match d {
+                        IndexDesc::Rgb(_) => IndexSpectrum::Rgb(crate::spectrum::RgbSpectrum::unbounded(rgb)),
+                        IndexDesc::Table(t) => IndexSpectrum::Table(t.clone()),
+                    };
+                    MetalIndex::Tabulated {
+                        eta: spectrum(e, eta_rgb),
+                        k: spectrum(k, k_rgb),
+                    }
+                }
+            };
+            Ok((eta_rgb, k_rgb, spectral))
         }
         _ => Err(SpanError::new(span.clone(), missing.to_string())),
     }

@@ -107,10 +107,10 @@ pub struct CoatedConductorDesc {
     pub ior: Positive,
     /// Named metal of the base.
     pub conductor_preset: Option<Spanned<String>>,
-    /// Real part of the base's index per channel.
-    pub conductor_eta: Option<Spanned<Rgb>>,
-    /// Absorption of the base per channel.
-    pub conductor_k: Option<Spanned<Rgb>>,
+    /// Real part of the base's index: per channel, or a table.
+    pub conductor_eta: Option<Spanned<IndexDesc>>,
+    /// Absorption of the base: per channel, or a table.
+    pub conductor_k: Option<Spanned<IndexDesc>>,
     /// The base's GGX roughness.
     #[serde(default = "zero")]
     pub conductor_alpha: NonNegative,
@@ -165,16 +165,67 @@ pub struct ThinDielectricDesc {
 pub struct ConductorDesc {
     /// Named metal.
     pub preset: Option<Spanned<String>>,
-    /// Real part of the index per channel.
-    pub eta: Option<Spanned<Rgb>>,
-    /// Absorption per channel.
-    pub k: Option<Spanned<Rgb>>,
+    /// Real part of the index: per channel, or a table.
+    pub eta: Option<Spanned<IndexDesc>>,
+    /// Absorption: per channel, or a table.
+    pub k: Option<Spanned<IndexDesc>>,
     /// GGX roughness (default 0: a smooth metal).
     #[serde(default = "zero")]
     pub alpha: NonNegative,
     /// A thin film on the surface (`{ thickness, ior }`).
     #[serde(default)]
     pub thin_film: Option<super::film_desc::ThinFilmDesc>,
+}
+
+/// A conductor's η or k: a colour (one number or `[r, g, b]`, ≥ 0), or a table
+/// `{ wavelengths = [..], values = [..] }` (nm, strictly increasing; values ≥ 0), linear in
+/// between and held at the end values outside, which spectral renders evaluate at their
+/// wavelengths and RGB renders reduce to its sRGB colour under D65.
+#[derive(Clone, Debug, PartialEq)]
+pub enum IndexDesc {
+    /// Per channel.
+    Rgb(Rgb),
+    /// A table (checked).
+    Table(std::sync::Arc<crate::spectrum::metals::IndexTable>),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct IndexTableKeys {
+    wavelengths: Vec<f32>,
+    values: Vec<f32>,
+}
+
+impl<'de> Deserialize<'de> for IndexDesc {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{self, MapAccess, SeqAccess, Visitor};
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = IndexDesc;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number, [r, g, b] or a table { wavelengths = [..], values = [..] }")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<IndexDesc, E> {
+                Rgb::deserialize(de::value::F64Deserializer::new(v)).map(IndexDesc::Rgb)
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<IndexDesc, E> {
+                Rgb::deserialize(de::value::I64Deserializer::new(v)).map(IndexDesc::Rgb)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<IndexDesc, E> {
+                Rgb::deserialize(de::value::U64Deserializer::new(v)).map(IndexDesc::Rgb)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, s: A) -> Result<IndexDesc, A::Error> {
+                Rgb::deserialize(de::value::SeqAccessDeserializer::new(s)).map(IndexDesc::Rgb)
+            }
+            fn visit_map<A: MapAccess<'de>>(self, m: A) -> Result<IndexDesc, A::Error> {
+                let t = IndexTableKeys::deserialize(de::value::MapAccessDeserializer::new(m))?;
+                crate::spectrum::metals::IndexTable::new(t.wavelengths, t.values)
+                    .map(|t| IndexDesc::Table(std::sync::Arc::new(t)))
+                    .map_err(|e| de::Error::custom(format!("tabulated index: {e}")))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// Rough dielectric: `ior` (1.5), `ext_ior` (1), `alpha` (0.1).

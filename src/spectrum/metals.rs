@@ -170,6 +170,11 @@ impl MetalSpectrum {
         (e0 + f * (e1 - e0), k0 + f * (k1 - k0))
     }
 
+    /// The table's rows `(λ nm, η, k)`, λ strictly increasing.
+    pub fn rows(&self) -> &'static [(f32, f32, f32)] {
+        self.table
+    }
+
     /// Normal-incidence reflectance from air,
     /// `R = ((η − 1)² + k²) / ((η + 1)² + k²)` (Born & Wolf, §14.2).
     pub fn normal_reflectance(&self, lambda_nm: f32) -> f32 {
@@ -192,9 +197,104 @@ pub fn metal(name: &str) -> Option<MetalSpectrum> {
     Some(MetalSpectrum { name, table })
 }
 
+/// A conductor's η or k given as a table of `(λ nm, value)` points: linear in between, the end
+/// values held outside (as the measured metals above), so that a copy of a metal's column
+/// evaluates exactly as [`MetalSpectrum::eta_k`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndexTable {
+    wavelengths: Vec<f32>,
+    values: Vec<f32>,
+}
+
+impl IndexTable {
+    /// Checks and builds a table: as many values as wavelengths, at least one, wavelengths
+    /// finite and strictly increasing, values finite and ≥ 0. The error names the first
+    /// offending entry.
+    pub fn new(wavelengths: Vec<f32>, values: Vec<f32>) -> Result<Self, String> {
+        if wavelengths.len() != values.len() {
+            return Err(format!("{} wavelengths but {} values", wavelengths.len(), values.len()));
+        }
+        if wavelengths.is_empty() {
+            return Err("the table needs at least one point".into());
+        }
+        for (i, (&l, &v)) in wavelengths.iter().zip(&values).enumerate() {
+            if !l.is_finite() || (i > 0 && l <= wavelengths[i - 1]) {
+                return Err(format!(
+                    "wavelength {i} ({l} nm) is not finite and greater than the one before"
+                ));
+            }
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("value {i} ({v}) is not finite and ≥ 0"));
+            }
+        }
+        Ok(IndexTable { wavelengths, values })
+    }
+
+    /// The value at `lambda_nm`: linear between the bracketing points (binary search), the
+    /// first or last value outside them (and the first for NaN).
+    #[inline]
+    pub fn value(&self, lambda_nm: f32) -> f32 {
+        let (w, v) = (&self.wavelengths, &self.values);
+        // Index of the first point with λ > lambda_nm, as `MetalSpectrum::eta_k`.
+        let i = w.partition_point(|&l| l <= lambda_nm);
+        if i == 0 {
+            return v[0];
+        }
+        if i == w.len() {
+            return v[v.len() - 1];
+        }
+        let f = (lambda_nm - w[i - 1]) / (w[i] - w[i - 1]);
+        v[i - 1] + f * (v[i] - v[i - 1])
+    }
+
+    /// The linear sRGB colour RGB renders use: the table's CIE XYZ under D65 (1 nm steps over
+    /// 360–830 nm), to sRGB. This is the projection that lancer's RGB → spectrum upsampling
+    /// inverts, so a constant table gives that grey and the colour's upsampled spectrum has
+    /// the table's colour. Channels may come out negative for saturated spectra; callers clamp.
+    pub fn rgb(&self) -> [f32; 3] {
+        use super::cie;
+        cie::xyz_to_linear_srgb(cie::spectrum_to_xyz(|l| self.value(l) * cie::d65(l)))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_table_interpolates_clamps_and_copies_a_metal_exactly() {
+        let t = IndexTable::new(vec![400.0, 500.0, 700.0], vec![1.0, 2.0, 0.0]).unwrap();
+        assert_eq!(t.value(400.0), 1.0);
+        assert_eq!(t.value(450.0), 1.5);
+        assert_eq!(t.value(600.0), 1.0);
+        assert_eq!(t.value(300.0), 1.0);
+        assert_eq!(t.value(900.0), 0.0);
+        assert_eq!(t.value(f32::NAN), 1.0);
+        let one = IndexTable::new(vec![550.0], vec![0.7]).unwrap();
+        assert_eq!([one.value(300.0), one.value(550.0), one.value(900.0)], [0.7; 3]);
+        for name in METAL_NAMES {
+            let m = metal(name).unwrap();
+            let col = |f: fn(&(f32, f32, f32)) -> f32| m.rows().iter().map(f).collect::<Vec<f32>>();
+            let eta = IndexTable::new(col(|r| r.0), col(|r| r.1)).unwrap();
+            let k = IndexTable::new(col(|r| r.0), col(|r| r.2)).unwrap();
+            for i in 0..=1000 {
+                let l = 250.0 + i as f32 * 0.7;
+                assert_eq!((eta.value(l), k.value(l)), m.eta_k(l), "{name} at {l}");
+            }
+        }
+        // A constant table is that grey in RGB.
+        let rgb = IndexTable::new(vec![300.0, 900.0], vec![1.5, 1.5]).unwrap().rgb();
+        assert!(rgb.iter().all(|c| (c - 1.5).abs() < 2e-3), "{rgb:?}");
+        for (w, v) in [
+            (vec![], vec![]),
+            (vec![400.0], vec![1.0, 2.0]),
+            (vec![500.0, 400.0], vec![1.0, 2.0]),
+            (vec![400.0, 500.0], vec![1.0, -2.0]),
+            (vec![400.0, f32::NAN], vec![1.0, 2.0]),
+        ] {
+            assert!(IndexTable::new(w, v).is_err());
+        }
+    }
 
     fn r(name: &str, lambda: f32) -> f32 {
         metal(name).unwrap().normal_reflectance(lambda)

@@ -303,7 +303,7 @@ impl Parser<'_> {
     }
 
     /// The metal of a conductor: `PREFIXeta`/`PREFIXk` as pbrt's named metals (lancer's
-    /// presets), RGB values, or `.spd` files (sampled at 630, 532 and 465 nm, with a note);
+    /// presets), RGB values, or spectra (`.spd` files, inline pairs) as lancer's tables;
     /// `PREFIXreflectance` is approximated by silver. pbrt-v4's default is copper.
     pub(super) fn conductor(&mut self, p: &Ps, prefix: &str, t: &mut Table, at: &Origin) -> R<()> {
         // A bare conductor's keys are `preset`, `eta`, `k`; a coated one's `conductor_…`.
@@ -351,12 +351,24 @@ impl Parser<'_> {
             t.set(&format!("{out}preset"), string(pr));
             return Ok(());
         }
-        let rgb = |s: &mut Self, name: &str, default: f64| -> R<[f64; 3]> {
-            let Some(q) = p.get(name) else { return Ok([default; 3]) };
+        // A TOML value: a colour, or a table (values clamped to `min`).
+        let index = |s: &mut Self, name: &str, default: f64, min: f64| -> R<String> {
+            let colour = |c: [f64; 3]| arr(&c.map(|x| x.max(min)));
+            let Some(q) = p.get(name) else {
+                return Ok(colour([default; 3]));
+            };
             let o = q.origin.clone();
             let table = match (q.ty.as_str(), q.values.as_slice()) {
-                ("rgb", v) => return Ok([0, 1, 2].map(|i| if let Value::Num(x) = v[i] { x } else { default })),
-                ("float", [Value::Num(x)]) => return Ok([*x; 3]),
+                ("rgb", v) => {
+                    return Ok(colour([0, 1, 2].map(|i| {
+                        if let Some(Value::Num(x)) = v.get(i) {
+                            *x
+                        } else {
+                            default
+                        }
+                    })))
+                }
+                ("float", [Value::Num(x)]) => return Ok(colour([*x; 3])),
                 ("spectrum", [Value::Str(f)]) => s.spd(f, &o)?,
                 ("spectrum", v) if v.len() >= 2 && v.len() % 2 == 0 => {
                     let n: Vec<f64> = v
@@ -370,16 +382,20 @@ impl Parser<'_> {
                 }
                 _ => return err(&o, format!("\"{name}\" must be a spectrum, an RGB colour or a number")),
             };
-            s.notes.note(
-                o,
-                format!("the spectrum \"{name}\" is reduced to RGB (its values at 630, 532 and 465 nm)"),
-            );
-            Ok([630.0, 532.0, 465.0].map(|l| sample(&table.0, &table.1, l)))
+            if table.0.windows(2).any(|w| w[1] <= w[0]) {
+                return err(&o, format!("\"{name}\": the wavelengths must increase"));
+            }
+            let values: Vec<f64> = table.1.iter().map(|x| x.max(min)).collect();
+            Ok(format!(
+                "{{ wavelengths = {}, values = {} }}",
+                arr(&table.0),
+                arr(&values)
+            ))
         };
-        let eta = rgb(self, &ek, 0.2)?;
-        let k = rgb(self, &kk, 3.9)?;
-        t.set(&format!("{out}eta"), arr(&eta.map(|x| x.max(1e-4))));
-        t.set(&format!("{out}k"), arr(&k.map(|x| x.max(0.0))));
+        let eta = index(self, &ek, 0.2, 1e-4)?;
+        let k = index(self, &kk, 3.9, 0.0)?;
+        t.set(&format!("{out}eta"), eta);
+        t.set(&format!("{out}k"), k);
         Ok(())
     }
 

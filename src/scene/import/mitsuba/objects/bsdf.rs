@@ -158,10 +158,10 @@ impl Converter<'_> {
                 match (&metal, has_eta) {
                     (_, true) => {
                         t.set("type", string("conductor"));
-                        let eta = self.plain(&p, "eta", 0.0)?;
-                        let k = self.plain(&p, "k", 1.0)?;
-                        t.set("eta", arr(&eta.map(|x| x.max(1e-4))));
-                        t.set("k", arr(&k));
+                        let eta = self.index(&p, "eta", 0.0, 1e-4)?;
+                        let k = self.index(&p, "k", 1.0, 0.0)?;
+                        t.set("eta", eta);
+                        t.set("k", k);
                     }
                     (Some((m, _)), false) if ["Au", "Ag", "Cu", "Al"].contains(&m.as_str()) => {
                         t.set("type", string("conductor"));
@@ -365,14 +365,20 @@ impl Converter<'_> {
         Ok(t)
     }
 
-    /// A plain colour (no texture) for eta and k.
-    pub(super) fn plain(&mut self, p: &Props, name: &str, default: f64) -> R<[f64; 3]> {
+    /// A conductor's eta or k as TOML: a colour (clamped to `min`), or a table of
+    /// wavelength:value pairs (inline or from a `.spd` file), kept spectral.
+    pub(super) fn index(&mut self, p: &Props, name: &str, default: f64, min: f64) -> R<String> {
+        let colour = |c: [f64; 3]| arr(&c.map(|x| x.max(min)));
         Ok(match self.colour(p, name, true)? {
-            Some(Colour::Rgb(c)) => c,
-            None => [default; 3],
+            Some(Colour::Rgb(c)) => colour(c),
+            None => colour([default; 3]),
+            Some(Colour::Spectrum(s)) if s.starts_with("{ wavelengths") => s,
             Some(_) => {
-                self.note(p.origin(), format!("`{name}` must be a colour here: {default} is used"));
-                [default; 3]
+                self.note(
+                    p.origin(),
+                    format!("`{name}` must be a colour or a tabulated spectrum here: {default} is used"),
+                );
+                colour([default; 3])
             }
         })
     }

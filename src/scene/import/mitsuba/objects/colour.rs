@@ -71,11 +71,14 @@ impl Converter<'_> {
                 }
             };
         }
-        if e.attr("filename").is_some() {
-            self.note(&o, "spectra from files are not supported: grey 0.5 is used");
-            return Ok(Colour::Rgb([0.5; 3]));
-        }
-        let v = value(e)?;
+        let from_file;
+        let v = match e.attr("filename") {
+            Some(f) => {
+                from_file = spd_pairs(&self.dir.join(f), f, &o)?;
+                from_file.as_str()
+            }
+            None => value(e)?,
+        };
         if !v.contains(':') {
             let n = numbers(v, &o)?;
             return match n.as_slice() {
@@ -212,6 +215,31 @@ impl Converter<'_> {
             }
         })
     }
+}
+
+/// A `.spd` file (wavelength value lines, `#` comments) as Mitsuba's inline
+/// `wavelength:value, …` list.
+fn spd_pairs(path: &std::path::Path, file: &str, o: &crate::scene::import::toml_out::Origin) -> R<String> {
+    let text = match crate::files::read_regular(path) {
+        Ok(b) if b.len() < 1 << 24 => String::from_utf8_lossy(&b).into_owned(),
+        Ok(_) => return err(o, format!("{file}: a spectrum file larger than 16 MiB")),
+        Err(e) => return err(o, format!("cannot read the spectrum {file}: {e}")),
+    };
+    let words: Vec<&str> = text
+        .lines()
+        .flat_map(|l| l.split('#').next().unwrap_or("").split_whitespace())
+        .collect();
+    if words.len() < 2 || !words.len().is_multiple_of(2) {
+        return err(
+            o,
+            format!("{file}: expected wavelength value pairs, found {} numbers", words.len()),
+        );
+    }
+    Ok(words
+        .chunks(2)
+        .map(|w| format!("{}:{}", w[0], w[1]))
+        .collect::<Vec<_>>()
+        .join(", "))
 }
 
 /// An `<rgb>` value: one number or three.
