@@ -373,7 +373,8 @@ pub struct MeshDesc {
     #[serde(default)]
     pub use_mtl: bool,
     /// Loop subdivision levels (0: none): the mesh becomes the limit surface of its control
-    /// mesh (`mesh::subdivide`), smooth-shaded; its uvs and file materials are dropped.
+    /// mesh (`mesh::subdivide`), smooth-shaded with the limit surface's normals; its uvs and
+    /// file materials are carried through.
     #[serde(default = "no_subdivision")]
     pub subdivision: super::values::Bounded<0, 10>,
 }

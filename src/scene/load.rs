@@ -834,7 +834,7 @@ impl MeshCache {
                 let grown = (mesh.indices.len() as u64).saturating_mul(1 << (2 * levels));
                 check(grown, grown / 2 + mesh.positions.len() as u64)
                     .map_err(|e| SpanError::new(m.file.span(), format!("subdivision = {levels}: {e}")))?;
-                mesh = crate::mesh::subdivide::loop_subdivide(&mesh.positions, &mesh.indices, levels)
+                mesh = crate::mesh::subdivide::subdivide_mesh(&mesh, levels)
                     .map_err(|e| SpanError::new(m.file.span(), format!("subdivision = {levels}: {e}")))?;
                 budget
                     .borrow_mut()
