@@ -377,6 +377,82 @@ fn random_corruptions_of_both_formats_never_panic() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Writes a `w` × `h` EXR, black but for texel `at`.
+fn one_texel_exr(path: &Path, w: u32, h: u32, at: (u32, u32)) {
+    let mut film = lancer::film::Film::new(w, h);
+    film.add_sample(at.0, at.1, lancer::spectrum::Spectrum::splat(100.0), 1.0);
+    lancer::film::write_exr(&film, path).unwrap();
+}
+
+/// The brightest pixel of a 16 × 16 render.
+fn brightest(scene: &Scene) -> (usize, usize) {
+    let px = render(scene);
+    let i = (0..256).max_by(|&a, &b| px[3 * a].total_cmp(&px[3 * b])).unwrap();
+    (i % 16, i / 16)
+}
+
+#[test]
+fn pbrt_environment_maps_keep_pbrts_orientation() {
+    let dir = temp_dir("pbrt-envmap");
+    // A camera at the origin, fov 90 over 16 × 16 pixels, sees direction (x, y, z) in its
+    // space (pbrt's: +x to the image's right, +y up) at raster (8(1 + x/z), 8(1 − y/z)).
+    let camera = |look: &str| {
+        format!(
+            "LookAt 0 0 0  {look}\nCamera \"perspective\" \"float fov\" 90\n\
+             Film \"rgb\" \"integer xresolution\" 16 \"integer yresolution\" 16\n\
+             Sampler \"halton\" \"integer pixelsamples\" 16\nIntegrator \"path\"\nWorldBegin\n"
+        )
+    };
+    // pbrt-v4: an 8 × 8 equal-area map lit at texel (5, 4). pbrt's EqualAreaSquareToSphere at
+    // its centre (u′, v′ = 3/8, 1/8: r = 1/2, φ = π/8) is ((cos φ, sin φ)·r√(2 − r²), 1 − r²) =
+    // (0.611, 0.253, 0.75), here in world space (the CTM is the identity). Looking down +z with
+    // +y up, the camera's +x is the world's: raster (14.5, 5.3).
+    one_texel_exr(&dir.join("sky.exr"), 8, 8, (5, 4));
+    let v4 = format!(
+        "{}LightSource \"infinite\" \"string filename\" \"sky.exr\"\n",
+        camera("0 0 1  0 1 0")
+    );
+    std::fs::write(dir.join("v4.pbrt"), v4).unwrap();
+    let imp = import_file(&dir.join("v4.pbrt"), &ImportOptions::default()).unwrap();
+    assert!(imp.toml.contains("mapping = \"equal_area\""), "{}", imp.toml);
+    assert!(
+        imp.notes.is_empty(),
+        "{:?}",
+        imp.notes.iter().map(|n| imp.note_line(n)).collect::<Vec<_>>()
+    );
+    let (x, y) = brightest(&load(&dir.join("v4.pbrt")));
+    assert!(
+        x.abs_diff(14) <= 1 && y.abs_diff(5) <= 1,
+        "brightest pixel ({x}, {y}), expected (14, 5)"
+    );
+    // pbrt-v3: a 16 × 8 latitude-longitude map ("mapname", +z up) lit at texel (0, 3):
+    // φ = 2π·0.5/16, θ = π·3.5/8, (sin θ cos φ, sin θ sin φ, cos θ) = (0.962, 0.191, 0.195).
+    // Looking down +x with +z up, the camera's +x is the world's +y: raster (9.6, 6.4).
+    one_texel_exr(&dir.join("latlong.exr"), 16, 8, (0, 3));
+    let v3 = format!(
+        "{}LightSource \"infinite\" \"string mapname\" \"latlong.exr\" \"rgb L\" [2 2 2]\n",
+        camera("1 0 0  0 0 1")
+    );
+    std::fs::write(dir.join("v3.pbrt"), v3).unwrap();
+    let imp = import_file(&dir.join("v3.pbrt"), &ImportOptions::default()).unwrap();
+    assert!(
+        !imp.toml.contains("mapping") && imp.toml.contains("scale = 2.0"),
+        "{}",
+        imp.toml
+    );
+    assert!(
+        imp.notes.is_empty(),
+        "{:?}",
+        imp.notes.iter().map(|n| imp.note_line(n)).collect::<Vec<_>>()
+    );
+    let (x, y) = brightest(&load(&dir.join("v3.pbrt")));
+    assert!(
+        x.abs_diff(9) <= 1 && y.abs_diff(6) <= 1,
+        "brightest pixel ({x}, {y}), expected (9, 6)"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn tabulated_conductor_spectra_are_kept_spectral() {
     // pbrt: eta from a .spd file, k inline; Mitsuba: eta from the same file, k as pairs. Both

@@ -277,6 +277,25 @@ mod tests {
         EnvMap::new(std::sync::Arc::new(image), 1.0, crate::math::Transform::IDENTITY).unwrap()
     }
 
+    /// A 4 × 4 equal-area environment image, bright in one pixel and dim elsewhere.
+    fn envmap_equal_area() -> EnvMap {
+        let mut pixels = vec![[0.1f32, 0.1, 0.1]; 16];
+        pixels[6] = [3.0, 3.0, 3.0];
+        let image = crate::image::Image {
+            width: 4,
+            height: 4,
+            pixels,
+        };
+        let to_world = crate::math::Transform::IDENTITY;
+        EnvMap::with_mapping(
+            std::sync::Arc::new(image),
+            1.0,
+            to_world,
+            super::super::EnvMapping::EqualArea,
+        )
+        .unwrap()
+    }
+
     #[test]
     fn emitted_flux_matches_power() {
         let rect = Shape::Rectangle(
@@ -324,6 +343,7 @@ mod tests {
                 spectrum: EmissionSpectrum::from_rgb(Spectrum::ONE),
             }),
             Light::EnvMap(envmap()),
+            Light::EnvMap(envmap_equal_area()),
         ] {
             check_power(&light, &shapes);
         }

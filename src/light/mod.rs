@@ -14,7 +14,7 @@ pub use area::AreaLight;
 pub use directional::DirectionalLight;
 pub use emission::{EmissionSample, SceneSphere};
 pub use environment::ConstantEnvironment;
-pub use envmap::EnvMap;
+pub use envmap::{EnvMap, EnvMapping};
 pub use point::PointLight;
 pub use spot::SpotLight;
 

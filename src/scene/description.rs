@@ -510,18 +510,34 @@ pub enum LightDesc {
     Envmap(EnvmapDesc),
 }
 
-/// Environment map: `file` (lat-long `.exr`, `.hdr` or `.png`, +y up, relative to the scene),
-/// `scale` (1), `to_world` (a rotation of the map).
+/// Environment map: `file` (`.exr`, `.hdr` or `.png`, relative to the scene), `mapping`
+/// (`"latlong"`, +y up, or `"equal_area"`, a square pbrt-v4 map), `scale` (1), `to_world` (a
+/// rotation of the map).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnvmapDesc {
     /// The image.
     pub file: Spanned<String>,
+    /// How the image covers the sphere.
+    #[serde(default)]
+    pub mapping: EnvmapMapping,
     /// Radiance scale.
     #[serde(default = "unit")]
     pub scale: Positive,
     /// Map → world.
     pub to_world: Option<Spanned<TransformDesc>>,
+}
+
+/// `mapping` of an environment map.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EnvmapMapping {
+    /// Latitude–longitude (Mitsuba's), the default.
+    #[default]
+    #[serde(rename = "latlong")]
+    LatLong,
+    /// Clarberg's equal-area octahedral map of a square image (pbrt-v4).
+    EqualArea,
 }
 
 /// Spot light: `position`, `target` (or `direction`), `intensity` on the axis, `cutoff_angle`

@@ -161,9 +161,13 @@ pub fn describe(scene: &Scene) -> String {
             Light::EnvMap(l) => {
                 let _ = writeln!(
                     s,
-                    "  environment map {} × {}, scale {}, mean radiance {:?}",
+                    "  environment map {} × {} ({}), scale {}, mean radiance {:?}",
                     l.image.width,
                     l.image.height,
+                    match l.mapping {
+                        crate::light::EnvMapping::LatLong => "lat-long",
+                        crate::light::EnvMapping::EqualArea => "equal-area",
+                    },
                     l.scale,
                     l.average().to_array()
                 );

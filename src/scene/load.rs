@@ -10,7 +10,9 @@ use super::{FilmSettings, PrimInfo, Scene};
 use crate::accel::Accel;
 use crate::camera::{tan_half_extents, Camera, Perspective, ThinLens};
 use crate::integrator::{AmbientOcclusion, Aov, Direct, IntegratorConfig, PathTracer, PhotonMapper, Sppm, Whitted};
-use crate::light::{AreaLight, ConstantEnvironment, DirectionalLight, EnvMap, Light, PointLight, SpotLight};
+use crate::light::{
+    AreaLight, ConstantEnvironment, DirectionalLight, EnvMap, EnvMapping, Light, PointLight, SpotLight,
+};
 use crate::material::Material;
 use crate::math::Frame;
 use crate::math::{Affine3A, Mat4, Transform, Vec3, Vec3A, Vec4};
@@ -398,8 +400,21 @@ fn build(
                     Some(t) => transform(t)?,
                     None => Transform::IDENTITY,
                 };
+                let mapping = match e.mapping {
+                    EnvmapMapping::LatLong => EnvMapping::LatLong,
+                    EnvmapMapping::EqualArea if image.width != image.height => {
+                        return Err(SpanError::new(
+                            e.file.span(),
+                            format!(
+                                "an equal_area map must be square; this one is {} × {}",
+                                image.width, image.height
+                            ),
+                        ));
+                    }
+                    EnvmapMapping::EqualArea => EnvMapping::EqualArea,
+                };
                 environment = Some(lights.len() as u32);
-                match EnvMap::new(image, e.scale.0, to_world) {
+                match EnvMap::with_mapping(image, e.scale.0, to_world, mapping) {
                     Some(map) => Light::EnvMap(map),
                     None => Light::Environment(ConstantEnvironment {
                         radiance: Spectrum::ZERO,

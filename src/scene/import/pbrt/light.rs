@@ -64,28 +64,53 @@ impl Parser<'_> {
                     self.notes
                         .note(q.origin.clone(), "\"illuminance\" is not supported: L × scale is used");
                 }
-                if let Some((file, q)) = p.string("filename")? {
+                // pbrt-v4 names the map "filename"; pbrt-v3 named it "mapname".
+                let v4 = p.string("filename")?;
+                let v3 = if v4.is_none() { p.string("mapname")? } else { None };
+                if let Some((file, q)) = v4.clone().or(v3) {
                     let o = q.origin.clone();
                     let full = self.dir.join(&file);
                     let square = crate::image::Image::load(&full)
                         .map(|i| i.width == i.height)
                         .unwrap_or(false);
-                    if square {
-                        self.notes.note(
-                            o,
-                            "pbrt-v4's equal-area (square) environment maps are not supported: the light was skipped",
-                        );
-                        p.finish(self);
-                        return Ok(());
-                    }
-                    // A latitude-longitude map with +z up (pbrt-v3): lancer's maps have +y up.
-                    self.notes.note(o, "a latitude-longitude environment map: its orientation is converted from +z up, check the result");
                     t.set("type", string("envmap"));
                     t.set("file", string(&relative_to(&self.dir, &file, self.base.as_deref())));
-                    t.set("scale", num(scale));
-                    let z_up = M4::rotate([1.0, 0.0, 0.0], -90.0).expect("axis");
-                    t.set("to_world", matrix_step(&m.mul(&z_up).0));
-                    p.get("L");
+                    if v4.is_some() && square {
+                        // pbrt-v4's ImageInfiniteLight: Clarberg's equal-area square map.
+                        t.set("mapping", string("equal_area"));
+                    } else if v4.is_some() {
+                        self.notes.note(
+                            o.clone(),
+                            "pbrt-v4 takes only square (equal-area) maps: this one is read as a pbrt-v3 latitude-longitude map",
+                        );
+                    }
+                    // pbrt-v3 multiplies the map by "L"; pbrt-v4 refuses both (its upgrade
+                    // folds a grey "L" into "scale").
+                    let l = match self.colour(&p, "L", true)? {
+                        None => 1.0,
+                        Some(super::params::Col::Rgb([r, g, b])) if r == g && g == b => r,
+                        Some(_) => {
+                            self.notes.note(
+                                o,
+                                "a coloured \"L\" with an environment map is not supported and was ignored",
+                            );
+                            1.0
+                        }
+                    };
+                    t.set("scale", num(scale * l));
+                    // Both mappings are laid out in pbrt's light space (+z up, pbrt-v3's lat-long
+                    // with φ from +x towards +y; pbrt-v4's equal-area with +z at the centre);
+                    // lancer's local frame is that space taken by (x, y, z) → (−y, z, x), so
+                    // the map's to_world is the CTM after the inverse, (a, b, c) → (c, −a, b),
+                    // a mirror: pbrt's world is left-handed and is kept as it is (the camera
+                    // is mirrored instead).
+                    let lancer_to_pbrt = M4([
+                        [0.0, 0.0, 1.0, 0.0],
+                        [-1.0, 0.0, 0.0, 0.0],
+                        [0.0, 1.0, 0.0, 0.0],
+                        [0.0, 0.0, 0.0, 1.0],
+                    ]);
+                    t.set("to_world", matrix_step(&m.mul(&lancer_to_pbrt).0));
                 } else {
                     t.set("type", string("constant"));
                     t.set("radiance", self.emission(&p, "L", scale)?);
