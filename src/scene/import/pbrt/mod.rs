@@ -87,6 +87,8 @@ pub(crate) struct GraphicsState {
     pub material: Option<String>,
     /// `AreaLightSource`: emission TOML, two-sided, where.
     pub area_light: Option<(String, bool, Origin)>,
+    /// `Attribute "shape"` parameters: defaults for the shapes that follow.
+    pub shape_defaults: Vec<Param>,
 }
 
 /// A shape kept for `ObjectInstance`.
@@ -148,6 +150,7 @@ pub fn import(path: &Path, text: String, opts: &ImportOptions) -> Result<Importe
             reverse: false,
             material: None,
             area_light: None,
+            shape_defaults: Vec::new(),
         },
         stack: Vec::new(),
         named_coords: HashMap::new(),
@@ -301,9 +304,15 @@ impl Parser<'_> {
             }
             "Rotate" => {
                 let v = numbers(lx, 4, name, at)?;
-                let Some(r) = M4::rotate([v[1], v[2], v[3]], v[0]) else {
+                let Some(mut r) = M4::rotate([v[1], v[2], v[3]], v[0]) else {
                     return err(at, "Rotate needs a non-zero axis");
                 };
+                // cos 90° is 6e-17 in f64: such residues of sin and cos are zeros, so that
+                // quarter turns are exact (a cylinder's frame would otherwise tilt by them).
+                r.0.iter_mut()
+                    .flatten()
+                    .filter(|x| x.abs() < 1e-15)
+                    .for_each(|x| *x = 0.0);
                 self.gs.ctm = self.gs.ctm.mul(&r);
             }
             "LookAt" => {
@@ -373,6 +382,14 @@ impl Parser<'_> {
             "Attribute" => {
                 let (target, _) = self.string_arg(lx, name, at)?;
                 let ps = self.params(lx)?;
+                if target == "shape" {
+                    // Later values of a name replace earlier ones; a shape's own win.
+                    for q in ps {
+                        self.gs.shape_defaults.retain(|d| d.name != q.name);
+                        self.gs.shape_defaults.push(q);
+                    }
+                    return Ok(());
+                }
                 self.notes.note(
                     at.clone(),
                     format!(
@@ -499,7 +516,15 @@ impl Parser<'_> {
             }
             "Shape" => {
                 let (kind, _) = self.string_arg(lx, name, at)?;
-                let ps = self.params(lx)?;
+                let mut ps = self.params(lx)?;
+                for d in &self.gs.shape_defaults {
+                    if !ps.iter().any(|q| q.name == d.name) {
+                        // Defaults a shape does not take are not reported (nor by pbrt).
+                        let d = d.clone();
+                        d.used.set(true);
+                        ps.push(d);
+                    }
+                }
                 if let Some((_, list)) = &mut self.current_object {
                     list.push(Deferred {
                         kind,

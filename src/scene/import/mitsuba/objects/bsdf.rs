@@ -9,9 +9,9 @@ use crate::scene::import::Notes;
 /// Mitsuba's named indices of refraction (its documentation's table, at 20 °C).
 const IOR_NAMES: [(&str, f64); 23] = [
     ("vacuum", 1.0),
-    ("helium", 1.00004),
-    ("hydrogen", 1.00013),
-    ("air", 1.00028),
+    ("helium", 1.000036),
+    ("hydrogen", 1.000132),
+    ("air", 1.000277),
     ("carbon dioxide", 1.00045),
     ("water", 1.3330),
     ("acetone", 1.36),
@@ -108,7 +108,7 @@ impl Converter<'_> {
                     format!("the \"{d}\" microfacet distribution is approximated by GGX of the same α"),
                 );
             }
-        } else if p.kind().starts_with("rough") && p.kind() != "roughplastic" {
+        } else if p.kind().starts_with("rough") {
             self.note(
                 p.origin(),
                 "Mitsuba's default Beckmann distribution is approximated by GGX of the same α",
@@ -211,7 +211,7 @@ impl Converter<'_> {
             }
             "dielectric" | "roughdielectric" | "thindielectric" => {
                 let int_ior = self.ior(&p, "int_ior", 1.5046)?;
-                let ext_ior = self.ior(&p, "ext_ior", 1.00028)?;
+                let ext_ior = self.ior(&p, "ext_ior", 1.000277)?;
                 for k in ["specular_reflectance", "specular_transmittance"] {
                     if let Some(x) = p.get(k) {
                         self.note(&x.origin, format!("{k} is not supported on glass and was ignored"));
@@ -238,7 +238,7 @@ impl Converter<'_> {
             }
             "plastic" | "roughplastic" => {
                 let int_ior = self.ior(&p, "int_ior", 1.49)?;
-                let ext_ior = self.ior(&p, "ext_ior", 1.00028)?;
+                let ext_ior = self.ior(&p, "ext_ior", 1.000277)?;
                 t.set("type", string("plastic"));
                 t.set("diffuse", self.reflectance(&p, "diffuse_reflectance", 0.5)?);
                 t.set("ior", num(int_ior / ext_ior));

@@ -10,8 +10,9 @@ impl Converter<'_> {
         let p = self.props(e)?;
         let mut film_t = Table::new(e.origin.clone());
         let (mut w, mut h) = (768i64, 576i64);
+        // Mitsuba's sensor without a <sampler>: independent, 4 samples per pixel.
         let mut spp = 4i64;
-        let mut sampler = "sobol";
+        let mut sampler = "independent";
         for n in &p.nested {
             match n.tag.as_str() {
                 "film" => {

@@ -38,7 +38,8 @@ impl Converter<'_> {
                     stem.replace(|c: char| !c.is_ascii_alphanumeric() && c != '-' && c != '_', "_")
                 );
                 let vname = self.unique(&vname);
-                let smooth = !p.bool("face_normals", false)? && !mesh.normals.is_empty();
+                // Mitsuba computes vertex normals for a mesh stored without them.
+                let smooth = !p.bool("face_normals", false)?;
                 self.meshes.push((vname.clone(), mesh));
                 t.set("type", string("mesh"));
                 t.set("file", string(&vname));
