@@ -104,6 +104,7 @@ const CONTEXTS: &[Context] = &[
             ("*", "emission"),
             ("*", "two_sided"),
             ("*", "to_world"),
+            ("*", "opacity"),
             ("implicit", "sdf"),
         ],
     ),

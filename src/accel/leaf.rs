@@ -62,6 +62,29 @@ impl Tri8 {
     }
 }
 
+/// Which of the hits a triangle query finds it keeps: opacity masks
+/// ([`Masked`](crate::shape::Masked)) reject hits where the surface is transparent, as if the
+/// triangle were not there for this ray, and the query goes on to the next one. A filter sees
+/// every candidate nearer than the best kept hit so far, in no particular order.
+pub trait HitFilter {
+    /// True when every hit is kept: the unfiltered code is compiled, unchanged.
+    const KEEPS_ALL: bool;
+    /// Whether the hit on triangle `prim` at barycentrics `uv` (b1, b2) is kept.
+    fn keep(&self, prim: u32, uv: Vec2) -> bool;
+}
+
+/// Keeps every hit (opaque triangles).
+#[derive(Clone, Copy, Debug)]
+pub struct Opaque;
+
+impl HitFilter for Opaque {
+    const KEEPS_ALL: bool = true;
+    #[inline(always)]
+    fn keep(&self, _prim: u32, _uv: Vec2) -> bool {
+        true
+    }
+}
+
 /// A closest hit found in the leaves: distance, barycentrics (b1, b2) and triangle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LeafHit {
@@ -166,80 +189,98 @@ pub fn pack(bvh: &mut Bvh, triangle: impl Fn(u32) -> [Vec3A; 3] + Sync) {
 /// phase, the same comparison gave coherent +1.4 % and +0.2 %, incoherent −1.3 % and −1.7 %.
 #[inline]
 pub fn closest(bvh: &Bvh, ray: &Ray, t_max: f32) -> Option<LeafHit> {
+    closest_kept(bvh, ray, t_max, &Opaque)
+}
+
+/// [`closest`] among the hits that `f` keeps (opacity masks): the nearest kept hit, a rejected
+/// triangle being as if it were not there for this ray.
+#[inline]
+pub fn closest_kept<F: HitFilter>(bvh: &Bvh, ray: &Ray, t_max: f32, f: &F) -> Option<LeafHit> {
     let blocks = packed_blocks(bvh);
     #[cfg(target_arch = "x86_64")]
     {
         if tri_simd::has_avx512() {
             // SAFETY: the CPU supports AVX-512 F and VL, AVX2 and FMA (checked at run time).
-            return unsafe { closest_avx512(bvh, blocks, ray, t_max) };
+            return unsafe { closest_avx512(bvh, blocks, ray, t_max, f) };
         }
         if tri_simd::has_avx2() {
             // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
-            return unsafe { closest_avx2(bvh, blocks, ray, t_max) };
+            return unsafe { closest_avx2(bvh, blocks, ray, t_max, f) };
         }
     }
-    closest_with::<false>(bvh, blocks, ray, t_max)
+    closest_with::<false, F>(bvh, blocks, ray, t_max, f)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
-fn closest_avx512(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> Option<LeafHit> {
-    closest_with::<true>(bvh, blocks, ray, t_max)
+fn closest_avx512<F: HitFilter>(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32, f: &F) -> Option<LeafHit> {
+    closest_with::<true, F>(bvh, blocks, ray, t_max, f)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn closest_avx2(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> Option<LeafHit> {
-    closest_with::<true>(bvh, blocks, ray, t_max)
+fn closest_avx2<F: HitFilter>(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32, f: &F) -> Option<LeafHit> {
+    closest_with::<true, F>(bvh, blocks, ray, t_max, f)
 }
 
 /// The traversal, monomorphised for the AVX2 (`WIDE`) and baseline leaf tests.
 #[inline(always)]
-fn closest_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> Option<LeafHit> {
+fn closest_with<const WIDE: bool, F: HitFilter>(
+    bvh: &Bvh,
+    blocks: &[Tri8],
+    ray: &Ray,
+    t_max: f32,
+    f: &F,
+) -> Option<LeafHit> {
     // The triangles' setup is made only for rays that enter one of the root's children.
     let mut leaves = None;
     let made = &mut leaves;
-    bvh.closest_leaves_with::<WIDE, _>(ray, t_max, || made.insert(Leaves::<WIDE>::new(blocks, ray)));
+    bvh.closest_leaves_with::<WIDE, _>(ray, t_max, || made.insert(Leaves::<WIDE, F>::new(blocks, ray, f)));
     leaves.and_then(|l| l.best)
 }
 
 /// The leaf tests of the triangle queries, compiled into the traversal loop (see
 /// [`LeafClosest`](super::bvh::LeafClosest)): `WIDE` as in [`tri_simd::closest_in`].
-struct Leaves<'a, const WIDE: bool> {
+struct Leaves<'a, const WIDE: bool, F> {
     blocks: &'a [Tri8],
     tr: TriangleRay,
     sr: SimdRay,
+    /// Which hits count.
+    filter: &'a F,
     /// The closest hit so far.
     best: Option<LeafHit>,
 }
 
-impl<'a, const WIDE: bool> Leaves<'a, WIDE> {
+impl<'a, const WIDE: bool, F: HitFilter> Leaves<'a, WIDE, F> {
     /// The tests of `ray` against `blocks`, no hit yet.
     #[inline(always)]
-    fn new(blocks: &'a [Tri8], ray: &Ray) -> Self {
+    fn new(blocks: &'a [Tri8], ray: &Ray, filter: &'a F) -> Self {
         let tr = TriangleRay::new(ray);
         Self {
             blocks,
             sr: SimdRay::new(&tr),
             tr,
+            filter,
             best: None,
         }
     }
 }
 
-impl<const WIDE: bool> super::bvh::LeafClosest for &mut Leaves<'_, WIDE> {
+impl<const WIDE: bool, F: HitFilter> super::bvh::LeafClosest for &mut Leaves<'_, WIDE, F> {
     #[inline(always)]
     fn closest(&mut self, first: u32, count: u32, t_max: f32) -> Option<f32> {
-        let h = tri_simd::closest_in::<WIDE>(leaf_blocks(self.blocks, first, count), &self.tr, &self.sr, t_max)?;
+        let blocks = leaf_blocks(self.blocks, first, count);
+        let h = tri_simd::closest_in::<WIDE, F>(blocks, &self.tr, &self.sr, t_max, self.filter)?;
         self.best = Some(h);
         Some(h.t)
     }
 }
 
-impl<const WIDE: bool> super::bvh::LeafAny for &mut Leaves<'_, WIDE> {
+impl<const WIDE: bool, F: HitFilter> super::bvh::LeafAny for &mut Leaves<'_, WIDE, F> {
     #[inline(always)]
     fn any(&mut self, first: u32, count: u32, t_max: f32) -> bool {
-        tri_simd::any_in::<WIDE>(leaf_blocks(self.blocks, first, count), &self.tr, &self.sr, t_max)
+        let blocks = leaf_blocks(self.blocks, first, count);
+        tri_simd::any_in::<WIDE, F>(blocks, &self.tr, &self.sr, t_max, self.filter)
     }
 }
 
@@ -248,38 +289,44 @@ impl<const WIDE: bool> super::bvh::LeafAny for &mut Leaves<'_, WIDE> {
 /// was not packed. Chooses its code as [`closest`] does.
 #[inline]
 pub fn any(bvh: &Bvh, ray: &Ray, t_max: f32) -> bool {
+    any_kept(bvh, ray, t_max, &Opaque)
+}
+
+/// [`any`] among the hits that `f` keeps (opacity masks).
+#[inline]
+pub fn any_kept<F: HitFilter>(bvh: &Bvh, ray: &Ray, t_max: f32, f: &F) -> bool {
     let blocks = packed_blocks(bvh);
     #[cfg(target_arch = "x86_64")]
     {
         if tri_simd::has_avx512() {
             // SAFETY: the CPU supports AVX-512 F and VL, AVX2 and FMA (checked at run time).
-            return unsafe { any_avx512(bvh, blocks, ray, t_max) };
+            return unsafe { any_avx512(bvh, blocks, ray, t_max, f) };
         }
         if tri_simd::has_avx2() {
             // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
-            return unsafe { any_avx2(bvh, blocks, ray, t_max) };
+            return unsafe { any_avx2(bvh, blocks, ray, t_max, f) };
         }
     }
-    any_with::<false>(bvh, blocks, ray, t_max)
+    any_with::<false, F>(bvh, blocks, ray, t_max, f)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
-fn any_avx512(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> bool {
-    any_with::<true>(bvh, blocks, ray, t_max)
+fn any_avx512<F: HitFilter>(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32, f: &F) -> bool {
+    any_with::<true, F>(bvh, blocks, ray, t_max, f)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn any_avx2(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> bool {
-    any_with::<true>(bvh, blocks, ray, t_max)
+fn any_avx2<F: HitFilter>(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32, f: &F) -> bool {
+    any_with::<true, F>(bvh, blocks, ray, t_max, f)
 }
 
 #[inline(always)]
-fn any_with<const WIDE: bool>(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32) -> bool {
+fn any_with<const WIDE: bool, F: HitFilter>(bvh: &Bvh, blocks: &[Tri8], ray: &Ray, t_max: f32, f: &F) -> bool {
     let mut leaves = None;
     let made = &mut leaves;
-    bvh.any_leaves_with::<WIDE, _>(ray, t_max, || made.insert(Leaves::<WIDE>::new(blocks, ray)))
+    bvh.any_leaves_with::<WIDE, _>(ray, t_max, || made.insert(Leaves::<WIDE, F>::new(blocks, ray, f)))
 }
 
 /// The blocks of a [`pack`]ed hierarchy. Panics for a hierarchy that was not packed (its
@@ -328,15 +375,31 @@ mod tests {
     }
 
     fn brute(tris: &[[Vec3A; 3]], ray: &Ray, t_max: f32) -> Option<LeafHit> {
+        brute_kept(tris, ray, t_max, &Opaque)
+    }
+
+    /// The nearest hit that `f` keeps, testing every triangle.
+    fn brute_kept<F: HitFilter>(tris: &[[Vec3A; 3]], ray: &Ray, t_max: f32, f: &F) -> Option<LeafHit> {
         let r = TriangleRay::new(ray);
         let mut best: Option<LeafHit> = None;
         for (i, p) in tris.iter().enumerate() {
             let t_max = best.map_or(t_max, |b| b.t);
             if let Some((t, uv)) = (Triangle { p: *p }).intersect_prepared(&r, t_max) {
-                best = Some(LeafHit { t, uv, prim: i as u32 });
+                if f.keep(i as u32, uv) {
+                    best = Some(LeafHit { t, uv, prim: i as u32 });
+                }
             }
         }
         best
+    }
+
+    /// Keeps a triangle's hit by its index and barycentrics, as an opacity mask would.
+    struct Holes;
+    impl HitFilter for Holes {
+        const KEEPS_ALL: bool = false;
+        fn keep(&self, prim: u32, uv: Vec2) -> bool {
+            !prim.is_multiple_of(3) && uv.x > 0.2 * uv.y
+        }
     }
 
     fn packed(tris: &[[Vec3A; 3]]) -> Bvh {
@@ -444,15 +507,23 @@ mod tests {
                 let t_max = if rng.uniform() < 0.3 { rng.uniform() * 6.0 } else { f32::INFINITY };
                 let expected = brute(&tris, &ray, t_max);
                 prop_assert_eq!(closest(&bvh, &ray, t_max), expected);
-                prop_assert_eq!(closest_with::<false>(&bvh, blocks, &ray, t_max), expected);
+                prop_assert_eq!(closest_with::<false, _>(&bvh, blocks, &ray, t_max, &Opaque), expected);
                 prop_assert_eq!(super::any(&bvh, &ray, t_max), expected.is_some());
-                prop_assert_eq!(super::any_with::<false>(&bvh, blocks, &ray, t_max), expected.is_some());
+                prop_assert_eq!(super::any_with::<false, _>(&bvh, blocks, &ray, t_max, &Opaque), expected.is_some());
+                // With a filter: the nearest kept hit, found by every code path.
+                let kept = brute_kept(&tris, &ray, t_max, &Holes);
+                prop_assert_eq!(closest_kept(&bvh, &ray, t_max, &Holes), kept);
+                prop_assert_eq!(closest_with::<false, _>(&bvh, blocks, &ray, t_max, &Holes), kept);
+                prop_assert_eq!(any_kept(&bvh, &ray, t_max, &Holes), kept.is_some());
+                prop_assert_eq!(super::any_with::<false, _>(&bvh, blocks, &ray, t_max, &Holes), kept.is_some());
                 // The AVX2 code also where `closest` and `any` chose its AVX-512 build.
                 #[cfg(target_arch = "x86_64")]
                 if tri_simd::has_avx2() {
                     // SAFETY: AVX2 and FMA were detected.
-                    prop_assert_eq!(unsafe { closest_avx2(&bvh, blocks, &ray, t_max) }, expected);
-                    prop_assert_eq!(unsafe { any_avx2(&bvh, blocks, &ray, t_max) }, expected.is_some());
+                    prop_assert_eq!(unsafe { closest_avx2(&bvh, blocks, &ray, t_max, &Opaque) }, expected);
+                    prop_assert_eq!(unsafe { any_avx2(&bvh, blocks, &ray, t_max, &Opaque) }, expected.is_some());
+                    prop_assert_eq!(unsafe { closest_avx2(&bvh, blocks, &ray, t_max, &Holes) }, kept);
+                    prop_assert_eq!(unsafe { any_avx2(&bvh, blocks, &ray, t_max, &Holes) }, kept.is_some());
                 }
             }
         }

@@ -16,7 +16,7 @@ mod tri_simd;
 mod wide;
 
 pub use bvh::{Bvh, Node, PrimTest};
-pub use leaf::{LeafHit, Tri8};
+pub use leaf::{HitFilter, LeafHit, Opaque, Tri8};
 pub use wide::{Node8, NodeHits, WideRay, WIDTH};
 
 use crate::math::{Aabb, Ray};

@@ -10,7 +10,7 @@
 //! edge function rounds to exactly zero (the ray goes through an edge or a vertex, where the
 //! scalar test redoes it in f64 and applies its top-left rule) are handed to the scalar test.
 
-use super::leaf::{LeafHit, Tri8};
+use super::leaf::{HitFilter, LeafHit, Tri8};
 use crate::shape::TriangleRay;
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
@@ -55,15 +55,16 @@ impl SimdRay {
     }
 }
 
-/// The closest hit in the blocks of one leaf (consecutive blocks), shrinking t_max block by
-/// block; `WIDE` tests a block at once with AVX2 (only call it with `WIDE` from code compiled
-/// for AVX2), otherwise in two SSE halves.
+/// The closest hit in the blocks of one leaf (consecutive blocks) that `f` keeps, shrinking
+/// t_max block by block; `WIDE` tests a block at once with AVX2 (only call it with `WIDE` from
+/// code compiled for AVX2), otherwise in two SSE halves.
 #[inline(always)]
-pub fn closest_in<const WIDE: bool>(
+pub fn closest_in<const WIDE: bool, F: HitFilter>(
     blocks: &[Tri8],
     tr: &TriangleRay,
     sr: &SimdRay,
     mut t_max: f32,
+    f: &F,
 ) -> Option<LeafHit> {
     let mut best = None;
     for b in blocks {
@@ -73,16 +74,16 @@ pub fn closest_in<const WIDE: bool>(
             h = if WIDE {
                 // SAFETY: `WIDE` is only set in functions compiled for AVX2, called after
                 // run-time detection (see `leaf::closest`).
-                unsafe { closest8_avx2(b, tr, sr, t_max) }
+                unsafe { closest8_avx2(b, tr, sr, t_max, f) }
             } else {
                 // SAFETY: SSE2 is part of the x86-64 baseline.
-                unsafe { closest8_sse(b, tr, sr, t_max) }
+                unsafe { closest8_sse(b, tr, sr, t_max, f) }
             };
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
             let _ = sr;
-            h = closest8_scalar(b, tr, t_max);
+            h = closest8_scalar(b, tr, t_max, f);
         }
         if let Some(h) = h {
             t_max = h.t;
@@ -92,25 +93,31 @@ pub fn closest_in<const WIDE: bool>(
     best
 }
 
-/// True when a triangle of the leaf's blocks is hit with 0 < t < t_max.
+/// True when a triangle of the leaf's blocks is hit with 0 < t < t_max, by a hit `f` keeps.
 #[inline(always)]
-pub fn any_in<const WIDE: bool>(blocks: &[Tri8], tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> bool {
+pub fn any_in<const WIDE: bool, F: HitFilter>(
+    blocks: &[Tri8],
+    tr: &TriangleRay,
+    sr: &SimdRay,
+    t_max: f32,
+    f: &F,
+) -> bool {
     for b in blocks {
         #[cfg(target_arch = "x86_64")]
         {
             // SAFETY: as in `closest_in`.
-            if WIDE && unsafe { any8_avx2(b, tr, sr, t_max) } {
+            if WIDE && unsafe { any8_avx2(b, tr, sr, t_max, f) } {
                 return true;
             }
             // SAFETY: SSE2 is part of the x86-64 baseline.
-            if !WIDE && unsafe { any8_sse(b, tr, sr, t_max) } {
+            if !WIDE && unsafe { any8_sse(b, tr, sr, t_max, f) } {
                 return true;
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
             let _ = sr;
-            if closest8_scalar(b, tr, t_max).is_some() {
+            if closest8_scalar(b, tr, t_max, f).is_some() {
                 return true;
             }
         }
@@ -122,19 +129,21 @@ pub fn any_in<const WIDE: bool>(blocks: &[Tri8], tr: &TriangleRay, sr: &SimdRay,
 /// the tests' reference).
 #[inline]
 #[cfg_attr(all(target_arch = "x86_64", not(test)), allow(dead_code))]
-pub fn closest8_scalar(b: &Tri8, tr: &TriangleRay, mut t_max: f32) -> Option<LeafHit> {
+pub fn closest8_scalar<F: HitFilter>(b: &Tri8, tr: &TriangleRay, mut t_max: f32, f: &F) -> Option<LeafHit> {
     let mut best = None;
     for lane in 0..8 {
         if b.prim[lane] == u32::MAX {
             continue;
         }
         if let Some((t, uv)) = b.triangle(lane).intersect_prepared(tr, t_max) {
-            t_max = t;
-            best = Some(LeafHit {
-                t,
-                uv,
-                prim: b.prim[lane],
-            });
+            if F::KEEPS_ALL || f.keep(b.prim[lane], uv) {
+                t_max = t;
+                best = Some(LeafHit {
+                    t,
+                    uv,
+                    prim: b.prim[lane],
+                });
+            }
         }
     }
     best
@@ -143,7 +152,14 @@ pub fn closest8_scalar(b: &Tri8, tr: &TriangleRay, mut t_max: f32) -> Option<Lea
 /// The scalar test on the lanes of `lanes` (bit i: lane i of block `b`), merged into `best`.
 #[cold]
 #[inline(never)]
-fn scalar_lanes(b: &Tri8, lanes: u32, tr: &TriangleRay, t_max: f32, best: Option<LeafHit>) -> Option<LeafHit> {
+fn scalar_lanes<F: HitFilter>(
+    b: &Tri8,
+    lanes: u32,
+    tr: &TriangleRay,
+    t_max: f32,
+    best: Option<LeafHit>,
+    f: &F,
+) -> Option<LeafHit> {
     let mut best = best;
     for lane in 0..8 {
         if lanes & (1 << lane) == 0 || b.prim[lane] == u32::MAX {
@@ -151,11 +167,13 @@ fn scalar_lanes(b: &Tri8, lanes: u32, tr: &TriangleRay, t_max: f32, best: Option
         }
         let t_max = best.map_or(t_max, |h: LeafHit| h.t);
         if let Some((t, uv)) = b.triangle(lane).intersect_prepared(tr, t_max) {
-            best = Some(LeafHit {
-                t,
-                uv,
-                prim: b.prim[lane],
-            });
+            if F::KEEPS_ALL || f.keep(b.prim[lane], uv) {
+                best = Some(LeafHit {
+                    t,
+                    uv,
+                    prim: b.prim[lane],
+                });
+            }
         }
     }
     best
@@ -187,28 +205,54 @@ struct Lanes<const N: usize> {
 
 #[cfg(target_arch = "x86_64")]
 impl<const N: usize> Lanes<N> {
-    /// The nearest accepted lane (the lowest among equals), then the scalar lanes; the lanes
-    /// are those of block `b` from lane `first` on (4 for an SSE test of its upper half).
+    /// The nearest accepted lane (the lowest among equals) that `f` keeps, then the scalar
+    /// lanes; the lanes are those of block `b` from lane `first` on (4 for an SSE test of its
+    /// upper half). A rejected lane is dropped and the next nearest taken.
     #[inline(always)]
-    fn resolve(&self, b: &Tri8, first: usize, tr: &TriangleRay, t_max: f32) -> Option<LeafHit> {
-        let mut best: Option<(f32, usize)> = None;
+    fn resolve<F: HitFilter>(&self, b: &Tri8, first: usize, tr: &TriangleRay, t_max: f32, f: &F) -> Option<LeafHit> {
+        let mut candidates = self.hit;
+        let hit = loop {
+            let mut best: Option<(f32, usize)> = None;
+            let mut bits = candidates;
+            while bits != 0 {
+                let lane = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                if best.is_none_or(|(t, _)| self.t[lane] < t) {
+                    best = Some((self.t[lane], lane));
+                }
+            }
+            let Some((t, lane)) = best else { break None };
+            let h = LeafHit {
+                t,
+                uv: crate::math::Vec2::new(self.b1[lane], self.b2[lane]),
+                prim: b.prim[first + lane],
+            };
+            if F::KEEPS_ALL || f.keep(h.prim, h.uv) {
+                break Some(h);
+            }
+            candidates &= !(1 << lane);
+        };
+        if self.zero != 0 {
+            return scalar_lanes(b, self.zero << first, tr, t_max, hit, f);
+        }
+        hit
+    }
+
+    /// True when a lane is accepted and `f` keeps it, or a scalar lane hits and is kept.
+    #[inline(always)]
+    fn any_kept<F: HitFilter>(&self, b: &Tri8, first: usize, tr: &TriangleRay, t_max: f32, f: &F) -> bool {
         let mut bits = self.hit;
         while bits != 0 {
             let lane = bits.trailing_zeros() as usize;
             bits &= bits - 1;
-            if best.is_none_or(|(t, _)| self.t[lane] < t) {
-                best = Some((self.t[lane], lane));
+            if f.keep(
+                b.prim[first + lane],
+                crate::math::Vec2::new(self.b1[lane], self.b2[lane]),
+            ) {
+                return true;
             }
         }
-        let hit = best.map(|(t, lane)| LeafHit {
-            t,
-            uv: crate::math::Vec2::new(self.b1[lane], self.b2[lane]),
-            prim: b.prim[first + lane],
-        });
-        if self.zero != 0 {
-            return scalar_lanes(b, self.zero << first, tr, t_max, hit);
-        }
-        hit
+        self.zero != 0 && scalar_lanes(b, self.zero << first, tr, t_max, None, f).is_some()
     }
 }
 
@@ -216,7 +260,7 @@ impl<const N: usize> Lanes<N> {
 /// half only when it holds triangles).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn closest8_sse(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> Option<LeafHit> {
+unsafe fn closest8_sse<F: HitFilter>(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32, f: &F) -> Option<LeafHit> {
     let mut best = None;
     let mut t_max = t_max;
     for first in [0, 4] {
@@ -225,7 +269,7 @@ unsafe fn closest8_sse(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> 
         }
         let l = lanes4_sse_impl(b, first, sr, t_max);
         if l.hit | l.zero != 0 {
-            if let Some(h) = l.lanes().resolve(b, first, tr, t_max) {
+            if let Some(h) = l.lanes().resolve(b, first, tr, t_max, f) {
                 t_max = h.t;
                 best = Some(h);
             }
@@ -236,13 +280,17 @@ unsafe fn closest8_sse(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> 
 
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn any8_sse(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> bool {
+unsafe fn any8_sse<F: HitFilter>(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32, f: &F) -> bool {
     for first in [0, 4] {
         if first == 4 && b.prim[4] == u32::MAX {
             break;
         }
         let l = lanes4_sse_impl(b, first, sr, t_max);
-        if l.hit != 0 || (l.zero != 0 && scalar_lanes(b, l.zero << first, tr, t_max, None).is_some()) {
+        if F::KEEPS_ALL {
+            if l.hit != 0 || (l.zero != 0 && scalar_lanes(b, l.zero << first, tr, t_max, None, f).is_some()) {
+                return true;
+            }
+        } else if l.hit | l.zero != 0 && l.lanes().any_kept(b, first, tr, t_max, f) {
             return true;
         }
     }
@@ -397,25 +445,30 @@ lane_test!(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn closest8_avx2(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> Option<LeafHit> {
+fn closest8_avx2<F: HitFilter>(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32, f: &F) -> Option<LeafHit> {
     let l = lanes8_avx2_impl(b, 0, sr, t_max);
     if l.hit | l.zero == 0 {
         return None;
     }
-    l.lanes().resolve(b, 0, tr, t_max)
+    l.lanes().resolve(b, 0, tr, t_max, f)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn any8_avx2(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32) -> bool {
+fn any8_avx2<F: HitFilter>(b: &Tri8, tr: &TriangleRay, sr: &SimdRay, t_max: f32, f: &F) -> bool {
     let l = lanes8_avx2_impl(b, 0, sr, t_max);
-    l.hit != 0 || (l.zero != 0 && scalar_lanes(b, l.zero, tr, t_max, None).is_some())
+    if F::KEEPS_ALL {
+        l.hit != 0 || (l.zero != 0 && scalar_lanes(b, l.zero, tr, t_max, None, f).is_some())
+    } else {
+        l.hit | l.zero != 0 && l.lanes().any_kept(b, 0, tr, t_max, f)
+    }
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
+    use crate::accel::leaf::Opaque;
     use crate::math::{Ray, Vec3A};
     use crate::sampling::Rng;
 
@@ -455,7 +508,7 @@ mod tests {
             let tr = TriangleRay::new(&ray);
             let sr = SimdRay::new(&tr);
             let t_max = if i % 3 == 0 { rng.uniform() * 4.0 } else { f32::INFINITY };
-            let expected = closest8_scalar(&b, &tr, t_max);
+            let expected = closest8_scalar(&b, &tr, t_max, &Opaque);
             // Hits at exactly the same distance may pick another triangle (the vector lanes'
             // lowest before the scalar lanes); anything else must be the same hit.
             let same = |got: Option<LeafHit>, what: &str| {
@@ -466,20 +519,87 @@ mod tests {
                 }
             };
             // SAFETY: SSE2 is baseline.
-            same(unsafe { closest8_sse(&b, &tr, &sr, t_max) }, "SSE");
-            assert_eq!(unsafe { any8_sse(&b, &tr, &sr, t_max) }, expected.is_some(), "ray {i}");
+            same(unsafe { closest8_sse(&b, &tr, &sr, t_max, &Opaque) }, "SSE");
+            assert_eq!(
+                unsafe { any8_sse(&b, &tr, &sr, t_max, &Opaque) },
+                expected.is_some(),
+                "ray {i}"
+            );
             hits += expected.is_some() as u32;
             upper += expected.is_some_and(|h| h.prim >= 4 * 7) as u32;
             // SAFETY: SSE2 is baseline.
             on_edge += (unsafe { lanes4_sse_impl(&b, 0, &sr, t_max) }.zero != 0) as u32;
             if has_avx2() {
                 // SAFETY: AVX2 and FMA were detected.
-                same(unsafe { closest8_avx2(&b, &tr, &sr, t_max) }, "AVX2");
-                assert_eq!(unsafe { any8_avx2(&b, &tr, &sr, t_max) }, expected.is_some(), "ray {i}");
+                same(unsafe { closest8_avx2(&b, &tr, &sr, t_max, &Opaque) }, "AVX2");
+                assert_eq!(
+                    unsafe { any8_avx2(&b, &tr, &sr, t_max, &Opaque) },
+                    expected.is_some(),
+                    "ray {i}"
+                );
             }
         }
         assert!(hits > 2000, "the test must hit something: {hits}");
         assert!(upper > 500, "the test must hit the upper half's lanes: {upper}");
         assert!(on_edge > 100, "the test must go through vertices: {on_edge}");
+    }
+
+    /// A filter that keeps hits by triangle and barycentrics (as an opacity mask does).
+    struct Holes;
+    impl HitFilter for Holes {
+        const KEEPS_ALL: bool = false;
+        fn keep(&self, prim: u32, uv: crate::math::Vec2) -> bool {
+            prim % 3 != 1 && uv.x + 0.5 * uv.y > 0.2
+        }
+    }
+
+    /// With a filter, the lane-wise tests give the nearest kept hit, as the scalar test that
+    /// skips rejected hits does, and the any-hit tests agree with it.
+    #[test]
+    fn filtered_blocks_match_the_filtered_scalar_test() {
+        let mut rng = Rng::new(78, 5);
+        let (mut rejected_nearest, mut kept) = (0, 0);
+        for i in 0..20_000 {
+            let b = random_block(&mut rng, 1 + i % 8);
+            let o = Vec3A::new(rng.uniform(), rng.uniform(), rng.uniform()) * 6.0 - Vec3A::splat(3.0);
+            let t0 = b.triangle(i % (1 + i % 8));
+            let d = if i % 2 == 0 {
+                ((t0.p[0] + t0.p[1] + t0.p[2]) / 3.0 - o).normalize()
+            } else {
+                crate::sampling::square_to_uniform_sphere(rng.uniform2())
+            };
+            let ray = Ray::new(o, d);
+            let tr = TriangleRay::new(&ray);
+            let sr = SimdRay::new(&tr);
+            let t_max = f32::INFINITY;
+            let expected = closest8_scalar(&b, &tr, t_max, &Holes);
+            let nearest = closest8_scalar(&b, &tr, t_max, &Opaque);
+            kept += expected.is_some() as u32;
+            rejected_nearest += (nearest.is_some() && nearest.map(|h| h.prim) != expected.map(|h| h.prim)) as u32;
+            let same = |got: Option<LeafHit>, what: &str| {
+                assert_eq!(got.map(|h| h.t), expected.map(|h| h.t), "{what}, ray {i}");
+            };
+            // SAFETY: SSE2 is baseline.
+            same(unsafe { closest8_sse(&b, &tr, &sr, t_max, &Holes) }, "SSE");
+            assert_eq!(
+                unsafe { any8_sse(&b, &tr, &sr, t_max, &Holes) },
+                expected.is_some(),
+                "ray {i}"
+            );
+            if has_avx2() {
+                // SAFETY: AVX2 and FMA were detected.
+                same(unsafe { closest8_avx2(&b, &tr, &sr, t_max, &Holes) }, "AVX2");
+                assert_eq!(
+                    unsafe { any8_avx2(&b, &tr, &sr, t_max, &Holes) },
+                    expected.is_some(),
+                    "ray {i}"
+                );
+            }
+        }
+        assert!(kept > 1000, "some hits must be kept: {kept}");
+        assert!(
+            rejected_nearest > 500,
+            "the nearest hit must often be rejected: {rejected_nearest}"
+        );
     }
 }

@@ -75,22 +75,34 @@ impl Image {
     /// [`Image::load`], with `check` run on the size the header declares before the pixels are
     /// allocated (after the format limit [`HARD_IMAGE_PIXELS`]).
     pub fn load_checked(path: &Path, check: SizeCheck) -> Result<Image, ImageReadError> {
+        Ok(Self::load_with_alpha(path, check, false)?.0)
+    }
+
+    /// [`Image::load_checked`], and when `want_alpha`, the alpha channel of a PNG or OpenEXR
+    /// file that has one (linear, row-major like `pixels`; `None` for other files, and for an
+    /// OpenEXR file without one).
+    pub fn load_with_alpha(
+        path: &Path,
+        check: SizeCheck,
+        want_alpha: bool,
+    ) -> Result<(Image, Option<Vec<f32>>), ImageReadError> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
             .map(|e| e.to_ascii_lowercase());
         // A FIFO or device would block or never end: regular files only, for every format.
         crate::files::open_regular(path).map_err(|e| err(path, e))?;
-        let img = match ext.as_deref() {
-            Some("png") => load_png(path, check)?,
-            Some("exr") => load_exr(path, check)?,
-            Some("hdr") => hdr::load_hdr(path, check)?,
+        let (img, alpha) = match ext.as_deref() {
+            Some("png") => load_png(path, check, want_alpha)?,
+            Some("exr") => load_exr(path, check, want_alpha)?,
+            Some("hdr") => (hdr::load_hdr(path, check)?, None),
             _ => return Err(err(path, "unknown image format (expected .png, .exr or .hdr)")),
         };
-        if img.pixels.iter().any(|p| p.iter().any(|c| !c.is_finite())) {
+        let finite = |v: &f32| v.is_finite();
+        if !img.pixels.iter().all(|p| p.iter().all(finite)) || !alpha.iter().flatten().all(finite) {
             return Err(err(path, "the image holds NaN or infinite values"));
         }
-        Ok(img)
+        Ok((img, alpha))
     }
 
     /// The pixel at (x, y), clamped to the image.
@@ -138,7 +150,7 @@ fn check_size(path: &Path, w: u64, h: u64, check: SizeCheck) -> Result<(), Image
     check(w, h).map_err(|m| err(path, format!("{w} × {h} pixels: {m}")))
 }
 
-fn load_png(path: &Path, check: SizeCheck) -> Result<Image, ImageReadError> {
+fn load_png(path: &Path, check: SizeCheck, want_alpha: bool) -> Result<(Image, Option<Vec<f32>>), ImageReadError> {
     let file = crate::files::open_regular(path).map_err(|e| err(path, e))?;
     let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
     decoder.set_transformations(png::Transformations::EXPAND);
@@ -175,11 +187,17 @@ fn load_png(path: &Path, check: SizeCheck) -> Result<Image, ImageReadError> {
             }
         })
         .collect();
-    Ok(Image {
-        width: w,
-        height: h,
-        pixels,
-    })
+    // Grey + alpha and RGBA: the last channel, linear.
+    let alpha = (want_alpha && (channels == 2 || channels == 4))
+        .then(|| (0..n).map(|p| value(p * channels + channels - 1)).collect());
+    Ok((
+        Image {
+            width: w,
+            height: h,
+            pixels,
+        },
+        alpha,
+    ))
 }
 
 /// The most an OpenEXR file's pixel data can expand to, per byte of the file: its lossless
@@ -216,37 +234,45 @@ pub fn check_exr_header_with(path: &Path, check: SizeCheck) -> Result<(), ImageR
     Ok(())
 }
 
-fn load_exr(path: &Path, check: SizeCheck) -> Result<Image, ImageReadError> {
+fn load_exr(path: &Path, check: SizeCheck, want_alpha: bool) -> Result<(Image, Option<Vec<f32>>), ImageReadError> {
     use exr::prelude::read_first_rgba_layer_from_file;
     check_exr_header_with(path, check)?;
     let image = read_first_rgba_layer_from_file(
         path,
-        |resolution, _| {
+        move |resolution, _| {
             let (w, h) = (resolution.width(), resolution.height());
+            let n = w.saturating_mul(h).min(HARD_IMAGE_PIXELS as usize);
             (
                 w,
                 h,
-                vec![[0.0f32; 3]; w.saturating_mul(h).min(HARD_IMAGE_PIXELS as usize)],
+                vec![[0.0f32; 3]; n],
+                if want_alpha { vec![1.0f32; n] } else { Vec::new() },
             )
         },
-        |(w, _h, px), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+        |(w, _h, px, alpha), pos, (r, g, b, a): (f32, f32, f32, f32)| {
             let i = pos.y() * *w + pos.x();
             if let Some(p) = px.get_mut(i) {
                 *p = [r, g, b];
             }
+            if let Some(p) = alpha.get_mut(i) {
+                *p = a;
+            }
         },
     )
     .map_err(|e| err(path, e))?;
-    let (w, h, pixels) = image.layer_data.channel_data.pixels;
+    let (w, h, pixels, alpha) = image.layer_data.channel_data.pixels;
     check_size(path, w as u64, h as u64, check)?;
     if pixels.len() != w * h {
         return Err(err(path, "image too large"));
     }
-    Ok(self::Image {
-        width: w as u32,
-        height: h as u32,
-        pixels,
-    })
+    Ok((
+        self::Image {
+            width: w as u32,
+            height: h as u32,
+            pixels,
+        },
+        want_alpha.then_some(alpha),
+    ))
 }
 
 #[cfg(test)]

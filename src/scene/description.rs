@@ -325,6 +325,8 @@ pub struct ShapeCommon {
     pub two_sided: bool,
     /// Object → world.
     pub to_world: Option<Spanned<TransformDesc>>,
+    /// An opacity mask: α from 0 (absent) to 1 (opaque, the default) over the surface.
+    pub opacity: Option<Spanned<super::opacity_desc::OpacityDesc>>,
 }
 
 /// `[[shapes]]`.

@@ -4,6 +4,7 @@ use super::Scene;
 use crate::camera::Camera;
 use crate::integrator::IntegratorConfig;
 use crate::light::Light;
+use crate::shape::Shape;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
@@ -88,7 +89,11 @@ pub fn describe(scene: &Scene) -> String {
     for shape in &scene.shapes {
         *kinds.entry(shape.kind()).or_default() += 1;
     }
-    let list: Vec<String> = kinds.iter().map(|(k, n)| format!("{n} {k}")).collect();
+    let mut list: Vec<String> = kinds.iter().map(|(k, n)| format!("{n} {k}")).collect();
+    let masked = scene.shapes.iter().filter(|s| matches!(s, Shape::Masked(_))).count();
+    if masked > 0 {
+        list.push(format!("{masked} with an opacity mask"));
+    }
     let _ = writeln!(
         s,
         "shapes: {} in the file, {} primitives ({})",

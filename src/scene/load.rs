@@ -256,6 +256,7 @@ fn build(
     let mut prims = Vec::new();
     let mut lights = Vec::new();
     let mut default_material = None;
+    let mut masks = super::load_opacity::MaskCache::default();
     let mut meshes = MeshCache {
         inline,
         ..MeshCache::default()
@@ -317,6 +318,24 @@ fn build(
             }
             _ => (build_geometry(s, &to_world)?, None),
         };
+        let opacity = match &common.opacity {
+            Some(o) => {
+                if let Some(e) = &common.emission {
+                    return Err(SpanError::new(
+                        e.span(),
+                        "a shape with an `opacity` mask cannot emit light (light sampling would pick points the mask removes); remove one of them",
+                    ));
+                }
+                if let GeometryDesc::Implicit(_) = &s.value.geometry {
+                    return Err(SpanError::new(
+                        o.span(),
+                        "opacity masks are not supported on implicit surfaces; cut the surface with CSG instead",
+                    ));
+                }
+                Some(masks.build(o.get_ref(), o.span(), dir, &budget)?)
+            }
+            None => None,
+        };
         if let (Some(e), GeometryDesc::Plane(_)) = (&common.emission, &s.value.geometry) {
             return Err(SpanError::new(
                 e.span(),
@@ -325,6 +344,14 @@ fn build(
         }
         for shape in new_shapes {
             let prim = shapes.len() as u32;
+            let shape = match &opacity {
+                Some(o) => Shape::Masked(Box::new(crate::shape::Masked {
+                    shape,
+                    opacity: o.clone(),
+                    salt: prim,
+                })),
+                None => shape,
+            };
             let light = emission.clone().map(|(emission, spectrum)| {
                 lights.push(Light::Area(AreaLight {
                     prim,

@@ -167,7 +167,7 @@ fn parse_materials(v: Val<'_>) -> Result<Vec<NamedMaterial>, SpanError> {
     Ok(out)
 }
 
-const COMMON_SHAPE_KEYS: [&str; 4] = ["material", "emission", "two_sided", "to_world"];
+const COMMON_SHAPE_KEYS: [&str; 5] = ["material", "emission", "two_sided", "to_world", "opacity"];
 
 fn parse_shape(v: Val<'_>) -> Result<ShapeDesc, SpanError> {
     let (kind, mut rest) = tagged::<ShapeKind>(v, "a shape")?;

@@ -111,11 +111,10 @@ impl Cylinder {
         self.phi_max >= 2.0 * PI || angle(f.y + t * d.y, f.x + t * d.x) <= self.phi_max
     }
 
-    /// The nearest root on the surface (see the module documentation). A ray parallel to the
-    /// axis (A = 0) misses: the discriminant is NaN, and rejected. The returned
-    /// uv are unused (zero).
+    /// The ray in the local frame and its two roots t0 ≤ t1 on the infinite cylinder. A ray
+    /// parallel to the axis (A = 0) has none: the discriminant is NaN, and rejected.
     #[inline(always)]
-    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
+    fn roots(&self, ray: &Ray) -> Option<(Vec3A, Vec3A, f32, f32)> {
         let f = self.local(ray.o - self.base);
         let d = self.local(ray.d);
         let r2 = self.radius * self.radius;
@@ -137,10 +136,30 @@ impl Cylinder {
         if t0 > t1 {
             std::mem::swap(&mut t0, &mut t1);
         }
+        Some((f, d, t0, t1))
+    }
+
+    /// The nearest root on the surface (see the module documentation). A ray parallel to the
+    /// axis (A = 0) misses. The returned uv are unused (zero).
+    #[inline(always)]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
+        let (f, d, t0, t1) = self.roots(ray)?;
         if self.on_surface(f, d, t0, t_max) {
             return Some((t0, Vec2::ZERO));
         }
         self.on_surface(f, d, t1, t_max).then_some((t1, Vec2::ZERO))
+    }
+
+    /// Both roots on the surface with 0 < t < t_max, nearest first (for opacity masks, which
+    /// may reject the first).
+    pub fn hits(&self, ray: &Ray, t_max: f32) -> [Option<f32>; 2] {
+        match self.roots(ray) {
+            Some((f, d, t0, t1)) => [
+                self.on_surface(f, d, t0, t_max).then_some(t0),
+                self.on_surface(f, d, t1, t_max).then_some(t1),
+            ],
+            None => [None; 2],
+        }
     }
 
     /// The hit point reprojected onto the cylinder (x, y scaled to radius r, pbrt-v4 §6.8.5),

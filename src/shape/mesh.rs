@@ -3,7 +3,7 @@
 //! each instance traverses its mesh's hierarchy in object space).
 
 use super::{AreaSample, Geometry, ShapeHit, Triangle};
-use crate::accel::{leaf, Bvh};
+use crate::accel::{leaf, Bvh, HitFilter};
 use crate::math::{gamma, Aabb, Ray, Transform, Vec2, Vec3A};
 use crate::mesh::TriangleMesh;
 use crate::sampling::{square_to_triangle, Distribution1D};
@@ -65,6 +65,20 @@ impl MeshData {
     #[inline]
     pub fn occludes(&self, ray: &Ray, t_max: f32) -> bool {
         leaf::any(&self.bvh, ray, t_max)
+    }
+
+    /// Closest hit in object space among those `f` keeps (opacity masks).
+    pub fn intersect_kept<F: HitFilter>(&self, ray: &Ray, t_max: f32, f: &F) -> Option<ShapeHit> {
+        leaf::closest_kept(&self.bvh, ray, t_max, f).map(|h| ShapeHit {
+            t: h.t,
+            uv: h.uv,
+            sub: h.prim,
+        })
+    }
+
+    /// Any hit in object space among those `f` keeps.
+    pub fn occludes_kept<F: HitFilter>(&self, ray: &Ray, t_max: f32, f: &F) -> bool {
+        leaf::any_kept(&self.bvh, ray, t_max, f)
     }
 
     /// Bytes of vertex, index and hierarchy data.
@@ -152,6 +166,16 @@ impl MeshInstance {
     #[inline]
     pub fn occludes(&self, ray: &Ray, t_max: f32) -> bool {
         self.data.occludes(&self.object_ray(ray), t_max)
+    }
+
+    /// Closest hit among those `f` keeps (opacity masks).
+    pub fn intersect_kept<F: HitFilter>(&self, ray: &Ray, t_max: f32, f: &F) -> Option<ShapeHit> {
+        self.data.intersect_kept(&self.object_ray(ray), t_max, f)
+    }
+
+    /// Any hit among those `f` keeps.
+    pub fn occludes_kept<F: HitFilter>(&self, ray: &Ray, t_max: f32, f: &F) -> bool {
+        self.data.occludes_kept(&self.object_ray(ray), t_max, f)
     }
 
     /// Hit point, error bound, normals and uv of triangle `hit.sub`. The geometric normal is

@@ -13,7 +13,9 @@
 mod cylinder;
 mod disk;
 pub mod implicit;
+mod masked;
 mod mesh;
+pub mod opacity;
 mod plane;
 mod rectangle;
 mod sphere;
@@ -22,7 +24,9 @@ mod triangle;
 pub use cylinder::Cylinder;
 pub use disk::Disk;
 pub use implicit::Implicit;
+pub use masked::Masked;
 pub use mesh::{MeshData, MeshInstance};
+pub use opacity::Opacity;
 pub use plane::Plane;
 pub use rectangle::Rectangle;
 pub use sphere::Sphere;
@@ -102,6 +106,8 @@ pub enum Shape {
     Mesh(MeshInstance),
     /// An implicit surface F(x, y, z) = 0 clipped to a box.
     Implicit(Implicit),
+    /// Another shape under an opacity mask (see [`Masked`]).
+    Masked(Box<Masked>),
 }
 
 impl Shape {
@@ -120,7 +126,7 @@ impl Shape {
             Shape::Triangle(s) => simple(s.intersect(ray, t_max)),
             Shape::Disk(s) => simple(s.intersect(ray, t_max)),
             Shape::Cylinder(s) => simple(s.intersect(ray, t_max)),
-            Shape::Mesh(_) | Shape::Implicit(_) => self.intersect_compound(ray, t_max),
+            Shape::Mesh(_) | Shape::Implicit(_) | Shape::Masked(_) => self.intersect_compound(ray, t_max),
         }
     }
 
@@ -129,6 +135,7 @@ impl Shape {
         match self {
             Shape::Mesh(m) => m.intersect(ray, t_max),
             Shape::Implicit(s) => s.intersect(ray, t_max),
+            Shape::Masked(m) => m.intersect(ray, t_max),
             _ => None,
         }
     }
@@ -137,7 +144,7 @@ impl Shape {
     #[inline(always)]
     pub fn occludes(&self, ray: &Ray, t_max: f32) -> bool {
         match self {
-            Shape::Mesh(_) | Shape::Implicit(_) => self.occludes_compound(ray, t_max),
+            Shape::Mesh(_) | Shape::Implicit(_) | Shape::Masked(_) => self.occludes_compound(ray, t_max),
             _ => self.intersect(ray, t_max).is_some(),
         }
     }
@@ -147,6 +154,7 @@ impl Shape {
         match self {
             Shape::Mesh(m) => m.occludes(ray, t_max),
             Shape::Implicit(s) => s.occludes(ray, t_max),
+            Shape::Masked(m) => m.occludes(ray, t_max),
             _ => self.intersect(ray, t_max).is_some(),
         }
     }
@@ -162,6 +170,7 @@ impl Shape {
             Shape::Cylinder(s) => s.geometry(ray, hit.t),
             Shape::Mesh(m) => m.geometry(hit),
             Shape::Implicit(s) => s.geometry(ray, hit),
+            Shape::Masked(m) => m.geometry(ray, hit),
         }
     }
 
@@ -176,6 +185,7 @@ impl Shape {
             Shape::Cylinder(s) => Some(s.bounds()),
             Shape::Mesh(m) => Some(m.bounds),
             Shape::Implicit(s) => Some(s.bounds()),
+            Shape::Masked(m) => m.shape.bounds(),
         }
     }
 
@@ -191,6 +201,7 @@ impl Shape {
             Shape::Mesh(m) => m.area(),
             // Not known in closed form; implicit surfaces do not emit (refused when loading).
             Shape::Implicit(_) => f32::INFINITY,
+            Shape::Masked(m) => m.shape.area(),
         }
     }
 
@@ -205,6 +216,7 @@ impl Shape {
             Shape::Cylinder(s) => Some(s.sample_area(u)),
             Shape::Mesh(m) => m.sample_area(u),
             Shape::Implicit(_) => None,
+            Shape::Masked(m) => m.shape.sample_area(u),
         }
     }
 
@@ -219,6 +231,7 @@ impl Shape {
             Shape::Cylinder(_) => "cylinder",
             Shape::Mesh(_) => "mesh",
             Shape::Implicit(_) => "implicit",
+            Shape::Masked(m) => m.shape.kind(),
         }
     }
 }

@@ -23,6 +23,14 @@ impl Sphere {
     /// hits the far side.
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
+        let (t0, t1) = self.roots(ray)?;
+        let t = if t0 > 0.0 { t0 } else { t1 };
+        (t > 0.0 && t < t_max).then_some((t, Vec2::ZERO))
+    }
+
+    /// The two roots t0 ≤ t1 of the ray on the sphere, computed as [`Sphere::intersect`] says.
+    #[inline(always)]
+    fn roots(&self, ray: &Ray) -> Option<(f32, f32)> {
         let f = ray.o - self.center;
         let a = ray.d.length_squared();
         let b = f.dot(ray.d);
@@ -41,8 +49,16 @@ impl Sphere {
         if t0 > t1 {
             std::mem::swap(&mut t0, &mut t1);
         }
-        let t = if t0 > 0.0 { t0 } else { t1 };
-        (t > 0.0 && t < t_max).then_some((t, Vec2::ZERO))
+        Some((t0, t1))
+    }
+
+    /// Both roots with 0 < t < t_max, nearest first (for opacity masks, which may reject the
+    /// first).
+    pub fn hits(&self, ray: &Ray, t_max: f32) -> [Option<f32>; 2] {
+        match self.roots(ray) {
+            Some((t0, t1)) => [t0, t1].map(|t| (t > 0.0 && t < t_max).then_some(t)),
+            None => [None; 2],
+        }
     }
 
     /// Hit point reprojected onto the sphere, its error bound (γ(5)·|p − c| in the sphere's

@@ -415,6 +415,12 @@ impl Patches {
                         },
                     }
                 }
+                Shape::Masked(m) => {
+                    return Err(format!(
+                        "radiosity does not support opacity masks (a masked {}): remove its `opacity`, or render the scene with another integrator",
+                        m.shape.kind()
+                    ))
+                }
                 Shape::Implicit(imp) => {
                     use crate::shape::implicit::polygonize;
                     // Cells of about `patch_size` in world units, at most 192 per axis.

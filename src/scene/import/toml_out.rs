@@ -47,6 +47,11 @@ impl Table {
     pub fn has(&self, key: &str) -> bool {
         self.entries.iter().any(|(k, _)| k == key)
     }
+
+    /// Removes `key` if it was set.
+    pub fn remove(&mut self, key: &str) {
+        self.entries.retain(|(k, _)| k != key);
+    }
 }
 
 /// A whole lancer scene being written, section by section.

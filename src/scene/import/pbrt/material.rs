@@ -64,6 +64,13 @@ impl Parser<'_> {
                         self.notes.note(o, "a textured emission is not supported: 1 is used");
                         Col::Rgb([1.0; 3])
                     }
+                    None if self.float_textures.contains_key(t) => {
+                        self.notes.note(
+                            o,
+                            format!("float textures (\"{t}\") are read only as a shape's alpha: 0.5 is used"),
+                        );
+                        Col::Rgb([0.5; 3])
+                    }
                     None => return err(&o, format!("no texture named \"{t}\" (Texture must come first)")),
                 }
             }
@@ -139,16 +146,7 @@ impl Parser<'_> {
 
     pub(super) fn texture(&mut self, name: &str, ty: &str, class: &str, ps: &[Param], at: &Origin) -> R<String> {
         let p = Ps::new(ps, format!("Texture \"{name}\""));
-        if ty == "float" {
-            for q in ps {
-                q.used.set(true);
-            }
-            self.notes.note(
-                at.clone(),
-                format!("float textures (\"{name}\") are not supported: 0.5 is used where it is referenced"),
-            );
-            return Ok(num(0.5));
-        }
+        debug_assert_ne!(ty, "float", "float textures are read by float_texture");
         let v = match class {
             "imagemap" => {
                 let Some((file, _)) = p.string("filename")? else {

@@ -10,6 +10,7 @@
 //!
 //! Reference: "The pbrt-v4 scene description format", <https://pbrt.org/fileformat-v4>.
 
+mod alpha;
 mod camera;
 mod lexer;
 mod light;
@@ -115,6 +116,8 @@ pub(crate) struct Parser<'n> {
     pub named_materials: HashMap<String, String>,
     /// Textures: name → TOML value (a colour, a texture table, or a number).
     pub textures: HashMap<String, String>,
+    /// Float textures as lancer opacities (for shapes' `alpha`): name → TOML value.
+    pub float_textures: HashMap<String, String>,
     objects: HashMap<String, Vec<Deferred>>,
     current_object: Option<(String, Vec<Deferred>)>,
     /// Inline meshes already made, by (file, position of the shape, mirrored): the virtual
@@ -156,6 +159,7 @@ pub fn import(path: &Path, text: String, opts: &ImportOptions) -> Result<Importe
         named_coords: HashMap::new(),
         named_materials: HashMap::new(),
         textures: HashMap::new(),
+        float_textures: HashMap::new(),
         objects: HashMap::new(),
         current_object: None,
         instanced_meshes: HashMap::new(),
@@ -501,8 +505,12 @@ impl Parser<'_> {
                 let (ty, _) = self.string_arg(lx, name, at)?;
                 let (class, _) = self.string_arg(lx, name, at)?;
                 let ps = self.params(lx)?;
-                let v = self.texture(&n, &ty, &class, &ps, at)?;
-                self.textures.insert(n, v);
+                if ty == "float" {
+                    self.float_texture(&n, &class, &ps, at)?;
+                } else {
+                    let v = self.texture(&n, &ty, &class, &ps, at)?;
+                    self.textures.insert(n, v);
+                }
             }
             "LightSource" => {
                 let (kind, _) = self.string_arg(lx, name, at)?;

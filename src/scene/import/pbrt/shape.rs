@@ -148,11 +148,15 @@ impl Parser<'_> {
                 return Ok(());
             }
         }
-        if let Some(q) = p.get("alpha") {
-            self.notes.note(
-                q.origin.clone(),
-                "alpha (opacity) masks are not supported yet: the shape is opaque",
-            );
+        if let Some(a) = self.shape_alpha(&p)? {
+            if gs.area_light.is_some() {
+                self.notes.note(
+                    at.clone(),
+                    "an emitter's alpha mask is not supported: it emits from its whole surface",
+                );
+            } else {
+                t.set("opacity", a);
+            }
         }
         if let Some(mname) = &gs.material {
             t.set("material", string(mname));

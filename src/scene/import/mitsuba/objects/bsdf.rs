@@ -71,6 +71,39 @@ impl Converter<'_> {
         Ok(None)
     }
 
+    /// The `opacity` of a `mask` BSDF (default 0.5) as a shape's TOML `opacity`.
+    fn mask_opacity(&mut self, p: &Props) -> R<String> {
+        let Some(e) = p.get("opacity") else { return Ok(num(0.5)) };
+        let o = e.origin.clone();
+        match e.tag.as_str() {
+            "float" | "integer" => {
+                let a = value_f64(e)?;
+                if !(0.0..=1.0).contains(&a) {
+                    self.note(&o, format!("opacity {a} clamped to [0, 1]"));
+                }
+                Ok(num(a.clamp(0.0, 1.0)))
+            }
+            "texture" => self.texture_as(e, true),
+            "ref" => {
+                let r = self.deref(e)?;
+                if r.tag != "texture" {
+                    return err(&o, format!("`opacity` refers to a <{}>, expected a <texture>", r.tag));
+                }
+                self.texture_as(&r, true)
+            }
+            "rgb" | "color" | "srgb" | "spectrum" => {
+                let c = match self.colour(p, "opacity", false)? {
+                    Some(super::Colour::Rgb(c)) => c,
+                    _ => [1.0; 3],
+                };
+                let a = ((c[0] + c[1] + c[2]) / 3.0).clamp(0.0, 1.0);
+                self.note(&o, format!("a coloured opacity: its mean {a} is used"));
+                Ok(num(a))
+            }
+            t => err(&o, format!("`opacity` must be a number or a texture, found <{t}>")),
+        }
+    }
+
     pub(super) fn ior(&mut self, p: &Props, name: &str, default: f64) -> R<f64> {
         let Some(e) = p.get(name) else { return Ok(default) };
         let v = value(e)?.trim().to_string();
@@ -261,11 +294,8 @@ impl Converter<'_> {
                 };
                 match kind.as_str() {
                     "mask" => {
-                        let o = p.get("opacity").map(|x| x.origin.clone()).unwrap_or(e.origin.clone());
-                        self.note(
-                            &o,
-                            "opacity masks are not supported yet: the surface is rendered opaque",
-                        );
+                        let opacity = self.mask_opacity(&p)?;
+                        self.opacities.insert(name.to_string(), opacity);
                     }
                     "bumpmap" | "normalmap" => {
                         for n in p.nested.iter().filter(|n| n.tag == "texture") {

@@ -148,6 +148,13 @@ impl Converter<'_> {
     }
 
     pub(super) fn texture(&mut self, e: &Elem) -> R<String> {
+        self.texture_as(e, false)
+    }
+
+    /// A texture as TOML: a colour texture, or with `opacity` the opacity table of a `mask`
+    /// (a bitmap read by luminance, as Mitsuba reads a texture for a float; a checkerboard
+    /// of the colours' means).
+    pub(super) fn texture_as(&mut self, e: &Elem, opacity: bool) -> R<String> {
         let p = self.props(e)?;
         let out = match p.kind() {
             "bitmap" => {
@@ -165,7 +172,14 @@ impl Converter<'_> {
                     p.get(k);
                 }
                 let file = relative_to(&self.dir, &file, self.base.as_deref());
-                format!("{{ type = \"bitmap\", file = {} }}", string(&file))
+                if opacity {
+                    format!(
+                        "{{ type = \"bitmap\", file = {}, channel = \"luminance\" }}",
+                        string(&file)
+                    )
+                } else {
+                    format!("{{ type = \"bitmap\", file = {} }}", string(&file))
+                }
             }
             "checkerboard" => {
                 let c0 = self.plain_colour(&p, "color0", 0.4)?;
@@ -183,6 +197,17 @@ impl Converter<'_> {
                     scale = sx.abs();
                 }
                 // Mitsuba's checkerboard has period 1 in uv: two squares per unit.
+                if opacity {
+                    let grey = |c: [f64; 3]| ((c[0] + c[1] + c[2]) / 3.0).clamp(0.0, 1.0);
+                    let out = format!(
+                        "{{ type = \"checkerboard\", value0 = {}, value1 = {}, scale = {} }}",
+                        num(grey(c0)),
+                        num(grey(c1)),
+                        num(2.0 * scale)
+                    );
+                    p.finish(self.notes);
+                    return Ok(out);
+                }
                 format!(
                     "{{ type = \"checkerboard\", color0 = {}, color1 = {}, scale = {} }}",
                     arr(&c0),
@@ -191,11 +216,12 @@ impl Converter<'_> {
                 )
             }
             k => {
+                let (what, value) = if opacity { ("opacity 1", 1.0) } else { ("grey 0.5", 0.5) };
                 self.note(
                     &e.origin,
-                    format!("the \"{k}\" texture is not supported: grey 0.5 is used"),
+                    format!("the \"{k}\" texture is not supported: {what} is used"),
                 );
-                return Ok(num(0.5));
+                return Ok(num(value));
             }
         };
         p.finish(self.notes);

@@ -39,6 +39,9 @@ pub(crate) struct Converter<'n> {
     ids: HashMap<String, Elem>,
     /// BSDF ids already written as materials, and the lancer name.
     materials: HashMap<String, String>,
+    /// The opacity (TOML) of each material that came from a `mask` BSDF, for the shapes
+    /// that use it.
+    opacities: HashMap<String, String>,
     names: HashSet<String>,
     /// Film resolution (needed to convert `fov_axis = "diagonal"`).
     resolution: (u32, u32),
@@ -56,6 +59,7 @@ impl<'n> Converter<'n> {
             meshes: Vec::new(),
             ids: HashMap::new(),
             materials: HashMap::new(),
+            opacities: HashMap::new(),
             names: HashSet::new(),
             resolution: (768, 576),
         }

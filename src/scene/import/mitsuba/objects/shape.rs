@@ -101,6 +101,9 @@ impl Converter<'_> {
             match n.tag.as_str() {
                 "bsdf" => {
                     let m = self.material(&n)?;
+                    if let Some(a) = self.opacities.get(&m) {
+                        t.set("opacity", a.clone());
+                    }
                     t.set("material", string(&m));
                 }
                 "emitter" => {
@@ -121,6 +124,13 @@ impl Converter<'_> {
                 "medium" => self.note(&n.origin, "media are not supported and were skipped"),
                 tag => self.note(&n.origin, format!("<{tag}> inside a shape was skipped")),
             }
+        }
+        if t.has("emission") && t.has("opacity") {
+            t.remove("opacity");
+            self.note(
+                e,
+                "an emitter's opacity mask is not supported: it emits from its whole surface",
+            );
         }
         if p.bool("flip_normals", false)? {
             if t.has("emission") {
