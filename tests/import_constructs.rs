@@ -254,3 +254,15 @@ fn approximations_are_noted_and_render_as_described() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// pbrt: Texture scale of an imagemap (by a colour), mix of two textures with a float amount,
+/// with a float checkerboard as the amount, and with a float imagemap as the amount (noted: read
+/// per channel).
+#[test]
+fn pbrt_scale_and_mix_textures() {
+    same(
+        &data("p_tex.pbrt"),
+        &data("p_tex.toml"),
+        &["a float image as a mix amount is read per channel"],
+    );
+}

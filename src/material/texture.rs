@@ -19,6 +19,22 @@ pub enum Texture {
     },
     /// An image over uv ∈ \[0,1\]², (0, 0) at the bottom left, repeated, bilinearly filtered.
     Image(std::sync::Arc<crate::image::Image>),
+    /// A texture times a colour, clamped to \[0, 1\] (pbrt-v4's `scale` texture).
+    Scaled {
+        /// The texture scaled.
+        texture: Box<Texture>,
+        /// The factor per channel, ≥ 0.
+        scale: Spectrum,
+    },
+    /// (1 − a)·t₀ + a·t₁ per channel, with a = `amount` at the same uv (pbrt-v4's `mix`).
+    Mix {
+        /// Where the amount is 0.
+        texture0: Box<Texture>,
+        /// Where the amount is 1.
+        texture1: Box<Texture>,
+        /// The weight of `texture1`, in \[0, 1\].
+        amount: Box<Texture>,
+    },
 }
 
 impl Texture {
@@ -38,6 +54,15 @@ impl Texture {
                 let p = img.bilinear(u * img.width as f32, v * img.height as f32, true);
                 Spectrum::from_array(p.map(|c| c.clamp(0.0, 1.0)))
             }
+            Texture::Scaled { texture, scale } => (texture.eval(uv) * *scale).map(|c| c.clamp(0.0, 1.0)),
+            Texture::Mix {
+                texture0,
+                texture1,
+                amount,
+            } => {
+                let a = amount.eval(uv);
+                texture0.eval(uv) * (Spectrum::ONE - a) + texture1.eval(uv) * a
+            }
         }
     }
 
@@ -47,7 +72,8 @@ impl Texture {
         match self {
             Texture::Constant(c) => c.at(wl),
             Texture::Checkerboard { .. } => self.checker(uv).at(wl),
-            Texture::Image(_) => wl.reflectance(self.eval(uv)),
+            // Products and blends of colours are taken in RGB, then upsampled as images are.
+            Texture::Image(_) | Texture::Scaled { .. } | Texture::Mix { .. } => wl.reflectance(self.eval(uv)),
         }
     }
 
@@ -75,6 +101,8 @@ impl Texture {
                 .iter()
                 .flat_map(|p| p.iter())
                 .fold(0.0f32, |a, &c| a.max(c.min(1.0))),
+            Texture::Scaled { texture, scale } => (texture.max_value() * scale.max_component()).min(1.0),
+            Texture::Mix { texture0, texture1, .. } => texture0.max_value().max(texture1.max_value()),
         }
     }
 }
@@ -94,5 +122,40 @@ mod tests {
         assert_eq!(t.eval(Vec2::new(0.3, 0.1)), Spectrum::ONE);
         assert_eq!(t.eval(Vec2::new(0.3, 0.3)), Spectrum::ZERO);
         assert_eq!(t.eval(Vec2::new(-0.1, 0.1)), Spectrum::ONE);
+    }
+
+    #[test]
+    fn scale_and_mix_combine_their_textures() {
+        let grey = |g: f32| Box::new(Texture::constant(Spectrum::splat(g)));
+        let checker = Box::new(Texture::Checkerboard {
+            color0: RgbSpectrum::reflectance(Spectrum::ZERO),
+            color1: RgbSpectrum::reflectance(Spectrum::ONE),
+            scale: 1.0,
+        });
+        let scaled = Texture::Scaled {
+            texture: grey(0.4),
+            scale: Spectrum::from_array([0.5, 2.0, 4.0]),
+        };
+        assert_eq!(scaled.eval(Vec2::ZERO), Spectrum::from_array([0.2, 0.8, 1.0]));
+        assert_eq!(scaled.max_value(), 1.0);
+        let mix = Texture::Mix {
+            texture0: grey(0.2),
+            texture1: grey(0.6),
+            amount: checker,
+        };
+        assert_eq!(mix.eval(Vec2::new(0.5, 0.5)), Spectrum::splat(0.2));
+        assert_eq!(mix.eval(Vec2::new(1.5, 0.5)), Spectrum::splat(0.6));
+        let half = Texture::Mix {
+            texture0: grey(0.2),
+            texture1: grey(0.6),
+            amount: grey(0.25),
+        };
+        assert!(
+            (half.eval(Vec2::ZERO) - Spectrum::splat(0.3))
+                .map(f32::abs)
+                .max_component()
+                < 1e-6
+        );
+        assert!((mix.max_value() - 0.6).abs() < 1e-6);
     }
 }

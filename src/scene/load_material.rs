@@ -52,6 +52,15 @@ fn texture(t: &TextureDesc, images: &mut ImageCache, span: &std::ops::Range<usiz
             scale: scale.0,
         },
         TextureDesc::Procedural(ProceduralTexture::Bitmap { file }) => Texture::Image(images.get(file, span.clone())?),
+        TextureDesc::Procedural(ProceduralTexture::Scale { texture: t, scale }) => Texture::Scaled {
+            texture: Box::new(texture(t, images, span)?),
+            scale: scale.spectrum(),
+        },
+        TextureDesc::Procedural(ProceduralTexture::Mix { color0, color1, amount }) => Texture::Mix {
+            texture0: Box::new(texture(color0, images, span)?),
+            texture1: Box::new(texture(color1, images, span)?),
+            amount: Box::new(texture(amount, images, span)?),
+        },
     })
 }
 

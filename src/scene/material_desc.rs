@@ -288,7 +288,7 @@ fn half_texture() -> TextureDesc {
     TextureDesc::Constant(half())
 }
 
-/// A reflectance: a colour, or `{ type = "checkerboard", color0, color1, scale }`.
+/// A reflectance: a colour, or a texture table (`checkerboard`, `bitmap`, `scale`, `mix`).
 #[derive(Clone, Debug, PartialEq)]
 pub enum TextureDesc {
     /// One colour.
@@ -317,6 +317,27 @@ pub enum ProceduralTexture {
         /// The image, relative to the scene file.
         file: String,
     },
+    /// `texture` (a colour or a texture) times `scale` (a colour ≥ 0), clamped to [0, 1].
+    Scale {
+        /// What is scaled.
+        texture: Box<TextureDesc>,
+        /// The factor per channel.
+        scale: super::values::Rgb,
+    },
+    /// (1 − `amount`)·`color0` + `amount`·`color1` per channel; each a colour or a texture.
+    Mix {
+        /// Where the amount is 0.
+        color0: Box<TextureDesc>,
+        /// Where the amount is 1.
+        color1: Box<TextureDesc>,
+        /// The weight of `color1`, in [0, 1] (default ½).
+        #[serde(default = "half_texture_box")]
+        amount: Box<TextureDesc>,
+    },
+}
+
+fn half_texture_box() -> Box<TextureDesc> {
+    Box::new(half_texture())
 }
 
 impl<'de> Deserialize<'de> for TextureDesc {

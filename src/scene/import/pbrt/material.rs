@@ -202,14 +202,49 @@ impl Parser<'_> {
                 let s = self.plain(&p, "scale", 1.0)?;
                 match self.colour(&p, "tex", false)? {
                     Some(Col::Rgb(c)) => arr(&[c[0] * s[0], c[1] * s[1], c[2] * s[2]].map(|x| x.clamp(0.0, 1.0))),
-                    Some(Col::Texture(t)) => {
-                        if s != [1.0; 3] {
-                            self.notes.note(at.clone(), "a scaled texture is rendered unscaled");
-                        }
-                        t
-                    }
+                    Some(Col::Texture(t)) if s == [1.0; 3] => t,
+                    Some(Col::Texture(t)) => format!(
+                        "{{ type = \"scale\", texture = {t}, scale = {} }}",
+                        arr(&s.map(|x| x.max(0.0)))
+                    ),
                     _ => arr(&s.map(|x| x.clamp(0.0, 1.0))),
                 }
+            }
+            "mix" => {
+                let side = |s: &mut Self, name: &str, default: f64| -> R<String> {
+                    Ok(match s.colour(&p, name, false)? {
+                        Some(Col::Texture(t)) => t,
+                        Some(Col::Rgb(c)) => arr(&c.map(|x| x.clamp(0.0, 1.0))),
+                        _ => arr(&[default; 3]),
+                    })
+                };
+                let (t1, t2) = (side(self, "tex1", 0.0)?, side(self, "tex2", 1.0)?);
+                let amount = match p.get("amount") {
+                    Some(q) if q.ty == "texture" => {
+                        let Some(Value::Str(name)) = q.values.first() else {
+                            return err(&q.origin, "a texture parameter needs a texture name");
+                        };
+                        match self.float_textures.get(name).map(|t| float_as_colour(t)) {
+                            Some((t, exact)) => {
+                                if !exact {
+                                    self.notes.note(
+                                        q.origin.clone(),
+                                        "a float image as a mix amount is read per channel (exact for grey images)",
+                                    );
+                                }
+                                t
+                            }
+                            None => {
+                                return err(
+                                    &q.origin,
+                                    format!("no float texture named \"{name}\" (Texture must come first)"),
+                                )
+                            }
+                        }
+                    }
+                    _ => num(p.float("amount", 0.5)?.clamp(0.0, 1.0)),
+                };
+                format!("{{ type = \"mix\", color0 = {t1}, color1 = {t2}, amount = {amount} }}")
             }
             k => {
                 for q in ps {
@@ -666,4 +701,14 @@ fn sample(wl: &[f64], v: &[f64], l: f64) -> f64 {
             v[i - 1] + t * (v[i] - v[i - 1])
         }
     }
+}
+
+/// A float texture's lancer opacity TOML (a number, a checkerboard of `value0`/`value1`, or a
+/// bitmap read by one channel) as a colour texture, and whether that is exact (a bitmap's
+/// colour is its channels, equal to the one channel only in grey images).
+fn float_as_colour(t: &str) -> (String, bool) {
+    if let Some(rest) = t.strip_suffix(", channel = \"red\" }") {
+        return (format!("{rest} }}"), false);
+    }
+    (t.replace("value0 =", "color0 =").replace("value1 =", "color1 ="), true)
 }
