@@ -110,7 +110,8 @@ fn write_serialized_quad(dir: &Path) {
 }
 
 /// Mitsuba: obj, ply, serialized, face_normals, flip_normals (noted), bitmap and checkerboard
-/// (to_uv scale) textures, envmap, fov_axis larger, a tent rfilter, `stratified`, `bdpt`.
+/// (to_uv scale) textures, envmap, fov_axis larger, a tent rfilter, `stratified`, `bdpt`,
+/// `ptracer` (noted: rendered by BDPT).
 #[test]
 fn mitsuba_meshes_textures_and_envmap() {
     let dir = stage(
@@ -122,6 +123,21 @@ fn mitsuba_meshes_textures_and_envmap() {
         &dir.join("m_mesh.xml"),
         &dir.join("m_mesh.toml"),
         &["flip_normals on an emitter", "flip_normals has no effect"],
+    );
+    // Mitsuba's particle tracer is rendered by BDPT, whose t = 1 strategies are its own.
+    let xml = variant(
+        &dir,
+        "m_mesh.xml",
+        &[("<integrator type=\"bdpt\">", "<integrator type=\"ptracer\">")],
+    );
+    same(
+        &xml,
+        &dir.join("m_mesh.toml"),
+        &[
+            "flip_normals on an emitter",
+            "flip_normals has no effect",
+            "light tracing alone is rendered by lancer's BDPT",
+        ],
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -244,7 +244,12 @@ impl Converter<'_> {
                 );
                 t.set("bsdf_samples", int(p.int("bsdf_samples", shading)?.clamp(0, 4096)));
             }
-            "bdpt" => {
+            "bdpt" | "ptracer" => {
+                if kind == "ptracer" {
+                    // BDPT's t = 1 strategies are the particle tracer's; both converge to the
+                    // same image.
+                    self.note(e, "light tracing alone is rendered by lancer's BDPT");
+                }
                 t.set("type", string("bdpt"));
                 depth(&p, &mut t, "max_depth", Some(1000))?;
                 p.get("rr_depth");
