@@ -124,6 +124,28 @@ fn mitsuba_meshes_textures_and_envmap() {
         &dir.join("m_mesh.toml"),
         &["flip_normals on an emitter", "flip_normals has no effect"],
     );
+    // A PLY's flip_tex_coords (Mitsuba 3.4; false by default) is lancer's flip_v.
+    let original = render(&load(&dir.join("m_mesh.toml")));
+    let xml = variant(
+        &dir,
+        "m_mesh.xml",
+        &[(
+            "<boolean name=\"face_normals\" value=\"true\"/>",
+            "<boolean name=\"face_normals\" value=\"true\"/><boolean name=\"flip_tex_coords\" value=\"true\"/>",
+        )],
+    );
+    let toml = variant(
+        &dir,
+        "m_mesh.toml",
+        &[("file = \"tri.ply\"\n", "file = \"tri.ply\"\nflip_v = true\n")],
+    );
+    same(
+        &xml,
+        &toml,
+        &["flip_normals on an emitter", "flip_normals has no effect"],
+    );
+    assert_ne!(render(&load(&toml)), original, "flip_v changed nothing");
+    std::fs::copy(data("m_mesh.toml"), dir.join("m_mesh.toml")).unwrap();
     // Mitsuba's particle tracer is rendered by BDPT, whose t = 1 strategies are its own.
     let xml = variant(
         &dir,

@@ -275,7 +275,8 @@ type = "sphere"
 center = [-0.4, 0.2, 0.0]
 radius = 0.3
 material = "inner"
-opacity = { type = "bitmap", file = "mask.png", channel = "luminance" }
+# Mitsuba reads a texture for a float by its luminance, with v = 0 at the image's top row.
+opacity = { type = "bitmap", file = "mask.png", channel = "luminance", to_uv = [[1.0, 0.0, 0.0], [0.0, -1.0, 1.0]] }
 "#;
     let pbrt = read("box.pbrt")
         + r#"

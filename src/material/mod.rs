@@ -48,7 +48,7 @@ pub use mirror::Mirror;
 pub use phong::Phong;
 pub use plastic::Plastic;
 pub use rough_dielectric::RoughDielectric;
-pub use texture::Texture;
+pub use texture::{Texture, UvTransform};
 pub use thin_dielectric::ThinDielectric;
 
 use crate::math::{Vec2, Vec3A};

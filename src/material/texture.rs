@@ -26,6 +26,14 @@ pub enum Texture {
         /// The factor per channel, ≥ 0.
         scale: Spectrum,
     },
+    /// A texture looked up at an affine map of the surface's uv (pbrt's uscale/udelta,
+    /// Mitsuba's `to_uv`).
+    Mapped {
+        /// The texture looked up.
+        texture: Box<Texture>,
+        /// uv → the texture's uv.
+        to_uv: UvTransform,
+    },
     /// (1 − a)·t₀ + a·t₁ per channel, with a = `amount` at the same uv (pbrt-v4's `mix`).
     Mix {
         /// Where the amount is 0.
@@ -35,6 +43,20 @@ pub enum Texture {
         /// The weight of `texture1`, in \[0, 1\].
         amount: Box<Texture>,
     },
+}
+
+/// An affine map of surface coordinates: (u, v) ↦ (a·u + b·v + c, d·u + e·v + f), the rows
+/// `[a, b, c]` and `[d, e, f]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvTransform(pub [[f32; 3]; 2]);
+
+impl UvTransform {
+    /// The image of `uv`.
+    #[inline]
+    pub fn apply(&self, uv: Vec2) -> Vec2 {
+        let [r0, r1] = self.0;
+        Vec2::new(r0[0] * uv.x + r0[1] * uv.y + r0[2], r1[0] * uv.x + r1[1] * uv.y + r1[2])
+    }
 }
 
 impl Texture {
@@ -55,6 +77,7 @@ impl Texture {
                 Spectrum::from_array(p.map(|c| c.clamp(0.0, 1.0)))
             }
             Texture::Scaled { texture, scale } => (texture.eval(uv) * *scale).map(|c| c.clamp(0.0, 1.0)),
+            Texture::Mapped { texture, to_uv } => texture.eval(to_uv.apply(uv)),
             Texture::Mix {
                 texture0,
                 texture1,
@@ -72,6 +95,7 @@ impl Texture {
         match self {
             Texture::Constant(c) => c.at(wl),
             Texture::Checkerboard { .. } => self.checker(uv).at(wl),
+            Texture::Mapped { texture, to_uv } => texture.eval_at(to_uv.apply(uv), wl),
             // Products and blends of colours are taken in RGB, then upsampled as images are.
             Texture::Image(_) | Texture::Scaled { .. } | Texture::Mix { .. } => wl.reflectance(self.eval(uv)),
         }
@@ -102,6 +126,7 @@ impl Texture {
                 .flat_map(|p| p.iter())
                 .fold(0.0f32, |a, &c| a.max(c.min(1.0))),
             Texture::Scaled { texture, scale } => (texture.max_value() * scale.max_component()).min(1.0),
+            Texture::Mapped { texture, .. } => texture.max_value(),
             Texture::Mix { texture0, texture1, .. } => texture0.max_value().max(texture1.max_value()),
         }
     }
@@ -157,5 +182,23 @@ mod tests {
                 < 1e-6
         );
         assert!((mix.max_value() - 0.6).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_mapped_texture_is_looked_up_at_the_mapped_uv() {
+        let checker = Texture::Checkerboard {
+            color0: RgbSpectrum::reflectance(Spectrum::ZERO),
+            color1: RgbSpectrum::reflectance(Spectrum::ONE),
+            scale: 1.0,
+        };
+        // v ↦ 1 − v moves (0.5, 0.25) to (0.5, 0.75); u ↦ u + 1 to the next square.
+        let flip = UvTransform([[1.0, 0.0, 0.0], [0.0, -1.0, 1.0]]);
+        assert_eq!(flip.apply(Vec2::new(0.5, 0.25)), Vec2::new(0.5, 0.75));
+        let shifted = Texture::Mapped {
+            texture: Box::new(checker.clone()),
+            to_uv: UvTransform([[1.0, 0.0, 1.0], [0.0, 1.0, 0.0]]),
+        };
+        assert_eq!(checker.eval(Vec2::new(0.5, 0.5)), Spectrum::ZERO);
+        assert_eq!(shifted.eval(Vec2::new(0.5, 0.5)), Spectrum::ONE);
     }
 }

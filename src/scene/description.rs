@@ -379,6 +379,10 @@ pub struct MeshDesc {
     /// file materials are carried through.
     #[serde(default = "no_subdivision")]
     pub subdivision: super::values::Bounded<0, 10>,
+    /// Use 1 − v for the file's v (Mitsuba's `flip_tex_coords`): for files whose v runs
+    /// from the image's top.
+    #[serde(default)]
+    pub flip_v: bool,
 }
 
 fn no_subdivision() -> super::values::Bounded<0, 10> {

@@ -821,11 +821,11 @@ struct CachedMesh {
     file_materials: Option<Vec<Option<u32>>>,
 }
 
-/// Mesh files by (canonical path, smooth): each is read and its BVH built once, however many
-/// shapes use it (instancing).
+/// Mesh files by (canonical path, smooth, subdivision levels, flip_v): each is read and its BVH
+/// built once, however many shapes use it (instancing).
 #[derive(Default)]
 struct MeshCache {
-    entries: HashMap<(PathBuf, bool, u32), CachedMesh>,
+    entries: HashMap<(PathBuf, bool, u32, bool), CachedMesh>,
     summaries: Vec<super::MeshSummary>,
     /// Meshes that an imported scene had inline, by the file name its text gives them.
     inline: HashMap<String, crate::mesh::TriangleMesh>,
@@ -850,6 +850,7 @@ impl MeshCache {
             std::fs::canonicalize(&path).unwrap_or_else(|_| path.clone()),
             m.smooth,
             levels,
+            m.flip_v,
         );
         if !self.entries.contains_key(&key) {
             let text = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj"));
@@ -871,6 +872,11 @@ impl MeshCache {
                     m.file.span(),
                     format!("{} has no triangles", path.display()),
                 ));
+            }
+            if m.flip_v {
+                for uv in &mut mesh.uvs {
+                    uv[1] = 1.0 - uv[1];
+                }
             }
             if levels > 0 {
                 let grown = (mesh.indices.len() as u64).saturating_mul(1 << (2 * levels));

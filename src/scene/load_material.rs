@@ -46,12 +46,22 @@ impl ImageCache<'_> {
 fn texture(t: &TextureDesc, images: &mut ImageCache, span: &std::ops::Range<usize>) -> Result<Texture, SpanError> {
     Ok(match t {
         TextureDesc::Constant(c) => Texture::constant(c.spectrum()),
-        TextureDesc::Procedural(ProceduralTexture::Checkerboard { color0, color1, scale }) => Texture::Checkerboard {
-            color0: RgbSpectrum::reflectance(color0.spectrum()),
-            color1: RgbSpectrum::reflectance(color1.spectrum()),
-            scale: scale.0,
-        },
-        TextureDesc::Procedural(ProceduralTexture::Bitmap { file }) => Texture::Image(images.get(file, span.clone())?),
+        TextureDesc::Procedural(ProceduralTexture::Checkerboard {
+            color0,
+            color1,
+            scale,
+            to_uv,
+        }) => mapped(
+            Texture::Checkerboard {
+                color0: RgbSpectrum::reflectance(color0.spectrum()),
+                color1: RgbSpectrum::reflectance(color1.spectrum()),
+                scale: scale.0,
+            },
+            to_uv,
+        ),
+        TextureDesc::Procedural(ProceduralTexture::Bitmap { file, to_uv }) => {
+            mapped(Texture::Image(images.get(file, span.clone())?), to_uv)
+        }
         TextureDesc::Procedural(ProceduralTexture::Scale { texture: t, scale }) => Texture::Scaled {
             texture: Box::new(texture(t, images, span)?),
             scale: scale.spectrum(),
@@ -62,6 +72,17 @@ fn texture(t: &TextureDesc, images: &mut ImageCache, span: &std::ops::Range<usiz
             amount: Box::new(texture(amount, images, span)?),
         },
     })
+}
+
+/// `t` looked up at `to_uv` of the surface's uv, when one is given.
+fn mapped(t: Texture, to_uv: &Option<crate::scene::values::UvAffine>) -> Texture {
+    match to_uv {
+        Some(m) => Texture::Mapped {
+            texture: Box::new(t),
+            to_uv: crate::material::UvTransform(m.0),
+        },
+        None => t,
+    }
 }
 
 /// The thin film of a material, its index taken relative to the exterior's `ext_ior`.

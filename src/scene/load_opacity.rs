@@ -35,11 +35,12 @@ impl MaskCache {
                 value1: value1.0,
                 scale: scale.0,
             },
-            OpacityDesc::Texture(OpacityTexture::Bitmap { file, channel }) => {
+            OpacityDesc::Texture(OpacityTexture::Bitmap { file, channel, to_uv }) => {
                 let path = dir.join(file);
                 let key = (path.clone(), *channel);
+                let to_uv = to_uv.map(|m| crate::material::UvTransform(m.0));
                 if let Some(m) = self.masks.get(&key) {
-                    return Ok(Opacity::Image(m.clone()));
+                    return Ok(Opacity::Image(m.clone(), to_uv));
                 }
                 let check = |w: u64, h: u64| budget.borrow().check_image(w, h);
                 let (img, alpha) = Image::load_with_alpha(&path, &check, true)
@@ -47,7 +48,7 @@ impl MaskCache {
                 budget.borrow_mut().add_image(img.width as u64, img.height as u64);
                 let mask = Arc::new(select(&img, alpha, *channel));
                 self.masks.insert(key, mask.clone());
-                Opacity::Image(mask)
+                Opacity::Image(mask, to_uv)
             }
         })
     }

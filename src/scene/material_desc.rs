@@ -310,12 +310,18 @@ pub enum ProceduralTexture {
         /// Squares per unit of uv.
         #[serde(default = "unit")]
         scale: Positive,
+        /// An affine map of the surface's uv before the lookup.
+        #[serde(default)]
+        to_uv: Option<super::values::UvAffine>,
     },
     /// An image (`.png` sRGB, `.exr`/`.hdr` linear, values clamped to [0, 1]) over uv ∈ \[0,1\]²,
     /// (0, 0) at the bottom left, repeated outside.
     Bitmap {
         /// The image, relative to the scene file.
         file: String,
+        /// An affine map of the surface's uv before the lookup.
+        #[serde(default)]
+        to_uv: Option<super::values::UvAffine>,
     },
     /// `texture` (a colour or a texture) times `scale` (a colour ≥ 0), clamped to [0, 1].
     Scale {

@@ -56,6 +56,9 @@ pub enum OpacityTexture {
         /// The channel (default `auto`).
         #[serde(default)]
         channel: MaskChannel,
+        /// An affine map of the surface's uv before the lookup.
+        #[serde(default)]
+        to_uv: Option<super::values::UvAffine>,
     },
 }
 

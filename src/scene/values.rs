@@ -161,3 +161,19 @@ impl<const M: bool> Color<M> {
         crate::spectrum::Spectrum::from_array(self.0)
     }
 }
+
+/// An affine map of uv, `[[a, b, c], [d, e, f]]`: (u, v) ↦ (a·u + b·v + c, d·u + e·v + f),
+/// every entry finite.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvAffine(pub [[f32; 3]; 2]);
+
+impl<'de> Deserialize<'de> for UvAffine {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let m = <[[f32; 3]; 2]>::deserialize(d)
+            .map_err(|e| de::Error::custom(format!("expected to_uv = [[a, b, c], [d, e, f]]: {e}")))?;
+        if !m.iter().flatten().all(|x| x.is_finite()) {
+            return Err(de::Error::custom(format!("expected finite to_uv entries, found {m:?}")));
+        }
+        Ok(UvAffine(m))
+    }
+}

@@ -8,6 +8,7 @@
 //! so closest-hit and shadow queries agree and renders stay deterministic, while over many
 //! rays a fraction 1 − α passes through: the expected image is that of a surface covering α.
 
+use crate::material::UvTransform;
 use crate::math::{Ray, Vec2};
 use std::sync::Arc;
 
@@ -27,8 +28,9 @@ pub enum Opacity {
         scale: f32,
     },
     /// One channel of an image over uv ∈ \[0,1\]², (0, 0) at the bottom left, repeated in u,
-    /// clamped in v, bilinearly filtered (as the bitmap texture).
-    Image(Arc<MaskImage>),
+    /// clamped in v, bilinearly filtered (as the bitmap texture), looked up at an affine map
+    /// of the uv when one is given.
+    Image(Arc<MaskImage>, Option<UvTransform>),
 }
 
 /// One channel of an image, values in \[0, 1\].
@@ -84,7 +86,8 @@ impl Opacity {
                     *value1
                 }
             }
-            Opacity::Image(img) => img.lookup(uv),
+            Opacity::Image(img, None) => img.lookup(uv),
+            Opacity::Image(img, Some(to_uv)) => img.lookup(to_uv.apply(uv)),
         }
     }
 

@@ -17,15 +17,9 @@ impl Parser<'_> {
                 let Some((file, _)) = p.string("filename")? else {
                     return err(at, "an imagemap needs a \"string filename\"");
                 };
-                for k in ["uscale", "vscale", "udelta", "vdelta"] {
-                    let d = if k.ends_with("scale") { 1.0 } else { 0.0 };
-                    if p.float(k, d)? != d {
-                        self.notes.note(
-                            at.clone(),
-                            format!("\"{k}\" on an imagemap is not supported and was ignored"),
-                        );
-                    }
-                }
+                let to_uv = super::material::uv_mapping(&p)?
+                    .map(|m| format!(", to_uv = {m}"))
+                    .unwrap_or_default();
                 for k in ["filter", "wrap", "maxanisotropy", "encoding", "mapping"] {
                     p.get(k);
                 }
@@ -37,7 +31,10 @@ impl Parser<'_> {
                 }
                 // pbrt-v4 reads a float texture from an image's first channel.
                 let file = relative_to(&self.dir, &file, self.base.as_deref());
-                format!("{{ type = \"bitmap\", file = {}, channel = \"red\" }}", string(&file))
+                format!(
+                    "{{ type = \"bitmap\", file = {}, channel = \"red\"{to_uv} }}",
+                    string(&file)
+                )
             }
             "checkerboard" => {
                 let v0 = self.float_value(&p, "tex1", 1.0)?;

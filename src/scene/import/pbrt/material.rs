@@ -152,15 +152,7 @@ impl Parser<'_> {
                 let Some((file, _)) = p.string("filename")? else {
                     return err(at, "an imagemap needs a \"string filename\"");
                 };
-                for k in ["uscale", "vscale", "udelta", "vdelta"] {
-                    let d = if k.ends_with("scale") { 1.0 } else { 0.0 };
-                    if p.float(k, d)? != d {
-                        self.notes.note(
-                            at.clone(),
-                            format!("\"{k}\" on an imagemap is not supported and was ignored"),
-                        );
-                    }
-                }
+                let to_uv = uv_mapping(&p)?.map(|m| format!(", to_uv = {m}")).unwrap_or_default();
                 for k in ["filter", "wrap", "maxanisotropy", "encoding", "mapping"] {
                     p.get(k);
                 }
@@ -173,28 +165,28 @@ impl Parser<'_> {
                         .note(at.clone(), "\"scale\" on an imagemap is not supported and was ignored");
                 }
                 let file = relative_to(&self.dir, &file, self.base.as_deref());
-                format!("{{ type = \"bitmap\", file = {} }}", string(&file))
+                format!("{{ type = \"bitmap\", file = {}{to_uv} }}", string(&file))
             }
             "checkerboard" => {
                 let c1 = self.plain(&p, "tex1", 1.0)?;
                 let c2 = self.plain(&p, "tex2", 0.0)?;
                 let (us, vs) = (p.float("uscale", 1.0)?, p.float("vscale", 1.0)?);
-                if us != vs || p.float("udelta", 0.0)? != 0.0 || p.float("vdelta", 0.0)? != 0.0 {
-                    self.notes.note(
-                        at.clone(),
-                        "only equal uscale and vscale are supported on checkerboards",
-                    );
-                }
+                let uniform = us == vs && p.float("udelta", 0.0)? == 0.0 && p.float("vdelta", 0.0)? == 0.0;
+                // Equal scales are lancer's scale; anything else is its to_uv.
+                let (scale, to_uv) = match uniform {
+                    true => (us.abs(), String::new()),
+                    false => (1.0, format!(", to_uv = {}", uv_mapping(&p)?.unwrap_or_default())),
+                };
                 if p.int("dimension", 2)? != 2 {
                     self.notes
                         .note(at.clone(), "3-D checkerboards are not supported: a 2-D one is used");
                 }
                 p.get("mapping");
                 format!(
-                    "{{ type = \"checkerboard\", color0 = {}, color1 = {}, scale = {} }}",
+                    "{{ type = \"checkerboard\", color0 = {}, color1 = {}, scale = {}{to_uv} }}",
                     arr(&c1.map(|x| x.clamp(0.0, 1.0))),
                     arr(&c2.map(|x| x.clamp(0.0, 1.0))),
-                    num(us.abs())
+                    num(scale)
                 )
             }
             "constant" => arr(&self.plain(&p, "value", 1.0)?.map(|x| x.clamp(0.0, 1.0))),
@@ -707,8 +699,19 @@ fn sample(wl: &[f64], v: &[f64], l: f64) -> f64 {
 /// bitmap read by one channel) as a colour texture, and whether that is exact (a bitmap's
 /// colour is its channels, equal to the one channel only in grey images).
 fn float_as_colour(t: &str) -> (String, bool) {
-    if let Some(rest) = t.strip_suffix(", channel = \"red\" }") {
-        return (format!("{rest} }}"), false);
+    if t.contains(", channel = \"red\"") {
+        return (t.replacen(", channel = \"red\"", "", 1), false);
     }
     (t.replace("value0 =", "color0 =").replace("value1 =", "color1 ="), true)
+}
+
+/// pbrt's uv mapping (`uscale`, `vscale`, `udelta`, `vdelta`: s = su·u + du, t = sv·v + dv) as
+/// lancer's `to_uv`; `None` for the identity.
+pub(super) fn uv_mapping(p: &Ps) -> R<Option<String>> {
+    let (su, sv) = (p.float("uscale", 1.0)?, p.float("vscale", 1.0)?);
+    let (du, dv) = (p.float("udelta", 0.0)?, p.float("vdelta", 0.0)?);
+    if (su, sv, du, dv) == (1.0, 1.0, 0.0, 0.0) {
+        return Ok(None);
+    }
+    Ok(Some(format!("[{}, {}]", arr(&[su, 0.0, du]), arr(&[0.0, sv, dv]))))
 }

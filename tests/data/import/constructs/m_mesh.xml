@@ -1,7 +1,8 @@
 <!-- Mitsuba 3: obj (with normals), ply with face_normals, serialized (written by the test,
      without normals: Mitsuba computes them), flip_normals (on an emitter: two-sided, noted;
-     elsewhere: noted), bitmap and checkerboard textures, an envmap, fov_axis larger, a tent
-     rfilter, a stratified sampler and bdpt. m_mesh.toml is what it means. -->
+     elsewhere: noted), bitmap textures (on an OBJ, whose v Mitsuba flips, and on a sphere) and
+     a checkerboard, an envmap, fov_axis larger, a tent rfilter, a stratified sampler and bdpt.
+     m_mesh.toml is what it means. -->
 <scene version="3.0.0">
     <integrator type="bdpt"><integer name="max_depth" value="5"/></integrator>
     <sensor type="perspective">
@@ -40,6 +41,7 @@
         <point name="center" x="0.2" y="-0.6" z="0.8"/>
         <float name="radius" value="0.4"/>
         <boolean name="flip_normals" value="true"/>
+        <bsdf type="diffuse"><ref name="reflectance" id="picture"/></bsdf>
     </shape>
     <shape type="rectangle">
         <transform name="to_world"><scale value="0.3"/><rotate x="1" angle="-90"/><translate y="1.2"/></transform>

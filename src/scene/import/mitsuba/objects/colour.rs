@@ -164,40 +164,42 @@ impl Converter<'_> {
                 if p.bool("raw", false)? && file.to_ascii_lowercase().ends_with(".png") {
                     self.note(&e.origin, "raw = true: lancer still decodes this PNG as sRGB");
                 }
-                if p.has("to_uv") {
-                    p.get("to_uv");
-                    self.note(&e.origin, "to_uv on a bitmap is not supported and was ignored");
-                }
+                // Mitsuba looks images up with v = 0 at the top row, lancer at the bottom.
+                let [a, b, _] = self.uv_rows(&p)?;
+                let to_uv = format!("[{}, {}]", arr(&a), arr(&[0.0 - b[0], 0.0 - b[1], 1.0 - b[2]]));
                 for k in ["filter_type", "wrap_mode", "format"] {
                     p.get(k);
                 }
                 let file = relative_to(&self.dir, &file, self.base.as_deref());
                 if opacity {
                     format!(
-                        "{{ type = \"bitmap\", file = {}, channel = \"luminance\" }}",
+                        "{{ type = \"bitmap\", file = {}, channel = \"luminance\", to_uv = {to_uv} }}",
                         string(&file)
                     )
                 } else {
-                    format!("{{ type = \"bitmap\", file = {} }}", string(&file))
+                    format!("{{ type = \"bitmap\", file = {}, to_uv = {to_uv} }}", string(&file))
                 }
             }
             "checkerboard" => {
                 let c0 = self.plain_colour(&p, "color0", 0.4)?;
                 let c1 = self.plain_colour(&p, "color1", 0.2)?;
-                let mut scale = 1.0;
-                if let Some(t) = p.get("to_uv") {
-                    let (_, m) = self.transform(t)?;
-                    let (sx, sy) = (m.0[0][0], m.0[1][1]);
-                    if sx != sy || m.0[0][1] != 0.0 || m.0[1][0] != 0.0 || m.0[0][3] != 0.0 || m.0[1][3] != 0.0 {
-                        self.note(
-                            &t.origin,
-                            "only a uniform scale in to_uv is supported for checkerboards",
-                        );
-                    }
-                    scale = sx.abs();
-                }
+                // A uniform scale s is lancer's scale 2s; any other map is lancer's to_uv.
+                let [a, b, _] = self.uv_rows(&p)?;
+                let uniform = a[0] == b[1] && a[1] == 0.0 && b[0] == 0.0 && a[2] == 0.0 && b[2] == 0.0;
+                let scale = if uniform { a[0].abs() } else { 1.0 };
+                let to_uv = if uniform {
+                    String::new()
+                } else {
+                    format!(", to_uv = [{}, {}]", arr(&a), arr(&b))
+                };
                 // Mitsuba's checkerboard has period 1 in uv: two squares per unit.
                 if opacity {
+                    if !uniform {
+                        self.note(
+                            &e.origin,
+                            "only a uniform scale in to_uv is supported for checkerboard masks",
+                        );
+                    }
                     let grey = |c: [f64; 3]| ((c[0] + c[1] + c[2]) / 3.0).clamp(0.0, 1.0);
                     let out = format!(
                         "{{ type = \"checkerboard\", value0 = {}, value1 = {}, scale = {} }}",
@@ -209,7 +211,7 @@ impl Converter<'_> {
                     return Ok(out);
                 }
                 format!(
-                    "{{ type = \"checkerboard\", color0 = {}, color1 = {}, scale = {} }}",
+                    "{{ type = \"checkerboard\", color0 = {}, color1 = {}, scale = {}{to_uv} }}",
                     arr(&c0),
                     arr(&c1),
                     num(2.0 * scale)
@@ -240,6 +242,23 @@ impl Converter<'_> {
                 [default; 3]
             }
         })
+    }
+}
+
+impl Converter<'_> {
+    /// A texture's `to_uv` as the rows (u′, v′, 1) of its 2-D affine map: Mitsuba keeps the x,
+    /// y and translation rows and columns of a 4 × 4 transform. Identity without one.
+    fn uv_rows(&mut self, p: &Props) -> R<[[f64; 3]; 3]> {
+        let Some(t) = p.get("to_uv") else {
+            return Ok([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+        };
+        let (_, m) = self.transform(t)?;
+        let m = m.0;
+        Ok([
+            [m[0][0], m[0][1], m[0][3]],
+            [m[1][0], m[1][1], m[1][3]],
+            [0.0, 0.0, 1.0],
+        ])
     }
 }
 

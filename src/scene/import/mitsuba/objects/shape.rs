@@ -21,6 +21,11 @@ impl Converter<'_> {
                 t.set("type", string("mesh"));
                 t.set("file", string(&relative_to(&self.dir, &file, self.base.as_deref())));
                 t.set("smooth", (!p.bool("face_normals", false)?).to_string());
+                // Mitsuba's images have v = 0 at their top row; its OBJ loader uses 1 − v by
+                // default, its PLY loader only when asked (flip_tex_coords, Mitsuba 3.4).
+                if p.bool("flip_tex_coords", kind == "obj")? {
+                    t.set("flip_v", "true".to_string());
+                }
             }
             "serialized" => {
                 let Some((file, fe)) = p.string("filename")? else {
