@@ -87,7 +87,8 @@ fn mitsuba_structure_transforms_and_analytic_shapes() {
 /// Mitsuba: a `thinlens` sensor with fov_axis y, a Gaussian rfilter, no `<sampler>`
 /// (independent, 4 spp), `direct`; conductor (preset), roughconductor (ggx, alpha),
 /// dielectric (named int_ior), roughdielectric, thindielectric, plastic, roughplastic,
-/// blendbsdf; spot (noted), directional and constant emitters.
+/// blendbsdf (a number and a texture as its weight); spot (noted), directional and constant
+/// emitters.
 #[test]
 fn mitsuba_lens_bsdfs_and_emitters() {
     same(
@@ -95,6 +96,26 @@ fn mitsuba_lens_bsdfs_and_emitters() {
         &data("m_lens.toml"),
         &["Mitsuba's spot falls off linearly in angle"],
     );
+    // A textured blend weight (Mitsuba reads it by luminance, as lancer does).
+    let dir = stage("m-lens", &["tex.png"]);
+    let xml = variant(
+        &dir,
+        "m_lens.xml",
+        &[(
+            "<float name=\"weight\" value=\"0.3\"/>",
+            "<texture type=\"bitmap\" name=\"weight\"><string name=\"filename\" value=\"tex.png\"/></texture>",
+        )],
+    );
+    let toml = variant(
+        &dir,
+        "m_lens.toml",
+        &[(
+            "weight = 0.3",
+            "weight = { type = \"bitmap\", file = \"tex.png\", to_uv = [[1.0, 0.0, 0.0], [0.0, -1.0, 1.0]] }",
+        )],
+    );
+    same(&xml, &toml, &["Mitsuba's spot falls off linearly in angle"]);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A quad folded along its diagonal, without normals (so that smooth shading shows), as
@@ -301,6 +322,6 @@ fn pbrt_scale_and_mix_textures() {
     same(
         &data("p_tex.pbrt"),
         &data("p_tex.toml"),
-        &["a float image as a mix amount is read per channel"],
+        &["a float image as a mix amount is read by its colour"],
     );
 }

@@ -308,3 +308,57 @@ fn environment_maps_and_image_textures() {
     assert!(e.to_string().contains("nope.png"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A blend's weight may be a texture: with a checkerboard weight of 0 and 1 between two
+/// diffuse materials the albedo is exactly a checkerboard of their reflectances, and a grey
+/// weight mixes them.
+#[test]
+fn textured_blend_weights_follow_the_texture() {
+    let head = r#"
+[camera]
+type = "perspective"
+origin = [0.0, 0.0, 3.0]
+target = [0.0, 0.0, 0.0]
+fov = 40.0
+[film]
+width = 24
+height = 24
+spp = 1
+[integrator]
+type = "albedo"
+[materials.dark]
+type = "diffuse"
+reflectance = 0.1
+[materials.light]
+type = "diffuse"
+reflectance = 0.9
+[[shapes]]
+type = "rectangle"
+material = "m"
+[[lights]]
+type = "constant"
+radiance = 1.0
+"#;
+    let blend = |weight: &str| {
+        format!("{head}[materials.m]\ntype = \"blend\"\nmaterials = [\"dark\", \"light\"]\nweight = {weight}\n")
+    };
+    let checks = r#"{ type = "checkerboard", color0 = 0.0, color1 = 1.0, scale = 4.0 }"#;
+    let a = render_scene(&scene(&blend(checks)), 1, 1, 3);
+    let b = render_scene(
+        &scene(&format!(
+            "{head}[materials.m]\ntype = \"diffuse\"\nreflectance = {{ type = \"checkerboard\", color0 = 0.1, color1 = 0.9, scale = 4.0 }}\n"
+        )),
+        1,
+        1,
+        3,
+    );
+    assert_eq!(a.pixels(), b.pixels());
+    let both = a.pixels().iter().filter(|p| p.average() > 0.5).count();
+    assert!(both > 100 && both < 400, "{both} light pixels of 576");
+    // A constant weight given as a grey table, and as a number.
+    let c = render_scene(&scene(&blend("[0.25, 0.25, 0.25]")), 1, 1, 3);
+    let d = render_scene(&scene(&blend("0.25")), 1, 1, 3);
+    assert_eq!(c.pixels(), d.pixels());
+    let centre = c.pixels()[12 * 24 + 12].average();
+    assert!((centre - 0.3).abs() < 1e-5, "{centre}");
+}

@@ -491,7 +491,37 @@ pub struct Material {
     /// The (first) lobe.
     pub a: LobeMaterial,
     /// The second lobe and its weight w, for blends.
-    pub b: Option<(LobeMaterial, f32)>,
+    pub b: Option<(LobeMaterial, BlendWeight)>,
+}
+
+/// The weight w ∈ \[0, 1\] of a blend's second lobe: one number, or a texture's luminance at
+/// the hit's uv (Mitsuba's `blendbsdf` reads a texture for a float so).
+#[derive(Clone, Debug, PartialEq)]
+pub enum BlendWeight {
+    /// The same weight everywhere.
+    Constant(f32),
+    /// The luminance of a texture, clamped to \[0, 1\].
+    Texture(Texture),
+}
+
+impl BlendWeight {
+    /// w at surface coordinates `uv`.
+    #[inline]
+    pub fn at(&self, uv: Vec2) -> f32 {
+        match self {
+            BlendWeight::Constant(w) => *w,
+            BlendWeight::Texture(t) => t.eval(uv).luminance().clamp(0.0, 1.0),
+        }
+    }
+}
+
+impl std::fmt::Display for BlendWeight {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            BlendWeight::Constant(w) => write!(f, "{w}"),
+            BlendWeight::Texture(_) => f.write_str("textured"),
+        }
+    }
 }
 
 impl Material {
@@ -512,7 +542,7 @@ impl Material {
     pub fn bsdf(&self, uv: Vec2, wl: &mut Wavelengths) -> Bsdf {
         Bsdf {
             a: self.a.lobe(uv, wl),
-            b: self.b.as_ref().map(|(m, w)| (m.lobe(uv, wl), *w)),
+            b: self.b.as_ref().map(|(m, w)| (m.lobe(uv, wl), w.at(uv))),
         }
     }
 

@@ -6,8 +6,8 @@ use super::error::SpanError;
 use super::ior_desc::RGB_IOR_WAVELENGTH;
 use crate::image::Image;
 use crate::material::{
-    conductor_preset, fresnel_diffuse_reflectance, BaseMaterial, Dispersion, FilmMaterial, LobeMaterial, Material,
-    MetalIndex, Texture, Thickness,
+    conductor_preset, fresnel_diffuse_reflectance, BaseMaterial, BlendWeight, Dispersion, FilmMaterial, LobeMaterial,
+    Material, MetalIndex, Texture, Thickness,
 };
 use crate::spectrum::{RgbSpectrum, Spectrum};
 use std::collections::HashMap;
@@ -348,13 +348,10 @@ pub(super) fn build_materials(descs: &[NamedMaterial], images: &mut ImageCache) 
                         SpanError::new(n.span(), format!("blend: material `{}` {what}", n.get_ref()))
                     })
                 };
-                let w = b.weight.get_ref().0;
-                if w > 1.0 {
-                    return Err(SpanError::new(
-                        b.weight.span(),
-                        format!("blend: expected a weight in [0, 1], found {w}"),
-                    ));
-                }
+                let w = match b.weight.get_ref() {
+                    TextureDesc::Constant(c) if c.0[0] == c.0[1] && c.0[1] == c.0[2] => BlendWeight::Constant(c.0[0]),
+                    t => BlendWeight::Texture(texture(t, images, &b.weight.span())?),
+                };
                 Material {
                     a: find(&b.materials[0])?,
                     b: Some((find(&b.materials[1])?, w)),

@@ -270,9 +270,10 @@ pub struct PlasticDesc {
 pub struct BlendDesc {
     /// The two named materials (neither may be a blend).
     pub materials: [Spanned<String>; 2],
-    /// Weight of the second, in [0, 1] (default 0.5).
+    /// Weight of the second, in [0, 1] (default 0.5): a number, or a texture whose
+    /// luminance is the weight.
     #[serde(default = "half_weight")]
-    pub weight: Spanned<NonNegative>,
+    pub weight: Spanned<TextureDesc>,
 }
 
 fn zero() -> NonNegative {
@@ -281,8 +282,8 @@ fn zero() -> NonNegative {
 fn tenth() -> NonNegative {
     NonNegative(0.1)
 }
-fn half_weight() -> Spanned<NonNegative> {
-    Spanned::new(0..0, NonNegative(0.5))
+fn half_weight() -> Spanned<TextureDesc> {
+    Spanned::new(0..0, half_texture())
 }
 fn half_texture() -> TextureDesc {
     TextureDesc::Constant(half())

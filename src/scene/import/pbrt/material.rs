@@ -212,28 +212,7 @@ impl Parser<'_> {
                 };
                 let (t1, t2) = (side(self, "tex1", 0.0)?, side(self, "tex2", 1.0)?);
                 let amount = match p.get("amount") {
-                    Some(q) if q.ty == "texture" => {
-                        let Some(Value::Str(name)) = q.values.first() else {
-                            return err(&q.origin, "a texture parameter needs a texture name");
-                        };
-                        match self.float_textures.get(name).map(|t| float_as_colour(t)) {
-                            Some((t, exact)) => {
-                                if !exact {
-                                    self.notes.note(
-                                        q.origin.clone(),
-                                        "a float image as a mix amount is read per channel (exact for grey images)",
-                                    );
-                                }
-                                t
-                            }
-                            None => {
-                                return err(
-                                    &q.origin,
-                                    format!("no float texture named \"{name}\" (Texture must come first)"),
-                                )
-                            }
-                        }
-                    }
+                    Some(q) if q.ty == "texture" => self.amount_texture(q, "mix amount")?,
                     _ => num(p.float("amount", 0.5)?.clamp(0.0, 1.0)),
                 };
                 format!("{{ type = \"mix\", color0 = {t1}, color1 = {t2}, amount = {amount} }}")
@@ -251,6 +230,29 @@ impl Parser<'_> {
         };
         p.finish(self);
         Ok(v)
+    }
+
+    /// A float texture named by `q` as a colour texture, for a mix amount (`what`): its
+    /// colour where it is an image (noted: pbrt reads the first channel).
+    fn amount_texture(&mut self, q: &Param, what: &str) -> R<String> {
+        let Some(Value::Str(name)) = q.values.first() else {
+            return err(&q.origin, "a texture parameter needs a texture name");
+        };
+        match self.float_textures.get(name).map(|t| float_as_colour(t)) {
+            Some((t, exact)) => {
+                if !exact {
+                    self.notes.note(
+                        q.origin.clone(),
+                        format!("a float image as a {what} is read by its colour (exact for grey images)"),
+                    );
+                }
+                Ok(t)
+            }
+            None => err(
+                &q.origin,
+                format!("no float texture named \"{name}\" (Texture must come first)"),
+            ),
+        }
     }
 
     pub(super) fn plain(&mut self, p: &Ps, name: &str, default: f64) -> R<[f64; 3]> {
@@ -646,20 +648,16 @@ impl Parser<'_> {
                     }
                 }
                 let amount = match p.get("amount") {
-                    Some(q) if q.ty == "texture" => {
-                        self.notes
-                            .note(q.origin.clone(), "a textured mix amount is not supported: 0.5 is used");
-                        0.5
-                    }
+                    Some(q) if q.ty == "texture" => self.amount_texture(q, "mix amount")?,
                     Some(q) => match q.values.as_slice() {
-                        [Value::Num(x)] => x.clamp(0.0, 1.0),
-                        _ => 0.5,
+                        [Value::Num(x)] => num(x.clamp(0.0, 1.0)),
+                        _ => num(0.5),
                     },
-                    None => 0.5,
+                    None => num(0.5),
                 };
                 t.set("type", string("blend"));
                 t.set("materials", format!("[{}]", ln.join(", ")));
-                t.set("weight", num(amount));
+                t.set("weight", amount);
             }
             "interface" | "" | "none" => {
                 p.finish(self);

@@ -343,17 +343,16 @@ impl Converter<'_> {
                     };
                     names.push(string(&n));
                 }
+                // A number, or a texture read for a float (by its luminance, as lancer's
+                // textured weights are).
                 let weight = match p.get("weight") {
-                    Some(w) if w.tag == "float" => value_f64(w)?.clamp(0.0, 1.0),
-                    Some(w) => {
-                        self.note(&w.origin, "a textured blend weight is not supported: 0.5 is used");
-                        0.5
-                    }
-                    None => 0.5,
+                    Some(w) if w.tag == "float" => num(value_f64(w)?.clamp(0.0, 1.0)),
+                    Some(_) => self.reflectance(&p, "weight", 0.5)?,
+                    None => num(0.5),
                 };
                 t.set("type", string("blend"));
                 t.set("materials", format!("[{}]", names.join(", ")));
-                t.set("weight", num(weight));
+                t.set("weight", weight);
             }
             "principled" | "principledthin" => {
                 self.note(
