@@ -206,7 +206,7 @@ fn what_cannot_be_mapped_is_noted_and_refused_with_strict() {
 <sensor type="perspective"><float name="fov" value="30"/>
   <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
 <shape type="sphere">
-  <bsdf type="roughconductor"><string name="material" value="Au"/></bsdf>
+  <bsdf type="roughconductor"><string name="material" value="Au"/><float name="alpha_u" value="0.1"/><float name="alpha_v" value="0.3"/></bsdf>
   <float name="frobnication" value="3"/>
 </shape>
 <medium type="homogeneous"/>
@@ -216,7 +216,7 @@ fn what_cannot_be_mapped_is_noted_and_refused_with_strict() {
     let imp = import_file(&p, &ImportOptions::default()).unwrap();
     let notes: Vec<String> = imp.notes.iter().map(|n| imp.note_line(n)).collect();
     let all = notes.join("\n");
-    assert!(all.contains("s.xml:5:3") && all.contains("Beckmann"), "{all}");
+    assert!(all.contains("s.xml:5:3") && all.contains("anisotropic"), "{all}");
     assert!(all.contains("s.xml:6:3") && all.contains("`frobnication`"), "{all}");
     assert!(all.contains("s.xml:8:1") && all.contains("media"), "{all}");
     // `lancer info` lists them; --strict refuses the first.

@@ -276,8 +276,8 @@ fn variant(dir: &Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
 
 /// What lancer approximates renders as the lancer scene the note describes: pbrt's
 /// `screenwindow` (here the default window, so the image is the same) and triangle filter
-/// (lancer's tent of radius 1), and Mitsuba's default Beckmann distribution (GGX of the
-/// same α).
+/// (lancer's tent of radius 1); and Mitsuba's default Beckmann distribution, which lancer
+/// has.
 #[test]
 fn approximations_are_noted_and_render_as_described() {
     let dir = stage("approx", &["p_floor.pbrt", "p_geo.pbrt", "p_floor.ply", "p_tri.ply"]);
@@ -301,15 +301,25 @@ fn approximations_are_noted_and_render_as_described() {
             "the triangle filter is rendered with lancer's tent",
         ],
     );
+    // Mitsuba's default distribution for rough BSDFs is Beckmann, lancer's is GGX.
     let xml = variant(
         &dir,
         "m_lens.xml",
         &[("<string name=\"distribution\" value=\"ggx\"/>", "")],
     );
-    same(
-        &xml,
-        &data("m_lens.toml"),
-        &["spot falls off linearly", "Beckmann distribution is approximated"],
+    let toml = variant(
+        &dir,
+        "m_lens.toml",
+        &[(
+            "preset = \"Cu\"\nalpha = 0.2\n",
+            "preset = \"Cu\"\nalpha = 0.2\ndistribution = \"beckmann\"\n",
+        )],
+    );
+    same(&xml, &toml, &["spot falls off linearly"]);
+    assert_ne!(
+        render(&load(&toml)),
+        render(&load(&data("m_lens.toml"))),
+        "Beckmann is GGX"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

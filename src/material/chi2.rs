@@ -193,11 +193,46 @@ fn rough_conductors_sample_their_pdf() {
                 eta,
                 k,
                 alpha,
+                distribution: crate::material::Distribution::Ggx,
                 film: None,
             }),
             TransportMode::Radiance,
         );
     }
+}
+
+#[test]
+fn beckmann_lobes_sample_their_pdf() {
+    use crate::material::Distribution::Beckmann;
+    let (eta, k) = conductor_preset("Cu").unwrap();
+    for alpha in [0.1, 0.3, 0.7] {
+        check_lobe(
+            "beckmann conductor",
+            Lobe::Conductor(Conductor {
+                eta,
+                k,
+                alpha,
+                distribution: Beckmann,
+                film: None,
+            }),
+            TransportMode::Radiance,
+        );
+    }
+    for eta in [1.5, 1.0 / 1.33] {
+        check_lobe(
+            "beckmann rough dielectric",
+            Lobe::RoughDielectric(RoughDielectric {
+                eta,
+                alpha: 0.3,
+                distribution: Beckmann,
+                film: None,
+            }),
+            TransportMode::Importance,
+        );
+    }
+    let mut p = Plastic::new(Spectrum::rgb(0.2, 0.4, 0.8), 1.5, 0.25);
+    p.distribution = Beckmann;
+    check_lobe("beckmann plastic", Lobe::Plastic(p), TransportMode::Radiance);
 }
 
 #[test]
@@ -217,7 +252,12 @@ fn rough_dielectrics_sample_their_pdf() {
         for eta in [1.5, 1.0 / 1.33] {
             check_lobe(
                 "rough dielectric",
-                Lobe::RoughDielectric(RoughDielectric { eta, alpha, film: None }),
+                Lobe::RoughDielectric(RoughDielectric {
+                    eta,
+                    alpha,
+                    distribution: crate::material::Distribution::Ggx,
+                    film: None,
+                }),
                 TransportMode::Importance,
             );
         }
@@ -245,6 +285,7 @@ fn delta_lobes_conserve_energy() {
             eta,
             k,
             alpha: 0.0,
+            distribution: crate::material::Distribution::Ggx,
             film: None,
         }),
         TransportMode::Radiance,
@@ -261,6 +302,7 @@ fn blends_sample_their_mixture() {
         eta,
         k,
         alpha: 0.2,
+        distribution: crate::material::Distribution::Ggx,
         film: None,
     });
     let bsdf = Bsdf { a, b: Some((b, 0.3)) };
@@ -293,6 +335,7 @@ fn reciprocity() {
             eta,
             k,
             alpha: 0.25,
+            distribution: crate::material::Distribution::Ggx,
             film: None,
         }),
         Lobe::Plastic(Plastic::new(Spectrum::splat(0.5), 1.5, 0.2)),
@@ -330,6 +373,7 @@ fn thin_film_variants_sample_their_pdf_and_conserve_energy() {
             eta,
             k,
             alpha,
+            distribution: crate::material::Distribution::Ggx,
             film: Some(film(d)),
         });
         check_lobe_n("coated conductor", c, TransportMode::Radiance, n);
@@ -338,6 +382,7 @@ fn thin_film_variants_sample_their_pdf_and_conserve_energy() {
         let d = Lobe::RoughDielectric(RoughDielectric {
             eta,
             alpha: 0.3,
+            distribution: crate::material::Distribution::Ggx,
             film: Some(film(300.0)),
         });
         check_lobe_n("coated rough dielectric", d, TransportMode::Importance, n);
@@ -365,6 +410,7 @@ fn thin_film_variants_sample_their_pdf_and_conserve_energy() {
         eta,
         k,
         alpha: 0.3,
+        distribution: crate::material::Distribution::Ggx,
         film: Some(Coating {
             ior: 1.45,
             thickness: 300.0,

@@ -1,7 +1,7 @@
 //! Metals: a rough conductor with the GGX microfacet BRDF (Walter et al. 2007) and complex
 //! Fresnel reflectance, sampled by visible normals; smooth (α ≈ 0) it is a Fresnel mirror.
 
-use super::microfacet::{Ggx, SMOOTH_ALPHA};
+use super::microfacet::{Distribution, Microfacet, SMOOTH_ALPHA};
 use super::{fresnel_conductor, same_hemisphere, BsdfSample};
 use crate::math::{Vec2, Vec3A};
 use crate::spectrum::Spectrum;
@@ -13,8 +13,10 @@ pub struct Conductor {
     pub eta: Spectrum,
     /// Absorption coefficient, per channel.
     pub k: Spectrum,
-    /// GGX roughness α.
+    /// Roughness α.
     pub alpha: f32,
+    /// The microfacet distribution (GGX or Beckmann).
+    pub distribution: Distribution,
     /// A thin film on the metal, if any.
     pub film: Option<super::Coating>,
 }
@@ -70,7 +72,7 @@ impl Conductor {
         let Some(h) = (wo + wi).try_normalize() else {
             return Spectrum::ZERO;
         };
-        let g = Ggx { alpha: self.alpha };
+        let g = Microfacet::new(self.distribution, self.alpha);
         let f = self.fresnel(wo.dot(h));
         f * (g.d(h) * g.g(wo, wi) / (4.0 * wo.z * wi.z))
     }
@@ -84,7 +86,7 @@ impl Conductor {
         let s = wo.z.signum();
         let (wo, wi) = (wo * s, wi * s);
         let Some(h) = (wo + wi).try_normalize() else { return 0.0 };
-        Ggx { alpha: self.alpha }.d_visible(wo, h) / (4.0 * wo.dot(h).abs())
+        Microfacet::new(self.distribution, self.alpha).d_visible(wo, h) / (4.0 * wo.dot(h).abs())
     }
 
     /// A visible normal, reflected; smooth conductors reflect in the mirror direction with
@@ -101,7 +103,7 @@ impl Conductor {
         }
         let s = wo.z.signum();
         let wo_up = wo * s;
-        let g = Ggx { alpha: self.alpha };
+        let g = Microfacet::new(self.distribution, self.alpha);
         let h = g.sample_visible(wo_up, u);
         let wi_up = 2.0 * wo_up.dot(h) * h - wo_up;
         if wi_up.z <= 0.0 {

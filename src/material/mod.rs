@@ -43,7 +43,7 @@ pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
 pub use fresnel::{fresnel_conductor, fresnel_dielectric, fresnel_diffuse_reflectance, reflect, refract};
 pub use layered::{Base as LayeredBase, BaseMaterial, Interface as LayeredInterface, Layered};
-pub use microfacet::{Ggx, SMOOTH_ALPHA};
+pub use microfacet::{Beckmann, Distribution, Ggx, Microfacet, SMOOTH_ALPHA};
 pub use mirror::Mirror;
 pub use phong::Phong;
 pub use plastic::Plastic;
@@ -135,8 +135,10 @@ pub enum LobeMaterial {
         /// Relative index η (interior over exterior); for a dispersive glass, at 550 nm (what
         /// RGB renders use).
         eta: f32,
-        /// GGX roughness (0 = smooth).
+        /// Roughness (0 = smooth).
         alpha: f32,
+        /// The microfacet distribution of a rough interface.
+        distribution: Distribution,
         /// The index as a function of the wavelength, for spectral renders.
         dispersion: Option<Dispersion>,
         /// A thin film on the interface.
@@ -152,8 +154,10 @@ pub enum LobeMaterial {
         spectral: MetalIndex,
         /// A thin film on the metal.
         film: Option<FilmMaterial>,
-        /// GGX roughness.
+        /// Roughness.
         alpha: f32,
+        /// The microfacet distribution.
+        distribution: Distribution,
     },
     /// A sheet that reflects and transmits without bending rays.
     ThinDielectric {
@@ -170,6 +174,8 @@ pub enum LobeMaterial {
         eta: f32,
         /// Coating roughness.
         alpha: f32,
+        /// The coating's microfacet distribution.
+        distribution: Distribution,
         /// Precomputed internal diffuse Fresnel reflectance.
         fdr_internal: f32,
         /// A thin film on the coating.
@@ -221,6 +227,7 @@ impl LobeMaterial {
             LobeMaterial::Dielectric {
                 eta,
                 alpha,
+                distribution,
                 dispersion,
                 film,
             } => {
@@ -240,6 +247,7 @@ impl LobeMaterial {
                     Lobe::RoughDielectric(RoughDielectric {
                         eta,
                         alpha: *alpha,
+                        distribution: *distribution,
                         film,
                     })
                 }
@@ -257,6 +265,7 @@ impl LobeMaterial {
                 k,
                 spectral,
                 alpha,
+                distribution,
                 film,
             } => {
                 let (eta, k) = match wl {
@@ -267,6 +276,7 @@ impl LobeMaterial {
                     eta,
                     k,
                     alpha: *alpha,
+                    distribution: *distribution,
                     film: film.as_ref().map(|f| f.coating(uv, wl)),
                 })
             }
@@ -274,12 +284,14 @@ impl LobeMaterial {
                 diffuse,
                 eta,
                 alpha,
+                distribution,
                 fdr_internal,
                 film,
             } => Lobe::Plastic(Plastic {
                 diffuse: diffuse.eval_at(uv, wl),
                 eta: *eta,
                 alpha: *alpha,
+                distribution: *distribution,
                 fdr_internal: *fdr_internal,
                 film: film.as_ref().map(|f| f.coating(uv, wl)),
             }),

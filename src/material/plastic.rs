@@ -4,7 +4,7 @@
 //! closed form through the internal diffuse Fresnel reflectance F_dr), and refracted out:
 //! f_d = ρ·(1 − F(cos θo))·(1 − F(cos θi)) / (π·η²·(1 − ρ·F_dr)).
 
-use super::microfacet::{Ggx, SMOOTH_ALPHA};
+use super::microfacet::{Distribution, Microfacet, SMOOTH_ALPHA};
 use super::{fresnel_dielectric, same_hemisphere, BsdfSample};
 use crate::math::{Vec2, Vec3A, INV_PI};
 use crate::sampling::square_to_cosine_hemisphere;
@@ -17,8 +17,10 @@ pub struct Plastic {
     pub diffuse: Spectrum,
     /// Relative index of the coating η.
     pub eta: f32,
-    /// GGX roughness of the coating (0 = smooth, a delta reflection).
+    /// Roughness of the coating (0 = smooth, a delta reflection).
     pub alpha: f32,
+    /// The coating's microfacet distribution (GGX or Beckmann).
+    pub distribution: Distribution,
     /// Internal diffuse Fresnel reflectance F_dr of the coating (precomputed from η).
     pub fdr_internal: f32,
     /// A thin film on the coating, if any.
@@ -32,6 +34,7 @@ impl Plastic {
             diffuse,
             eta,
             alpha,
+            distribution: Distribution::Ggx,
             fdr_internal: super::fresnel_diffuse_reflectance(1.0 / eta),
             film: None,
         }
@@ -84,7 +87,7 @@ impl Plastic {
         let Some(h) = (wo + wi).try_normalize() else {
             return (Spectrum::ZERO, 0.0);
         };
-        let g = Ggx { alpha: self.alpha };
+        let g = Microfacet::new(self.distribution, self.alpha);
         let f = match &self.film {
             None => {
                 Spectrum::splat(fresnel_dielectric(wo.dot(h), self.eta) * g.d(h) * g.g(wo, wi) / (4.0 * wo.z * wi.z))
@@ -144,7 +147,7 @@ impl Plastic {
             });
         }
         let wi_up = if uc < ps {
-            let h = Ggx { alpha: self.alpha }.sample_visible(wo_up, u);
+            let h = Microfacet::new(self.distribution, self.alpha).sample_visible(wo_up, u);
             2.0 * wo_up.dot(h) * h - wo_up
         } else {
             square_to_cosine_hemisphere(u)

@@ -2,7 +2,7 @@
 //! Refraction through Rough Surfaces"): GGX microfacets that reflect with probability F and
 //! refract otherwise, sampled through visible normals (as pbrt-v4's `DielectricBxDF`).
 
-use super::microfacet::Ggx;
+use super::microfacet::{Distribution, Microfacet};
 use super::{fresnel_dielectric, BsdfSample, TransportMode};
 use crate::math::{Vec2, Vec3A};
 use crate::spectrum::Spectrum;
@@ -13,8 +13,10 @@ use crate::spectrum::Spectrum;
 pub struct RoughDielectric {
     /// Relative index η.
     pub eta: f32,
-    /// GGX roughness α.
+    /// Roughness α.
     pub alpha: f32,
+    /// The microfacet distribution (GGX or Beckmann).
+    pub distribution: Distribution,
     /// A thin film on the interface, if any.
     pub film: Option<super::Coating>,
 }
@@ -61,7 +63,7 @@ impl RoughDielectric {
         let Some((wm, etap, reflect)) = self.half_vector(wo, wi) else {
             return Spectrum::ZERO;
         };
-        let g = Ggx { alpha: self.alpha };
+        let g = Microfacet::new(self.distribution, self.alpha);
         if let Some(c) = &self.film {
             // Under a film: the same microfacet terms, with the film's reflectance per lane.
             let r = c.dielectric(wo.dot(wm), self.eta);
@@ -92,7 +94,7 @@ impl RoughDielectric {
         let Some((wm, etap, reflect)) = self.half_vector(wo, wi) else {
             return 0.0;
         };
-        let g = Ggx { alpha: self.alpha };
+        let g = Microfacet::new(self.distribution, self.alpha);
         let f = self.reflect_probability(wo.dot(wm));
         // Visible normals are sampled as seen from wo's side of the macro surface: the density
         // of the upward normal m is G1(wo)·|wo·m|·D(m)/|cos θo|.
@@ -111,7 +113,7 @@ impl RoughDielectric {
         if wo.z == 0.0 {
             return None;
         }
-        let g = Ggx { alpha: self.alpha };
+        let g = Microfacet::new(self.distribution, self.alpha);
         let s = wo.z.signum();
         // A visible normal on wo's side (wo·m > 0); Fresnel is evaluated against the outward
         // facing m, so an inside wo sees the relative index 1/η.

@@ -6,8 +6,8 @@ use super::error::SpanError;
 use super::ior_desc::RGB_IOR_WAVELENGTH;
 use crate::image::Image;
 use crate::material::{
-    conductor_preset, fresnel_diffuse_reflectance, BaseMaterial, BlendWeight, Dispersion, FilmMaterial, LobeMaterial,
-    Material, MetalIndex, Texture, Thickness,
+    conductor_preset, fresnel_diffuse_reflectance, BaseMaterial, BlendWeight, Dispersion, Distribution, FilmMaterial,
+    LobeMaterial, Material, MetalIndex, Texture, Thickness,
 };
 use crate::spectrum::{RgbSpectrum, Spectrum};
 use std::collections::HashMap;
@@ -152,12 +152,14 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
         MaterialDesc::Dielectric(d) => LobeMaterial::Dielectric {
             eta: d.ior.at(RGB_IOR_WAVELENGTH) / d.ext_ior.0,
             alpha: 0.0,
+            distribution: Distribution::Ggx,
             dispersion: Dispersion::of(d.ior, d.ext_ior.0),
             film: films,
         },
         MaterialDesc::RoughDielectric(d) => LobeMaterial::Dielectric {
             eta: d.ior.at(RGB_IOR_WAVELENGTH) / d.ext_ior.0,
             alpha: d.alpha.0,
+            distribution: d.distribution.into(),
             dispersion: Dispersion::of(d.ior, d.ext_ior.0),
             film: films,
         },
@@ -194,6 +196,7 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
                 k,
                 spectral,
                 alpha: c.alpha.0,
+                distribution: c.distribution.into(),
                 film: films,
             }
         }
@@ -207,6 +210,7 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
                 diffuse: texture(&p.diffuse)?,
                 eta,
                 alpha: p.alpha.0,
+                distribution: p.distribution.into(),
                 fdr_internal: fresnel_diffuse_reflectance(1.0 / eta),
                 film: films,
             }

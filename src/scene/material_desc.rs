@@ -169,9 +169,12 @@ pub struct ConductorDesc {
     pub eta: Option<Spanned<IndexDesc>>,
     /// Absorption: per channel, or a table.
     pub k: Option<Spanned<IndexDesc>>,
-    /// GGX roughness (default 0: a smooth metal).
+    /// Roughness α (default 0: a smooth metal).
     #[serde(default = "zero")]
     pub alpha: NonNegative,
+    /// The microfacet distribution: `"ggx"` (default) or `"beckmann"`.
+    #[serde(default)]
+    pub distribution: DistributionDesc,
     /// A thin film on the surface (`{ thickness, ior }`).
     #[serde(default)]
     pub thin_film: Option<super::film_desc::ThinFilmDesc>,
@@ -241,6 +244,9 @@ pub struct RoughDielectricDesc {
     /// GGX roughness.
     #[serde(default = "tenth")]
     pub alpha: NonNegative,
+    /// The microfacet distribution: `"ggx"` (default) or `"beckmann"`.
+    #[serde(default)]
+    pub distribution: DistributionDesc,
     /// A thin film on the surface (`{ thickness, ior }`).
     #[serde(default)]
     pub thin_film: Option<super::film_desc::ThinFilmDesc>,
@@ -259,9 +265,32 @@ pub struct PlasticDesc {
     /// Coating roughness.
     #[serde(default = "zero")]
     pub alpha: NonNegative,
+    /// The microfacet distribution: `"ggx"` (default) or `"beckmann"`.
+    #[serde(default)]
+    pub distribution: DistributionDesc,
     /// A thin film on the surface (`{ thickness, ior }`).
     #[serde(default)]
     pub thin_film: Option<super::film_desc::ThinFilmDesc>,
+}
+
+/// `distribution` of a rough material.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DistributionDesc {
+    /// GGX / Trowbridge–Reitz.
+    #[default]
+    Ggx,
+    /// Beckmann.
+    Beckmann,
+}
+
+impl From<DistributionDesc> for crate::material::Distribution {
+    fn from(d: DistributionDesc) -> Self {
+        match d {
+            DistributionDesc::Ggx => crate::material::Distribution::Ggx,
+            DistributionDesc::Beckmann => crate::material::Distribution::Beckmann,
+        }
+    }
 }
 
 /// Blend: `materials = ["a", "b"]` mixed as (1 − weight)·a + weight·b.

@@ -215,7 +215,7 @@ impl MltSampler {
             xi.value = self.rng.uniform();
         } else {
             let n = (iteration - xi.modified) as f32;
-            let normal = std::f32::consts::SQRT_2 * erf_inv(2.0 * self.rng.uniform() - 1.0);
+            let normal = std::f32::consts::SQRT_2 * crate::math::erf_inv(2.0 * self.rng.uniform() - 1.0);
             let v = xi.value + normal * self.sigma * n.sqrt();
             xi.value = v - v.floor();
             if xi.value >= 1.0 {
@@ -251,68 +251,9 @@ impl PathSampler for MltSampler {
     fn seek(&mut self, _dim: u32) {}
 }
 
-/// The inverse error function, by Giles's single-precision approximation ("Approximating the
-/// erfinv function", GPU Computing Gems, 2011), for |x| < 1 (clamped to ±0.99999).
-pub fn erf_inv(x: f32) -> f32 {
-    let x = x.clamp(-0.99999, 0.99999);
-    let mut w = -((1.0 - x) * (1.0 + x)).ln();
-    let p = if w < 5.0 {
-        w -= 2.5;
-        let mut p = 2.810_226_4e-8;
-        for c in [
-            3.432_739_4e-7,
-            -3.523_387_7e-6,
-            -4.391_506_5e-6,
-            0.000_218_580_87,
-            -0.001_253_725,
-            -0.004_177_681_6,
-            0.246_640_73,
-            1.501_409_4,
-        ] {
-            p = c + p * w;
-        }
-        p
-    } else {
-        w = w.sqrt() - 3.0;
-        let mut p = -0.000_200_214_26;
-        for c in [
-            0.000_100_950_56,
-            0.001_349_343_2,
-            -0.003_673_428_4,
-            0.005_739_507_7,
-            -0.007_622_461,
-            0.009_438_870_5,
-            1.001_674,
-            2.832_976_8,
-        ] {
-            p = c + p * w;
-        }
-        p
-    };
-    p * x
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn erf_inv_matches_tabulated_values() {
-        // erfinv from Abramowitz & Stegun / mpmath, 10 digits.
-        for (x, y) in [
-            (0.0, 0.0),
-            (0.5, 0.476_936_28),
-            (0.9, 1.163_087_2),
-            (-0.3, -0.272_462_7),
-            (0.999, 2.326_753_8),
-        ] {
-            assert!(
-                (erf_inv(x) - y).abs() < 2e-6 * (1.0 + y.abs()),
-                "erfinv({x}) = {} not {y}",
-                erf_inv(x)
-            );
-        }
-    }
 
     #[test]
     fn rejected_mutations_restore_the_vector_and_replays_are_identical() {

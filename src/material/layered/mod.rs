@@ -515,6 +515,7 @@ impl BaseMaterial {
                     eta,
                     k,
                     alpha: *alpha,
+                    distribution: crate::material::Distribution::Ggx,
                     film: None,
                 })
             }

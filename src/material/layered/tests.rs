@@ -35,6 +35,7 @@ fn coated_conductor(eta: f32, alpha: f32, metal_alpha: f32) -> Layered {
             eta: me,
             k: mk,
             alpha: metal_alpha,
+            distribution: crate::material::Distribution::Ggx,
             film: None,
         }),
         thickness: 0.01,

@@ -131,21 +131,23 @@ impl Converter<'_> {
         }
     }
 
-    /// GGX roughness from `alpha` (or `alpha_u`/`alpha_v`), noting what is approximated.
-    pub(super) fn alpha(&mut self, p: &Props, default: f64) -> R<f64> {
-        let dist = p.string("distribution")?;
-        if let Some((d, e)) = &dist {
-            if d != "ggx" {
+    /// Roughness from `alpha` (or `alpha_u`/`alpha_v`), noting what is approximated, and the
+    /// `distribution` in `t` (Mitsuba's default for rough BSDFs is Beckmann).
+    pub(super) fn alpha(&mut self, p: &Props, default: f64, t: &mut Table) -> R<f64> {
+        let beckmann = match p.string("distribution")? {
+            Some((d, _)) if d == "ggx" => false,
+            Some((d, _)) if d == "beckmann" => true,
+            Some((d, e)) => {
                 self.note(
                     &e.origin,
-                    format!("the \"{d}\" microfacet distribution is approximated by GGX of the same α"),
+                    format!("the \"{d}\" microfacet distribution is not known: GGX is used"),
                 );
+                false
             }
-        } else if p.kind().starts_with("rough") {
-            self.note(
-                p.origin(),
-                "Mitsuba's default Beckmann distribution is approximated by GGX of the same α",
-            );
+            None => true,
+        };
+        if beckmann {
+            t.set("distribution", string("beckmann"));
         }
         if p.has("alpha_u") || p.has("alpha_v") {
             let u = p.float("alpha_u", default)?;
@@ -182,7 +184,7 @@ impl Converter<'_> {
             }
             "conductor" | "roughconductor" => {
                 let alpha = if kind == "roughconductor" {
-                    self.alpha(&p, 0.1)?
+                    self.alpha(&p, 0.1, &mut t)?
                 } else {
                     0.0
                 };
@@ -229,6 +231,8 @@ impl Converter<'_> {
                 }
                 if t.entries.iter().any(|(k, v)| k == "type" && v == "\"conductor\"") && alpha > 0.0 {
                     t.set("alpha", num(alpha));
+                } else {
+                    t.remove("distribution");
                 }
                 if p.has("specular_reflectance") {
                     let o = p
@@ -257,7 +261,7 @@ impl Converter<'_> {
                         t.set("ext_ior", num(ext_ior));
                     }
                     "roughdielectric" => {
-                        let alpha = self.alpha(&p, 0.1)?;
+                        let alpha = self.alpha(&p, 0.1, &mut t)?;
                         t.set("type", string("rough_dielectric"));
                         t.set("ior", num(int_ior));
                         t.set("ext_ior", num(ext_ior));
@@ -276,7 +280,8 @@ impl Converter<'_> {
                 t.set("diffuse", self.reflectance(&p, "diffuse_reflectance", 0.5)?);
                 t.set("ior", num(int_ior / ext_ior));
                 if kind == "roughplastic" {
-                    t.set("alpha", num(self.alpha(&p, 0.1)?));
+                    let alpha = self.alpha(&p, 0.1, &mut t)?;
+                    t.set("alpha", num(alpha));
                 }
                 if p.bool("nonlinear", false)? {
                     self.note(e, "nonlinear = true is not supported: the plastic is linear");
