@@ -2,7 +2,9 @@
 //! are statistical, with tolerances from the measured variance:
 //! - sampling agrees with evaluation: per (θ, φ) bin of the hemisphere the sum of `sample`'s
 //!   weights estimates n·∫ f·|cos θ| dω, which `eval` estimates by quadrature; a χ² of the
-//!   differences over their combined variances (the existing harness's quantile);
+//!   differences over their combined variances (the existing harness's quantile); for a rough
+//!   coating over a smooth metal, where `eval` is too heavy-tailed away from the lobe for
+//!   per-bin quadrature, the directional albedo by a million evaluations instead;
 //! - `pdf` is positive wherever f is, integrates to about one, and is what `sample` reports;
 //! - energy: the directional albedo is at most one, and one for a lossless white base;
 //! - limits with known answers: index 1 gives the bare base (times the slab's transmittance),
@@ -13,7 +15,7 @@
 use super::*;
 use crate::material::chi2::chi2_quantile;
 use crate::material::{conductor_preset, Conductor, Plastic};
-use crate::sampling::square_to_uniform_sphere;
+use crate::sampling::{square_to_cosine_hemisphere, square_to_uniform_sphere};
 
 fn coated_diffuse(rho: f32, eta: f32, alpha: f32) -> Layered {
     Layered {
@@ -367,24 +369,77 @@ fn reciprocal_on_average() {
     }
 }
 
-#[test]
-fn rough_coating_over_smooth_metal_albedo() {
-    // Known: here `eval`'s quadrature exceeds `sample`'s albedo by about 2 % (both estimators
-    // are heavy-tailed near the critical angle), so this case is checked on the albedo only.
-    let l = coated_conductor(1.5, 0.35, 0.0);
-    let wo = Vec3A::new(0.3, 0.1, 0.9).normalize();
-    let mut rng = Rng::new(3, 9);
-    let n = 100_000;
-    let mut s = 0.0f64;
+/// The directional albedo by `sample`: the mean weight and its standard error (and a check
+/// that non-delta samples report `pdf`'s value).
+fn sample_albedo(l: &Layered, wo: Vec3A, n: usize, seed: u64) -> (f64, f64) {
+    let mut rng = Rng::new(seed, hash_dir(wo));
+    let (mut s, mut s2) = (0.0f64, 0.0f64);
     for _ in 0..n {
         if let Some(x) = l.sample(wo, rng.uniform(), rng.uniform2(), TransportMode::Radiance) {
-            s += x.weight.average() as f64;
+            if !x.delta {
+                assert_eq!(x.pdf, l.pdf(wo, x.wi), "sample's pdf is pdf()");
+            }
+            let w = x.weight.average() as f64;
+            s += w;
+            s2 += w * w;
         }
     }
-    let sampled = s / n as f64;
-    let evaluated: f64 = eval_integrals(&l, wo, 10).iter().map(|x| x.0).sum();
-    assert!(
-        sampled <= 1.0 && (sampled - evaluated).abs() < 0.04 * evaluated,
-        "{sampled} vs {evaluated}"
-    );
+    let m = s / n as f64;
+    (m, ((s2 / n as f64 - m * m).max(0.0) / n as f64).sqrt())
+}
+
+/// The directional albedo ∫ f·|cos θ| dω by `eval`: one `eval` per cell of a k × k jittered
+/// grid warped to the cosine-weighted hemisphere on wo's side, so each value is π·f. The
+/// error is the spread of the values as if they were independent, which overstates the
+/// stratified mean's error by the (small) share of the integrand's own variation.
+fn eval_albedo(l: &Layered, wo: Vec3A, k: usize, seed: u64) -> (f64, f64) {
+    let mut rng = Rng::new(seed, hash_dir(wo));
+    let (mut s, mut s2) = (0.0f64, 0.0f64);
+    for i in 0..k * k {
+        let u = Vec2::new(
+            ((i % k) as f32 + rng.uniform()) / k as f32,
+            ((i / k) as f32 + rng.uniform()) / k as f32,
+        );
+        let mut wi = square_to_cosine_hemisphere(u.min(Vec2::splat(1.0 - f32::EPSILON)));
+        if wo.z < 0.0 {
+            wi.z = -wi.z;
+        }
+        let x = l.eval(wo, wi, TransportMode::Radiance).average() as f64 * PI as f64;
+        s += x;
+        s2 += x * x;
+    }
+    let n = (k * k) as f64;
+    let m = s / n;
+    (m, ((s2 / n - m * m).max(0.0) / n).sqrt())
+}
+
+/// A rough coating over a smooth metal: `eval` and `sample` agree on the directional albedo
+/// within the combined standard error (4.3 σ, the histogram test's level).
+///
+/// The histogram χ² of [`check_sampling`] does not apply here. With a delta base `eval` has
+/// a single strategy (the entrance's refraction sampled, the exit's BTDF evaluated towards
+/// wi), so for wi away from the lobe its value comes from rare internal directions: in such
+/// bins the largest 0.1 % of the values carry 12–20 % of the integral (max/mean up to
+/// ~2000). A bin's 100 quadrature points (even 40 replicates of them) then typically fall
+/// 15–25 % short of `sample`'s histogram and χ² reaches 260–390 over 128 bins (limit 209),
+/// while 2 million `eval`s in such a bin match it (0.000892 ± 0.000003 against 0.00090 ±
+/// 0.00001 at normal incidence, θ 45–56°, where the quadrature gave 0.00073). The 128-bin
+/// quadrature's total has a 2.3 % standard deviation, skewed high: that was the "about 2 %"
+/// this case used to be excused by (it read 0.5593 against 40 replicates' 0.5464 ± 0.0020
+/// and `sample`'s 0.54559 ± 0.00014). Over the whole hemisphere the values are bounded and
+/// the estimate is well behaved (z over 32 seeds: rms 0.9, largest 2.4), so the albedo is
+/// checked strictly instead, by a million evaluations per direction.
+#[test]
+fn rough_coating_over_smooth_metal_albedo() {
+    let l = coated_conductor(1.5, 0.35, 0.0);
+    for wo in [Vec3A::new(0.3, 0.1, 0.9), WOS[2]] {
+        let wo = wo.normalize();
+        let (sampled, se_s) = sample_albedo(&l, wo, 200_000, 3);
+        let (evaluated, se_e) = eval_albedo(&l, wo, 1024, 9);
+        let z = (sampled - evaluated) / (se_s * se_s + se_e * se_e).sqrt();
+        assert!(
+            z.abs() < 4.3 && sampled <= 1.0,
+            "at {wo:?}: sampled {sampled} ± {se_s}, evaluated {evaluated} ± {se_e} (z = {z:.2})"
+        );
+    }
 }
