@@ -511,3 +511,134 @@ fn tabulated_conductor_spectra_are_kept_spectral() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The notes of importing `path`, one line each, and the TOML.
+fn convert(path: &Path) -> (String, String) {
+    let imp = import_file(path, &ImportOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let notes: Vec<String> = imp.notes.iter().map(|n| imp.note_line(n)).collect();
+    (imp.toml, notes.join("\n"))
+}
+
+/// Constructs that real pbrt-v4 scenes use (found by converting mmp/pbrt-v4-scenes): named
+/// materials used before they are made (contemporary-bathroom), pbrt's other named metal
+/// spectra (bistro's metal-CuZn), conductors given by reflectance and imagemaps with scale and
+/// invert (kroken), equal-area skies absent at convert time, emitters of alpha 0, non-uv
+/// texture mappings.
+#[test]
+fn pbrt_constructs_of_real_scenes() {
+    let dir = temp_dir("pbrt-real");
+    let head = "LookAt 0 0 5  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 40\n\
+        Film \"rgb\" \"integer xresolution\" 16 \"integer yresolution\" 16\n\
+        Sampler \"independent\" \"integer pixelsamples\" 4\nIntegrator \"path\"\nWorldBegin\n\
+        LightSource \"infinite\" \"rgb L\" [1 1 1]\n";
+    let make = "MakeNamedMaterial \"red\" \"string type\" \"diffuse\" \"rgb reflectance\" [0.8 0.1 0.1]\n";
+    let shape = "AttributeBegin\nNamedMaterial \"red\"\nShape \"sphere\" \"float radius\" 1\nAttributeEnd\n";
+    // A material named before it is made renders as one made first.
+    std::fs::write(dir.join("late.pbrt"), format!("{head}{shape}{make}")).unwrap();
+    std::fs::write(dir.join("early.pbrt"), format!("{head}{make}{shape}")).unwrap();
+    let late = render(&load(&dir.join("late.pbrt")));
+    assert_eq!(late, render(&load(&dir.join("early.pbrt"))));
+    let centre = &late[3 * (8 * 16 + 8)..3 * (8 * 16 + 8) + 3];
+    assert!(centre[0] > 2.0 * centre[2], "a red sphere: {centre:?}");
+    std::fs::write(dir.join("never.pbrt"), format!("{head}{shape}")).unwrap();
+    let e = error_of(&dir.join("never.pbrt"));
+    assert!(
+        e.contains("never.pbrt:9:15") && e.contains("no MakeNamedMaterial defines it"),
+        "{e}"
+    );
+
+    let p = dir.join("misc.pbrt");
+    std::fs::write(
+        &p,
+        format!(
+            "{head}LightSource \"infinite\" \"string filename\" \"sky.exr\"\n\
+             Material \"conductor\" \"spectrum eta\" \"metal-CuZn-eta\" \"spectrum k\" \"metal-CuZn-k\"\n\
+             Shape \"sphere\" \"float radius\" 0.5\n\
+             Material \"conductor\" \"rgb reflectance\" [0.5 0.2 0]\n\
+             Shape \"sphere\" \"float radius\" 0.4\n\
+             Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"t.png\" \"float scale\" 2 \"bool invert\" true\n\
+             Texture \"s\" \"spectrum\" \"checkerboard\" \"string mapping\" \"spherical\"\n\
+             Material \"diffuse\" \"texture reflectance\" \"t\"\n\
+             Shape \"sphere\" \"float radius\" 0.3\n\
+             AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [5 5 5]\n\
+             Shape \"sphere\" \"float radius\" 90 \"float alpha\" 0\nAttributeEnd\n"
+        ),
+    )
+    .unwrap();
+    let (toml, notes) = convert(&p);
+    for want in [
+        "cannot read sky.exr to check its shape",
+        "no data for pbrt's named spectrum \"metal-CuZn-eta\"",
+        "the \"spherical\" texture mapping is not supported",
+        "an emitter with alpha 0 is neither seen nor emits",
+    ] {
+        assert!(notes.contains(want), "no `{want}` in\n{notes}");
+    }
+    for want in [
+        "mapping = \"equal_area\"",
+        "preset = \"Cu\"",
+        // r = 0.5: k = 2·√0.5/√0.5 = 2; r = 0.2: 2·√0.2/√0.8 = 1.
+        "eta = [1.0, 1.0, 1.0]\nk = [2.0, 1.0, 0.0]",
+        "{ type = \"mix\", color0 = 1.0, color1 = 0.0, amount = { type = \"scale\", texture = { type = \"bitmap\", file = \"t.png\" }, scale = 2.0 } }",
+    ] {
+        assert!(toml.contains(want), "no `{want}` in\n{toml}");
+    }
+    assert!(!toml.contains("radius = 90"), "{toml}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Constructs that real Mitsuba scenes use (mitsuba-data, the tutorials): `<path>` folders
+/// where meshes are looked for, `direct_projective`, a pinhole's `focus_distance`, tabulated
+/// reflectance spectra.
+#[test]
+fn mitsuba_constructs_of_real_scenes() {
+    let dir = temp_dir("mitsuba-real");
+    std::fs::create_dir_all(dir.join("common/meshes")).unwrap();
+    let quad = lancer::mesh::TriangleMesh {
+        positions: vec![[-1., -1., 0.], [1., -1., 0.], [1., 1., 0.], [-1., 1., 0.]],
+        indices: vec![[0, 1, 2], [0, 2, 3]],
+        ..Default::default()
+    };
+    std::fs::write(
+        dir.join("common/meshes/quad.serialized"),
+        lancer::mesh::serialized::write(&[&quad]),
+    )
+    .unwrap();
+    lancer::mesh::write_ply(&quad, &dir.join("common/meshes/quad.ply")).unwrap();
+    let p = dir.join("s.xml");
+    std::fs::write(
+        &p,
+        r#"<scene version="3.0.0">
+<path value="common"/>
+<integrator type="direct_projective"/>
+<sensor type="perspective"><float name="fov" value="40"/><float name="focus_distance" value="3"/>
+  <transform name="to_world"><lookat origin="0, 0, 4" target="0, 0, 0" up="0, 1, 0"/></transform>
+  <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film></sensor>
+<emitter type="constant"/>
+<shape type="serialized"><string name="filename" value="meshes/quad.serialized"/>
+  <bsdf type="diffuse"><spectrum name="reflectance" value="400:0.1, 500:0.1, 600:0.8, 700:0.8"/></bsdf></shape>
+<shape type="ply"><string name="filename" value="meshes/quad.ply"/>
+  <transform name="to_world"><translate z="-1"/></transform></shape>
+</scene>"#,
+    )
+    .unwrap();
+    let (toml, notes) = convert(&p);
+    assert!(
+        notes.contains("\"direct_projective\" is rendered by lancer's direct integrator")
+            && notes.contains("rendered as its sRGB colour")
+            && !notes.contains("focus_distance")
+            && !notes.contains("<path>"),
+        "{notes}"
+    );
+    assert!(
+        toml.contains("type = \"direct\"") && toml.contains("file = \"common/meshes/quad.ply\""),
+        "{toml}"
+    );
+    let px = render(&load(&p));
+    let centre = &px[3 * (4 * 8 + 4)..3 * (4 * 8 + 4) + 3];
+    assert!(
+        centre[0] > 2.0 * centre[2] && centre[2] > 0.0,
+        "a reddish quad: {centre:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -316,6 +316,18 @@ pub fn check_format(path: &Path, text: &str) -> Result<Format, SceneError> {
     }
 }
 
+/// The linear sRGB colour of a tabulated reflectance spectrum (its CIE XYZ under D65, as
+/// lancer's RGB → spectrum upsampling inverts), clamped to [0, 1]; `None` for a table that is
+/// not one (unequal lengths, wavelengths not increasing, values not finite).
+pub(crate) fn reflectance_rgb(wavelengths: &[f64], values: &[f64]) -> Option<[f64; 3]> {
+    let t = crate::spectrum::metals::IndexTable::new(
+        wavelengths.iter().map(|&w| w as f32).collect(),
+        values.iter().map(|&v| v as f32).collect(),
+    )
+    .ok()?;
+    Some(t.rgb().map(|c| (c as f64).clamp(0.0, 1.0)))
+}
+
 /// The text of a file name for the generated TOML: `file` (as the original wrote it,
 /// relative to `scene_dir`) made relative to `base` when the two folders differ.
 pub fn relative_to(scene_dir: &Path, file: &str, base: Option<&Path>) -> String {

@@ -20,7 +20,8 @@ impl Parser<'_> {
                 let to_uv = super::material::uv_mapping(&p)?
                     .map(|m| format!(", to_uv = {m}"))
                     .unwrap_or_default();
-                for k in ["filter", "wrap", "maxanisotropy", "encoding", "mapping"] {
+                self.uv_mapping_kind(&p, at)?;
+                for k in ["filter", "wrap", "maxanisotropy", "encoding"] {
                     p.get(k);
                 }
                 if p.bool("invert", false)? || p.float("scale", 1.0)? != 1.0 {
@@ -50,7 +51,7 @@ impl Parser<'_> {
                     self.notes
                         .note(at.clone(), "3-D checkerboards are not supported: a 2-D one is used");
                 }
-                p.get("mapping");
+                self.uv_mapping_kind(&p, at)?;
                 format!(
                     "{{ type = \"checkerboard\", value0 = {}, value1 = {}, scale = {} }}",
                     num(v0.clamp(0.0, 1.0)),

@@ -70,9 +70,22 @@ impl Parser<'_> {
                 if let Some((file, q)) = v4.clone().or(v3) {
                     let o = q.origin.clone();
                     let full = self.dir.join(&file);
-                    let square = crate::image::Image::load(&full)
-                        .map(|i| i.width == i.height)
-                        .unwrap_or(false);
+                    // A map that cannot be read here (convert without the assets) is taken
+                    // as pbrt-v4's only kind; rendering will read it, or say why not.
+                    let square = match crate::image::Image::load(&full) {
+                        Ok(i) => i.width == i.height,
+                        Err(_) => {
+                            if v4.is_some() {
+                                self.notes.note(
+                                    o.clone(),
+                                    format!(
+                                        "cannot read {file} to check its shape: it is taken as a square equal-area map"
+                                    ),
+                                );
+                            }
+                            true
+                        }
+                    };
                     t.set("type", string("envmap"));
                     t.set("file", string(&relative_to(&self.dir, &file, self.base.as_deref())));
                     if v4.is_some() && square {

@@ -41,10 +41,20 @@ impl Parser<'_> {
                     if emission {
                         Col::Spectrum(format!("{{ wavelengths = {}, values = {} }}", arr(&wl), arr(&vals)))
                     } else {
-                        let mean = vals.iter().sum::<f64>() / vals.len() as f64;
-                        self.notes
-                            .note(o, format!("a tabulated reflectance is rendered as its mean, {mean:.4}"));
-                        Col::Rgb([mean; 3])
+                        let Some(rgb) = crate::scene::import::reflectance_rgb(&wl, &vals) else {
+                            return err(
+                                &o,
+                                "a reflectance spectrum needs increasing wavelengths and finite values",
+                            );
+                        };
+                        self.notes.note(
+                            o,
+                            format!(
+                                "a tabulated reflectance is rendered as its sRGB colour [{:.4}, {:.4}, {:.4}]",
+                                rgb[0], rgb[1], rgb[2]
+                            ),
+                        );
+                        Col::Rgb(rgb)
                     }
                 }
                 _ => {
@@ -153,19 +163,21 @@ impl Parser<'_> {
                     return err(at, "an imagemap needs a \"string filename\"");
                 };
                 let to_uv = uv_mapping(&p)?.map(|m| format!(", to_uv = {m}")).unwrap_or_default();
-                for k in ["filter", "wrap", "maxanisotropy", "encoding", "mapping"] {
+                self.uv_mapping_kind(&p, at)?;
+                for k in ["filter", "wrap", "maxanisotropy", "encoding"] {
                     p.get(k);
                 }
-                if p.bool("invert", false)? {
-                    self.notes
-                        .note(at.clone(), "\"invert\" on an imagemap is not supported and was ignored");
-                }
-                if p.float("scale", 1.0)? != 1.0 {
-                    self.notes
-                        .note(at.clone(), "\"scale\" on an imagemap is not supported and was ignored");
-                }
                 let file = relative_to(&self.dir, &file, self.base.as_deref());
-                format!("{{ type = \"bitmap\", file = {}{to_uv} }}", string(&file))
+                let mut v = format!("{{ type = \"bitmap\", file = {}{to_uv} }}", string(&file));
+                // pbrt-v4 scales the image, then inverts it (1 − v): lancer's scale and mix.
+                let scale = p.float("scale", 1.0)?;
+                if scale != 1.0 {
+                    v = format!("{{ type = \"scale\", texture = {v}, scale = {} }}", num(scale.max(0.0)));
+                }
+                if p.bool("invert", false)? {
+                    v = format!("{{ type = \"mix\", color0 = 1.0, color1 = 0.0, amount = {v} }}");
+                }
+                v
             }
             "checkerboard" => {
                 let c1 = self.plain(&p, "tex1", 1.0)?;
@@ -181,7 +193,7 @@ impl Parser<'_> {
                     self.notes
                         .note(at.clone(), "3-D checkerboards are not supported: a 2-D one is used");
                 }
-                p.get("mapping");
+                self.uv_mapping_kind(&p, at)?;
                 format!(
                     "{{ type = \"checkerboard\", color0 = {}, color1 = {}, scale = {}{to_uv} }}",
                     arr(&c1.map(|x| x.clamp(0.0, 1.0))),
@@ -253,6 +265,23 @@ impl Parser<'_> {
                 format!("no float texture named \"{name}\" (Texture must come first)"),
             ),
         }
+    }
+
+    /// A texture's `"string mapping"`: lancer has pbrt's default, `uv`; the others
+    /// (spherical, cylindrical, planar) are noted and read as uv.
+    pub(super) fn uv_mapping_kind(&mut self, p: &Ps, at: &Origin) -> R<()> {
+        if let Some((m, _)) = p.string("mapping")? {
+            if m != "uv" {
+                for k in ["v1", "v2", "udelta", "vdelta"] {
+                    p.get(k);
+                }
+                self.notes.note(
+                    at.clone(),
+                    format!("the \"{m}\" texture mapping is not supported: the shape's uv are used"),
+                );
+            }
+        }
+        Ok(())
     }
 
     pub(super) fn plain(&mut self, p: &Ps, name: &str, default: f64) -> R<[f64; 3]> {
@@ -358,10 +387,24 @@ impl Parser<'_> {
         };
         let given = |name: &str| p.list.iter().any(|q| q.name == name);
         if given(&rk) {
-            self.notes
-                .note(at.clone(), "a conductor given by its reflectance is rendered as silver");
-            p.get(&rk);
-            t.set(&format!("{out}preset"), string("Ag"));
+            // pbrt-v4: η = 1 and k = 2√r/√(1 − r), the metal of normal reflectance r.
+            match self.colour(p, &rk, false)? {
+                Some(Col::Rgb(c)) => {
+                    let k = c.map(|r| {
+                        let r = r.clamp(0.0, 0.9999);
+                        2.0 * r.sqrt() / (1.0 - r).sqrt()
+                    });
+                    t.set(&format!("{out}eta"), arr(&[1.0; 3]));
+                    t.set(&format!("{out}k"), arr(&k));
+                }
+                _ => {
+                    self.notes.note(
+                        at.clone(),
+                        "a conductor given by a textured reflectance is rendered as silver",
+                    );
+                    t.set(&format!("{out}preset"), string("Ag"));
+                }
+            }
             return Ok(());
         }
         if !given(&ek) && !given(&kk) {
@@ -376,6 +419,23 @@ impl Parser<'_> {
             p.get(&ek);
             p.get(&kk);
             t.set(&format!("{out}preset"), string(pr));
+            return Ok(());
+        }
+        // pbrt's other named metal spectra (metal-CuZn-eta, metal-MgO-eta, …): no data here.
+        if let Some(unknown) = [named(&ek), named(&kk)]
+            .into_iter()
+            .flatten()
+            .find(|n| n.starts_with("metal-") && !n.contains('/') && !n.ends_with(".spd"))
+        {
+            p.get(&ek);
+            p.get(&kk);
+            self.notes.note(
+                at.clone(),
+                format!(
+                    "lancer has no data for pbrt's named spectrum \"{unknown}\": copper (pbrt's default metal) is used"
+                ),
+            );
+            t.set(&format!("{out}preset"), string("Cu"));
             return Ok(());
         }
         // A TOML value: a colour, or a table (values clamped to `min`).

@@ -114,6 +114,9 @@ pub(crate) struct Parser<'n> {
     named_coords: HashMap<String, M4>,
     /// Named materials: pbrt name → lancer name.
     pub named_materials: HashMap<String, String>,
+    /// Named materials used before their `MakeNamedMaterial` (pbrt-v4 resolves names after
+    /// parsing): the lancer name reserved for each, and where it was first used.
+    pending_materials: HashMap<String, (String, Origin)>,
     /// Textures: name → TOML value (a colour, a texture table, or a number).
     pub textures: HashMap<String, String>,
     /// Float textures as lancer opacities (for shapes' `alpha`): name → TOML value.
@@ -158,6 +161,7 @@ pub fn import(path: &Path, text: String, opts: &ImportOptions) -> Result<Importe
         stack: Vec::new(),
         named_coords: HashMap::new(),
         named_materials: HashMap::new(),
+        pending_materials: HashMap::new(),
         textures: HashMap::new(),
         float_textures: HashMap::new(),
         objects: HashMap::new(),
@@ -480,11 +484,29 @@ impl Parser<'_> {
                         format!("MakeNamedMaterial \"{n}\" needs a \"string type\" parameter"),
                     );
                 };
-                let ln = self.unique(&n);
+                let reserved = self.pending_materials.remove(&n);
+                let ln = match &reserved {
+                    Some((name, _)) => name.clone(),
+                    None => self.unique(&n),
+                };
                 let made = self.material(&ln, &kind, &ps, at)?;
                 match made {
                     Some(m) => self.named_materials.insert(n, m),
-                    None => self.named_materials.insert(n, String::new()),
+                    None => {
+                        if reserved.is_some() {
+                            // Shapes before it already name it: they get the default.
+                            let mut t = super::toml_out::Table::new(at.clone());
+                            t.set("type", super::toml_out::string("diffuse"));
+                            self.out.materials.push((ln, t));
+                            self.notes.note(
+                                at.clone(),
+                                format!(
+                                    "\"{n}\" is an interface, used by shapes before it is made: they are diffuse grey"
+                                ),
+                            );
+                        }
+                        self.named_materials.insert(n, String::new())
+                    }
                 };
             }
             "NamedMaterial" => {
@@ -492,11 +514,17 @@ impl Parser<'_> {
                 match self.named_materials.get(&n) {
                     Some(m) if m.is_empty() => self.gs.material = None,
                     Some(m) => self.gs.material = Some(m.clone()),
+                    // Made later (pbrt-v4 allows it): its lancer name is reserved now.
                     None => {
-                        return err(
-                            &o,
-                            format!("no material named \"{n}\" (MakeNamedMaterial must come first)"),
-                        )
+                        let name = match self.pending_materials.get(&n) {
+                            Some((name, _)) => name.clone(),
+                            None => {
+                                let name = self.unique(&n);
+                                self.pending_materials.insert(n, (name.clone(), o));
+                                name
+                            }
+                        };
+                        self.gs.material = Some(name);
                     }
                 }
             }
@@ -617,6 +645,16 @@ impl Parser<'_> {
         if let Some((_, o)) = self.stack.last() {
             let o = o.clone();
             return err(&o, "AttributeBegin without a matching AttributeEnd");
+        }
+        if let Some((n, (_, o))) = self
+            .pending_materials
+            .iter()
+            .min_by_key(|(_, (_, o))| (o.source, o.span.start))
+        {
+            return err(
+                o,
+                format!("no material named \"{n}\" (no MakeNamedMaterial defines it)"),
+            );
         }
         let Some((kind, ps, m, o)) = self.camera.take() else {
             let o = Origin { source: 0, span: 0..0 };

@@ -149,6 +149,15 @@ impl Parser<'_> {
             }
         }
         if let Some(a) = self.shape_alpha(&p)? {
+            if gs.area_light.is_some() && a.parse::<f64>() == Ok(0.0) {
+                // pbrt-v4's area lights emit nothing where the alpha test masks the surface.
+                self.notes.note(
+                    at.clone(),
+                    "an emitter with alpha 0 is neither seen nor emits in pbrt: it was skipped",
+                );
+                p.finish(self);
+                return Ok(());
+            }
             if gs.area_light.is_some() {
                 self.notes.note(
                     at.clone(),

@@ -74,7 +74,7 @@ impl Converter<'_> {
         let from_file;
         let v = match e.attr("filename") {
             Some(f) => {
-                from_file = spd_pairs(&self.dir.join(f), f, &o)?;
+                from_file = spd_pairs(&self.dir.join(self.find(f)), f, &o)?;
                 from_file.as_str()
             }
             None => value(e)?,
@@ -105,12 +105,20 @@ impl Converter<'_> {
                 arr(&vals)
             )))
         } else {
-            let mean = vals.iter().sum::<f64>() / vals.len().max(1) as f64;
+            let Some(rgb) = crate::scene::import::reflectance_rgb(&wl, &vals) else {
+                return err(
+                    &o,
+                    "a reflectance spectrum needs increasing wavelengths and finite values",
+                );
+            };
             self.note(
                 &o,
-                format!("a tabulated reflectance spectrum is rendered as its mean, {mean:.4}"),
+                format!(
+                    "a tabulated reflectance spectrum is rendered as its sRGB colour [{:.4}, {:.4}, {:.4}]",
+                    rgb[0], rgb[1], rgb[2]
+                ),
             );
-            Ok(Colour::Rgb([mean; 3]))
+            Ok(Colour::Rgb(rgb))
         }
     }
 
@@ -170,7 +178,7 @@ impl Converter<'_> {
                 for k in ["filter_type", "wrap_mode", "format"] {
                     p.get(k);
                 }
-                let file = relative_to(&self.dir, &file, self.base.as_deref());
+                let file = relative_to(&self.dir, &self.find(&file), self.base.as_deref());
                 if opacity {
                     format!(
                         "{{ type = \"bitmap\", file = {}, channel = \"luminance\", to_uv = {to_uv} }}",

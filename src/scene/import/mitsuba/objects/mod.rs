@@ -43,6 +43,9 @@ pub(crate) struct Converter<'n> {
     /// that use it.
     opacities: HashMap<String, String>,
     names: HashSet<String>,
+    /// Folders from `<path>`, relative to the scene's folder: where files not found beside the
+    /// scene are looked for.
+    search: Vec<PathBuf>,
     /// Film resolution (needed to convert `fov_axis = "diagonal"`).
     resolution: (u32, u32),
 }
@@ -61,8 +64,23 @@ impl<'n> Converter<'n> {
             materials: HashMap::new(),
             opacities: HashMap::new(),
             names: HashSet::new(),
+            search: Vec::new(),
             resolution: (768, 576),
         }
+    }
+
+    /// A file name as Mitsuba's resolver finds it: beside the scene, else in the first
+    /// `<path>` folder that holds it (as that folder joined with the name), else unchanged.
+    pub(super) fn find(&self, file: &str) -> String {
+        if Path::new(file).is_absolute() || self.dir.join(file).exists() {
+            return file.to_string();
+        }
+        for d in &self.search {
+            if self.dir.join(d).join(file).exists() {
+                return d.join(file).to_string_lossy().into_owned();
+            }
+        }
+        file.to_string()
     }
 
     /// The tables and inline meshes.
@@ -107,6 +125,11 @@ impl<'n> Converter<'n> {
                 "shape" => self.shape(c, &M4::ID, None)?,
                 "emitter" => self.emitter(c)?,
                 "ref" => return err(&c.origin, "a <ref> at the top level of the scene refers to nothing"),
+                "path" => match c.attr("value") {
+                    // Mitsuba's file resolver: later file names are also looked for there.
+                    Some(v) => self.search.push(PathBuf::from(v)),
+                    None => return err(&c.origin, "a <path> needs a `value`"),
+                },
                 "medium" | "phase" | "volume" => self.note(
                     &c.origin,
                     format!("<{}> (participating media) is not supported and was skipped", c.tag),

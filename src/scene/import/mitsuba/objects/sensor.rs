@@ -148,7 +148,14 @@ impl Converter<'_> {
             cam.set("aperture_radius", num(p.float("aperture_radius", 0.0)?));
             cam.set("focus_distance", num(p.float("focus_distance", 1.0)?));
         }
-        for k in ["near_clip", "far_clip", "shutter_open", "shutter_close"] {
+        // focus_distance means nothing to a pinhole (exporters write it anyway).
+        for k in [
+            "near_clip",
+            "far_clip",
+            "shutter_open",
+            "shutter_close",
+            "focus_distance",
+        ] {
             p.get(k);
         }
         for k in ["principal_point_offset_x", "principal_point_offset_y"] {
@@ -235,7 +242,22 @@ impl Converter<'_> {
                 let rr = p.int("rr_depth", 5)?;
                 t.set("rr_depth", int((rr - 1).clamp(0, 100_000)));
             }
-            "direct" => {
+            "direct" | "direct_projective" => {
+                if kind != "direct" {
+                    // Its projective sampling only matters for derivatives.
+                    self.note(e, format!("\"{kind}\" is rendered by lancer's direct integrator"));
+                    for q in [
+                        "sppc",
+                        "sppp",
+                        "sppi",
+                        "guiding",
+                        "guiding_rays",
+                        "guiding_proj",
+                        "max_depth",
+                    ] {
+                        p.get(q);
+                    }
+                }
                 t.set("type", string("direct"));
                 let shading = p.int("shading_samples", 1)?;
                 t.set(

@@ -19,7 +19,10 @@ impl Converter<'_> {
                     return err(&e.origin, format!("a {kind} shape needs a `filename`"));
                 };
                 t.set("type", string("mesh"));
-                t.set("file", string(&relative_to(&self.dir, &file, self.base.as_deref())));
+                t.set(
+                    "file",
+                    string(&relative_to(&self.dir, &self.find(&file), self.base.as_deref())),
+                );
                 t.set("smooth", (!p.bool("face_normals", false)?).to_string());
                 // Mitsuba's images have v = 0 at their top row; its OBJ loader uses 1 − v by
                 // default, its PLY loader only when asked (flip_tex_coords, Mitsuba 3.4).
@@ -32,7 +35,7 @@ impl Converter<'_> {
                     return err(&e.origin, "a serialized shape needs a `filename`");
                 };
                 let index = p.int("shape_index", 0)?;
-                let path = self.dir.join(&file);
+                let path = self.dir.join(self.find(&file));
                 let mesh = match crate::mesh::serialized::load(&path, index) {
                     Ok(m) => m,
                     Err(m) => return err(&fe.origin, m.to_string()),
@@ -220,7 +223,10 @@ impl Converter<'_> {
                     return err(&e.origin, "an envmap needs a `filename`");
                 };
                 t.set("type", string("envmap"));
-                t.set("file", string(&relative_to(&self.dir, &file, self.base.as_deref())));
+                t.set(
+                    "file",
+                    string(&relative_to(&self.dir, &self.find(&file), self.base.as_deref())),
+                );
                 t.set("scale", num(p.float("scale", 1.0)?));
                 if let Some((steps, _)) = frame {
                     t.set("to_world", steps);
