@@ -560,6 +560,9 @@ fn pbrt_constructs_of_real_scenes() {
              Texture \"s\" \"spectrum\" \"checkerboard\" \"string mapping\" \"spherical\"\n\
              Material \"diffuse\" \"texture reflectance\" \"t\"\n\
              Shape \"sphere\" \"float radius\" 0.3\n\
+             Texture \"r\" \"float\" \"imagemap\" \"string filename\" \"r.png\"\n\
+             Material \"conductor\" \"texture roughness\" \"r\" \"spectrum eta\" \"metal-Ag-eta\" \"spectrum k\" \"metal-Ag-k\"\n\
+             Shape \"sphere\" \"float radius\" 0.2\n\
              AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [5 5 5]\n\
              Shape \"sphere\" \"float radius\" 90 \"float alpha\" 0\nAttributeEnd\n"
         ),
@@ -571,6 +574,7 @@ fn pbrt_constructs_of_real_scenes() {
         "no data for pbrt's named spectrum \"metal-CuZn-eta\"",
         "the \"spherical\" texture mapping is not supported",
         "an emitter with alpha 0 is neither seen nor emits",
+        "a float image as a roughness is read by its colour",
     ] {
         assert!(notes.contains(want), "no `{want}` in\n{notes}");
     }
@@ -580,6 +584,8 @@ fn pbrt_constructs_of_real_scenes() {
         // r = 0.5: k = 2·√0.5/√0.5 = 2; r = 0.2: 2·√0.2/√0.8 = 1.
         "eta = [1.0, 1.0, 1.0]\nk = [2.0, 1.0, 0.0]",
         "{ type = \"mix\", color0 = 1.0, color1 = 0.0, amount = { type = \"scale\", texture = { type = \"bitmap\", file = \"t.png\" }, scale = 2.0 } }",
+        // A float texture as roughness: lancer's α map, remapped as pbrt does.
+        "preset = \"Ag\"\nalpha = { type = \"bitmap\", file = \"r.png\" }\nremap_roughness = true",
     ] {
         assert!(toml.contains(want), "no `{want}` in\n{toml}");
     }
@@ -589,7 +595,7 @@ fn pbrt_constructs_of_real_scenes() {
 
 /// Constructs that real Mitsuba scenes use (mitsuba-data, the tutorials): `<path>` folders
 /// where meshes are looked for, `direct_projective`, a pinhole's `focus_distance`, tabulated
-/// reflectance spectra.
+/// reflectance spectra, a textured roughness.
 #[test]
 fn mitsuba_constructs_of_real_scenes() {
     let dir = temp_dir("mitsuba-real");
@@ -617,6 +623,8 @@ fn mitsuba_constructs_of_real_scenes() {
 <emitter type="constant"/>
 <shape type="serialized"><string name="filename" value="meshes/quad.serialized"/>
   <bsdf type="diffuse"><spectrum name="reflectance" value="400:0.1, 500:0.1, 600:0.8, 700:0.8"/></bsdf></shape>
+<shape type="sphere"><float name="radius" value="0.1"/><point name="center" x="0" y="0" z="-3"/>
+  <bsdf type="roughconductor"><texture type="checkerboard" name="alpha"/></bsdf></shape>
 <shape type="ply"><string name="filename" value="meshes/quad.ply"/>
   <transform name="to_world"><translate z="-1"/></transform></shape>
 </scene>"#,
@@ -631,7 +639,11 @@ fn mitsuba_constructs_of_real_scenes() {
         "{notes}"
     );
     assert!(
-        toml.contains("type = \"direct\"") && toml.contains("file = \"common/meshes/quad.ply\""),
+        toml.contains("type = \"direct\"")
+            && toml.contains("file = \"common/meshes/quad.ply\"")
+            && toml.contains(
+                "alpha = { type = \"checkerboard\", color0 = [0.4, 0.4, 0.4], color1 = [0.2, 0.2, 0.2], scale = 2.0 }"
+            ),
         "{toml}"
     );
     let px = render(&load(&p));

@@ -362,3 +362,65 @@ radiance = 1.0
     let centre = c.pixels()[12 * 24 + 12].average();
     assert!((centre - 0.3).abs() < 1e-5, "{centre}");
 }
+
+/// Roughness may be a texture (its luminance is α) on conductors, rough glass and plastic, and
+/// `remap_roughness` takes α = √(value) as pbrt-v4's `remaproughness`: a checkerboard's squares
+/// give the lobe their α, a grey texture renders as the number, and a remapped 0.09 as 0.3.
+#[test]
+fn textured_roughness_gives_each_point_its_alpha() {
+    let head = r#"
+[camera]
+type = "perspective"
+origin = [0.0, 0.0, 3.0]
+target = [0.0, 0.0, 0.0]
+[film]
+width = 16
+height = 16
+spp = 4
+[[shapes]]
+type = "sphere"
+material = "m"
+[[lights]]
+type = "constant"
+radiance = 1.0
+[[lights]]
+type = "point"
+position = [1.0, 2.0, 3.0]
+intensity = 10.0
+"#;
+    let with = |m: &str| scene(&format!("{head}[materials.m]\n{m}\n"));
+    let s = with(
+        "type = \"conductor\"\npreset = \"Au\"\nalpha = { type = \"checkerboard\", color0 = 0.05, color1 = 0.5, scale = 2.0 }",
+    );
+    let mut wl = lancer::spectrum::Wavelengths::Rgb;
+    for (uv, want) in [((0.25, 0.25), 0.05), ((0.75, 0.25), 0.5)] {
+        let b = s.materials[0].bsdf(lancer::math::Vec2::new(uv.0, uv.1), &mut wl);
+        match b.a {
+            lancer::material::Lobe::Conductor(c) => assert!((c.alpha - want).abs() < 1e-6, "{}", c.alpha),
+            other => panic!("{other:?}"),
+        }
+    }
+    let close = |a: &lancer::film::Film, b: &lancer::film::Film| {
+        let (a, b) = (a.pixels(), b.pixels());
+        a.iter()
+            .zip(&b)
+            .all(|(x, y)| (*x - *y).map(f32::abs).max_component() <= 1e-3 * (1.0 + y.max_component()))
+    };
+    for kind in [
+        "type = \"conductor\"\npreset = \"Cu\"",
+        "type = \"rough_dielectric\"",
+        "type = \"plastic\"\ndiffuse = 0.4",
+    ] {
+        let number = render_scene(&with(&format!("{kind}\nalpha = 0.3")), 4, 1, 5);
+        let grey = render_scene(
+            &with(&format!(
+                "{kind}\nalpha = {{ type = \"checkerboard\", color0 = 0.3, color1 = 0.3 }}"
+            )),
+            4,
+            1,
+            5,
+        );
+        let remapped = render_scene(&with(&format!("{kind}\nalpha = 0.09\nremap_roughness = true")), 4, 1, 5);
+        assert!(close(&grey, &number) && close(&remapped, &number), "{kind}");
+    }
+}

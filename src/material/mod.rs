@@ -137,6 +137,8 @@ pub enum LobeMaterial {
         eta: f32,
         /// Roughness (0 = smooth).
         alpha: f32,
+        /// A texture of α, in place of `alpha`.
+        alpha_map: Option<Box<RoughnessMap>>,
         /// The microfacet distribution of a rough interface.
         distribution: Distribution,
         /// The index as a function of the wavelength, for spectral renders.
@@ -156,6 +158,8 @@ pub enum LobeMaterial {
         film: Option<FilmMaterial>,
         /// Roughness.
         alpha: f32,
+        /// A texture of α, in place of `alpha`.
+        alpha_map: Option<Box<RoughnessMap>>,
         /// The microfacet distribution.
         distribution: Distribution,
     },
@@ -174,6 +178,8 @@ pub enum LobeMaterial {
         eta: f32,
         /// Coating roughness.
         alpha: f32,
+        /// A texture of α, in place of `alpha`.
+        alpha_map: Option<Box<RoughnessMap>>,
         /// The coating's microfacet distribution.
         distribution: Distribution,
         /// Precomputed internal diffuse Fresnel reflectance.
@@ -203,6 +209,38 @@ pub enum LobeMaterial {
     },
 }
 
+/// A roughness that varies over the surface: α is the luminance of a texture at the hit's uv,
+/// or its square root (pbrt-v4's `remaproughness`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoughnessMap {
+    /// The texture.
+    pub texture: Texture,
+    /// α = √(luminance) rather than the luminance.
+    pub remap: bool,
+}
+
+impl RoughnessMap {
+    /// α at surface coordinates `uv`.
+    #[inline]
+    pub fn at(&self, uv: Vec2) -> f32 {
+        let v = self.texture.eval(uv).luminance().max(0.0);
+        if self.remap {
+            v.sqrt()
+        } else {
+            v
+        }
+    }
+}
+
+/// α at `uv`: the map's, else the constant.
+#[inline]
+fn alpha_at(alpha: f32, map: &Option<Box<RoughnessMap>>, uv: Vec2) -> f32 {
+    match map {
+        Some(m) => m.at(uv),
+        None => alpha,
+    }
+}
+
 impl LobeMaterial {
     /// The lobe with its textures looked up at `uv`, its colours as values at the sample's
     /// wavelengths `wl` (a dispersive interface keeps only the hero wavelength in `wl`).
@@ -227,10 +265,12 @@ impl LobeMaterial {
             LobeMaterial::Dielectric {
                 eta,
                 alpha,
+                alpha_map,
                 distribution,
                 dispersion,
                 film,
             } => {
+                let alpha = &alpha_at(*alpha, alpha_map, uv);
                 // A dispersive glass bends each wavelength its own way: the path follows the
                 // hero wavelength only from here on (pbrt-v4 terminates the others too).
                 let eta = match (dispersion, wl.hero()) {
@@ -265,9 +305,11 @@ impl LobeMaterial {
                 k,
                 spectral,
                 alpha,
+                alpha_map,
                 distribution,
                 film,
             } => {
+                let alpha = &alpha_at(*alpha, alpha_map, uv);
                 let (eta, k) = match wl {
                     Wavelengths::Rgb => (*eta, *k),
                     Wavelengths::Sampled(s) => spectral.at(s),
@@ -284,13 +326,14 @@ impl LobeMaterial {
                 diffuse,
                 eta,
                 alpha,
+                alpha_map,
                 distribution,
                 fdr_internal,
                 film,
             } => Lobe::Plastic(Plastic {
                 diffuse: diffuse.eval_at(uv, wl),
                 eta: *eta,
-                alpha: *alpha,
+                alpha: alpha_at(*alpha, alpha_map, uv),
                 distribution: *distribution,
                 fdr_internal: *fdr_internal,
                 film: film.as_ref().map(|f| f.coating(uv, wl)),
@@ -325,7 +368,9 @@ impl LobeMaterial {
             LobeMaterial::Diffuse { .. } => "diffuse",
             LobeMaterial::Phong { .. } => "phong",
             LobeMaterial::Mirror { .. } => "mirror",
-            LobeMaterial::Dielectric { alpha, .. } if *alpha >= SMOOTH_ALPHA => "rough dielectric",
+            LobeMaterial::Dielectric { alpha, alpha_map, .. } if *alpha >= SMOOTH_ALPHA || alpha_map.is_some() => {
+                "rough dielectric"
+            }
             LobeMaterial::Dielectric { .. } => "dielectric",
             LobeMaterial::Conductor { .. } => "conductor",
             LobeMaterial::ThinDielectric { thickness: None, .. } => "thin dielectric",

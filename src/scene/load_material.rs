@@ -7,7 +7,7 @@ use super::ior_desc::RGB_IOR_WAVELENGTH;
 use crate::image::Image;
 use crate::material::{
     conductor_preset, fresnel_diffuse_reflectance, BaseMaterial, BlendWeight, Dispersion, Distribution, FilmMaterial,
-    LobeMaterial, Material, MetalIndex, Texture, Thickness,
+    LobeMaterial, Material, MetalIndex, RoughnessMap, Texture, Thickness,
 };
 use crate::spectrum::{RgbSpectrum, Spectrum};
 use std::collections::HashMap;
@@ -71,6 +71,24 @@ fn texture(t: &TextureDesc, images: &mut ImageCache, span: &std::ops::Range<usiz
             texture1: Box::new(texture(color1, images, span)?),
             amount: Box::new(texture(amount, images, span)?),
         },
+    })
+}
+
+/// A roughness: a constant α (√ of the value with `remap`), or a texture map of it.
+fn roughness(
+    a: &AlphaDesc,
+    remap: bool,
+    texture: &mut impl FnMut(&TextureDesc) -> Result<Texture, SpanError>,
+) -> Result<(f32, Option<Box<RoughnessMap>>), SpanError> {
+    Ok(match a {
+        AlphaDesc::Number(n) => (if remap { n.0.sqrt() } else { n.0 }, None),
+        AlphaDesc::Texture(t) => (
+            0.0,
+            Some(Box::new(RoughnessMap {
+                texture: texture(&TextureDesc::Procedural(t.clone()))?,
+                remap,
+            })),
+        ),
     })
 }
 
@@ -152,17 +170,22 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
         MaterialDesc::Dielectric(d) => LobeMaterial::Dielectric {
             eta: d.ior.at(RGB_IOR_WAVELENGTH) / d.ext_ior.0,
             alpha: 0.0,
+            alpha_map: None,
             distribution: Distribution::Ggx,
             dispersion: Dispersion::of(d.ior, d.ext_ior.0),
             film: films,
         },
-        MaterialDesc::RoughDielectric(d) => LobeMaterial::Dielectric {
-            eta: d.ior.at(RGB_IOR_WAVELENGTH) / d.ext_ior.0,
-            alpha: d.alpha.0,
-            distribution: d.distribution.into(),
-            dispersion: Dispersion::of(d.ior, d.ext_ior.0),
-            film: films,
-        },
+        MaterialDesc::RoughDielectric(d) => {
+            let (alpha, alpha_map) = roughness(&d.alpha, d.remap_roughness, &mut texture)?;
+            LobeMaterial::Dielectric {
+                eta: d.ior.at(RGB_IOR_WAVELENGTH) / d.ext_ior.0,
+                alpha,
+                alpha_map,
+                distribution: d.distribution.into(),
+                dispersion: Dispersion::of(d.ior, d.ext_ior.0),
+                film: films,
+            }
+        }
         MaterialDesc::Phong(p) => {
             let (kd, ks) = (texture(&p.diffuse)?, texture(&p.specular)?);
             let sum = match (&kd, &ks) {
@@ -191,11 +214,13 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
                 span,
                 "a conductor needs either `preset` or both `eta` and `k`",
             )?;
+            let (alpha, alpha_map) = roughness(&c.alpha, c.remap_roughness, &mut texture)?;
             LobeMaterial::Conductor {
                 eta,
                 k,
                 spectral,
-                alpha: c.alpha.0,
+                alpha,
+                alpha_map,
                 distribution: c.distribution.into(),
                 film: films,
             }
@@ -206,10 +231,12 @@ fn build_lobe(m: &Located<MaterialDesc>, images: &mut ImageCache) -> Result<Opti
         },
         MaterialDesc::Plastic(p) => {
             let eta = p.ior.0;
+            let (alpha, alpha_map) = roughness(&p.alpha, p.remap_roughness, &mut texture)?;
             LobeMaterial::Plastic {
                 diffuse: texture(&p.diffuse)?,
                 eta,
-                alpha: p.alpha.0,
+                alpha,
+                alpha_map,
                 distribution: p.distribution.into(),
                 fdr_internal: fresnel_diffuse_reflectance(1.0 / eta),
                 film: films,

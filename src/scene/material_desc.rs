@@ -169,9 +169,12 @@ pub struct ConductorDesc {
     pub eta: Option<Spanned<IndexDesc>>,
     /// Absorption: per channel, or a table.
     pub k: Option<Spanned<IndexDesc>>,
-    /// Roughness α (default 0: a smooth metal).
-    #[serde(default = "zero")]
-    pub alpha: NonNegative,
+    /// Roughness α (default 0: a smooth metal): a number or a texture.
+    #[serde(default = "zero_alpha")]
+    pub alpha: AlphaDesc,
+    /// α = √(the given alpha) (pbrt-v4's `remaproughness`).
+    #[serde(default)]
+    pub remap_roughness: bool,
     /// The microfacet distribution: `"ggx"` (default) or `"beckmann"`.
     #[serde(default)]
     pub distribution: DistributionDesc,
@@ -241,9 +244,12 @@ pub struct RoughDielectricDesc {
     /// Exterior index.
     #[serde(default = "vacuum_ior")]
     pub ext_ior: Positive,
-    /// GGX roughness.
-    #[serde(default = "tenth")]
-    pub alpha: NonNegative,
+    /// Roughness α (default 0.1): a number or a texture.
+    #[serde(default = "tenth_alpha")]
+    pub alpha: AlphaDesc,
+    /// α = √(the given alpha) (pbrt-v4's `remaproughness`).
+    #[serde(default)]
+    pub remap_roughness: bool,
     /// The microfacet distribution: `"ggx"` (default) or `"beckmann"`.
     #[serde(default)]
     pub distribution: DistributionDesc,
@@ -262,15 +268,59 @@ pub struct PlasticDesc {
     /// Coating index.
     #[serde(default = "glass_ior")]
     pub ior: Positive,
-    /// Coating roughness.
-    #[serde(default = "zero")]
-    pub alpha: NonNegative,
+    /// Coating roughness (default 0): a number or a texture.
+    #[serde(default = "zero_alpha")]
+    pub alpha: AlphaDesc,
+    /// α = √(the given alpha) (pbrt-v4's `remaproughness`).
+    #[serde(default)]
+    pub remap_roughness: bool,
     /// The microfacet distribution: `"ggx"` (default) or `"beckmann"`.
     #[serde(default)]
     pub distribution: DistributionDesc,
     /// A thin film on the surface (`{ thickness, ior }`).
     #[serde(default)]
     pub thin_film: Option<super::film_desc::ThinFilmDesc>,
+}
+
+/// A roughness α: a number ≥ 0, or a texture whose luminance at the hit's uv is α.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AlphaDesc {
+    /// The same α everywhere.
+    Number(NonNegative),
+    /// α from a texture.
+    Texture(ProceduralTexture),
+}
+
+fn zero_alpha() -> AlphaDesc {
+    AlphaDesc::Number(NonNegative(0.0))
+}
+fn tenth_alpha() -> AlphaDesc {
+    AlphaDesc::Number(NonNegative(0.1))
+}
+
+impl<'de> Deserialize<'de> for AlphaDesc {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = AlphaDesc;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a roughness: a number ≥ 0 or a texture table such as { type = \"bitmap\", … }")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<AlphaDesc, E> {
+                NonNegative::deserialize(serde::de::value::F64Deserializer::new(v)).map(AlphaDesc::Number)
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<AlphaDesc, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<AlphaDesc, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, m: A) -> Result<AlphaDesc, A::Error> {
+                ProceduralTexture::deserialize(serde::de::value::MapAccessDeserializer::new(m)).map(AlphaDesc::Texture)
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// `distribution` of a rough material.
@@ -307,9 +357,6 @@ pub struct BlendDesc {
 
 fn zero() -> NonNegative {
     NonNegative(0.0)
-}
-fn tenth() -> NonNegative {
-    NonNegative(0.1)
 }
 fn half_weight() -> Spanned<TextureDesc> {
     Spanned::new(0..0, half_texture())

@@ -300,6 +300,29 @@ impl Parser<'_> {
 
     // ------------------------------------------------------------ materials
 
+    /// A roughness given by a float texture (`"texture roughness"`, or u/v), for the materials
+    /// whose lancer twins take alpha maps: the texture as a colour texture (lancer's α is its
+    /// luminance) and whether pbrt remaps it (α = √r); `None` when the roughness is a number.
+    fn textured_alpha(&mut self, p: &Ps) -> R<Option<(String, bool)>> {
+        let Some(q) = ["roughness", "uroughness", "vroughness"]
+            .into_iter()
+            .filter_map(|n| p.get(n))
+            .find(|q| q.ty == "texture")
+        else {
+            return Ok(None);
+        };
+        let tex = self.amount_texture(q, "roughness")?;
+        for n in ["roughness", "uroughness", "vroughness"] {
+            if let Some(o) = p.get(n).filter(|o| o.name != q.name) {
+                self.notes.note(
+                    o.origin.clone(),
+                    format!("\"{}\" is ignored: the textured \"{}\" is used", o.name, q.name),
+                );
+            }
+        }
+        Ok(Some((tex, p.bool("remaproughness", true)?)))
+    }
+
     /// GGX α from "roughness" (or u/v), remapped as pbrt-v4 does (α = √r) unless
     /// "remaproughness" is false.
     pub(super) fn alpha(&mut self, p: &Ps, at: &Origin) -> R<f64> {
@@ -594,22 +617,35 @@ impl Parser<'_> {
                 p.get("sigma");
             }
             "conductor" | "metal" => {
-                let alpha = self.alpha(&p, at)?;
-                self.conductor(&p, "", &mut t, at)?;
-                if alpha > 0.0 {
-                    t.set("alpha", num(alpha));
+                if let Some((tex, remap)) = self.textured_alpha(&p)? {
+                    self.conductor(&p, "", &mut t, at)?;
+                    t.set("alpha", tex);
+                    t.set("remap_roughness", remap.to_string());
+                } else {
+                    let alpha = self.alpha(&p, at)?;
+                    self.conductor(&p, "", &mut t, at)?;
+                    if alpha > 0.0 {
+                        t.set("alpha", num(alpha));
+                    }
                 }
             }
             "dielectric" | "glass" => {
-                let alpha = self.alpha(&p, at)?;
-                let eta = self.eta(&p, 1.5)?;
-                t.set(
-                    "type",
-                    string(if alpha > 0.0 { "rough_dielectric" } else { "dielectric" }),
-                );
-                t.set("ior", eta);
-                if alpha > 0.0 {
-                    t.set("alpha", num(alpha));
+                if let Some((tex, remap)) = self.textured_alpha(&p)? {
+                    t.set("type", string("rough_dielectric"));
+                    t.set("ior", self.eta(&p, 1.5)?);
+                    t.set("alpha", tex);
+                    t.set("remap_roughness", remap.to_string());
+                } else {
+                    let alpha = self.alpha(&p, at)?;
+                    let eta = self.eta(&p, 1.5)?;
+                    t.set(
+                        "type",
+                        string(if alpha > 0.0 { "rough_dielectric" } else { "dielectric" }),
+                    );
+                    t.set("ior", eta);
+                    if alpha > 0.0 {
+                        t.set("alpha", num(alpha));
+                    }
                 }
             }
             "thindielectric" => {

@@ -133,7 +133,7 @@ impl Converter<'_> {
 
     /// Roughness from `alpha` (or `alpha_u`/`alpha_v`), noting what is approximated, and the
     /// `distribution` in `t` (Mitsuba's default for rough BSDFs is Beckmann).
-    pub(super) fn alpha(&mut self, p: &Props, default: f64, t: &mut Table) -> R<f64> {
+    pub(super) fn alpha(&mut self, p: &Props, default: f64, t: &mut Table) -> R<Alpha> {
         let beckmann = match p.string("distribution")? {
             Some((d, _)) if d == "ggx" => false,
             Some((d, _)) if d == "beckmann" => true,
@@ -158,18 +158,17 @@ impl Converter<'_> {
                     format!("anisotropic roughness ({u}, {v}) is rendered isotropic with α = √(αu·αv)"),
                 );
             }
-            return Ok((u * v).sqrt());
+            return Ok(Alpha::Number((u * v).sqrt()));
         }
         match p.get("alpha") {
-            Some(e) if e.tag == "texture" || e.tag == "ref" => {
-                self.note(
-                    &e.origin,
-                    format!("a textured roughness is not supported: α = {default} is used"),
-                );
-                Ok(default)
-            }
-            Some(e) => value_f64(e),
-            None => Ok(default),
+            // Mitsuba reads a texture for a float by its luminance, as lancer's alpha maps.
+            Some(e) if e.tag == "texture" || e.tag == "ref" => match self.colour(p, "alpha", false)? {
+                Some(Colour::Texture(tex)) => Ok(Alpha::Texture(tex)),
+                Some(Colour::Rgb(c)) => Ok(Alpha::Number((c[0] + c[1] + c[2]) / 3.0)),
+                _ => Ok(Alpha::Number(default)),
+            },
+            Some(e) => Ok(Alpha::Number(value_f64(e)?)),
+            None => Ok(Alpha::Number(default)),
         }
     }
 
@@ -186,7 +185,7 @@ impl Converter<'_> {
                 let alpha = if kind == "roughconductor" {
                     self.alpha(&p, 0.1, &mut t)?
                 } else {
-                    0.0
+                    Alpha::Number(0.0)
                 };
                 let metal = p.string("material")?;
                 let has_eta = p.has("eta") || p.has("k");
@@ -203,7 +202,7 @@ impl Converter<'_> {
                         t.set("preset", string(m));
                     }
                     (None, false) | (Some(_), false)
-                        if metal.as_ref().is_none_or(|(m, _)| m == "none") && alpha == 0.0 =>
+                        if metal.as_ref().is_none_or(|(m, _)| m == "none") && !alpha.is_rough() =>
                     {
                         t.set("type", string("mirror"));
                     }
@@ -229,8 +228,8 @@ impl Converter<'_> {
                         }
                     }
                 }
-                if t.entries.iter().any(|(k, v)| k == "type" && v == "\"conductor\"") && alpha > 0.0 {
-                    t.set("alpha", num(alpha));
+                if t.entries.iter().any(|(k, v)| k == "type" && v == "\"conductor\"") && alpha.is_rough() {
+                    t.set("alpha", alpha.toml());
                 } else {
                     t.remove("distribution");
                 }
@@ -265,7 +264,7 @@ impl Converter<'_> {
                         t.set("type", string("rough_dielectric"));
                         t.set("ior", num(int_ior));
                         t.set("ext_ior", num(ext_ior));
-                        t.set("alpha", num(alpha));
+                        t.set("alpha", alpha.toml());
                     }
                     _ => {
                         t.set("type", string("thin_dielectric"));
@@ -281,7 +280,7 @@ impl Converter<'_> {
                 t.set("ior", num(int_ior / ext_ior));
                 if kind == "roughplastic" {
                     let alpha = self.alpha(&p, 0.1, &mut t)?;
-                    t.set("alpha", num(alpha));
+                    t.set("alpha", alpha.toml());
                 }
                 if p.bool("nonlinear", false)? {
                     self.note(e, "nonlinear = true is not supported: the plastic is linear");
@@ -415,5 +414,31 @@ impl Converter<'_> {
                 colour([default; 3])
             }
         })
+    }
+}
+
+/// A Mitsuba roughness: a number, or a texture (TOML) read by its luminance.
+pub(super) enum Alpha {
+    /// α.
+    Number(f64),
+    /// A lancer texture table.
+    Texture(String),
+}
+
+impl Alpha {
+    /// Whether the surface is rough (a texture counts as rough).
+    fn is_rough(&self) -> bool {
+        match self {
+            Alpha::Number(a) => *a > 0.0,
+            Alpha::Texture(_) => true,
+        }
+    }
+
+    /// The TOML value of `alpha`.
+    fn toml(&self) -> String {
+        match self {
+            Alpha::Number(a) => num(*a),
+            Alpha::Texture(t) => t.clone(),
+        }
     }
 }
