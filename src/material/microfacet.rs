@@ -45,26 +45,22 @@ impl Ggx {
         0.5 * (-1.0 + (1.0 + self.alpha * self.alpha * tan2).sqrt())
     }
 
-    /// Masking G1(w) = 1 / (1 + Λ(w)).
+    /// Masking G1(w) ([`Microfacet::g1`]).
     #[inline]
     pub fn g1(&self, w: Vec3A) -> f32 {
-        1.0 / (1.0 + self.lambda(w))
+        Microfacet::Ggx(*self).g1(w)
     }
 
-    /// Height-correlated masking-shadowing G(wo, wi) = 1 / (1 + Λ(wo) + Λ(wi)).
+    /// Height-correlated masking-shadowing G(wo, wi) ([`Microfacet::g`]).
     #[inline]
     pub fn g(&self, wo: Vec3A, wi: Vec3A) -> f32 {
-        1.0 / (1.0 + self.lambda(wo) + self.lambda(wi))
+        Microfacet::Ggx(*self).g(wo, wi)
     }
 
-    /// Density of visible normals seen from w: D_w(m) = G1(w)·max(0, w·m)·D(m)/|cos θw|.
+    /// Density of visible normals seen from w ([`Microfacet::d_visible`]).
     #[inline]
     pub fn d_visible(&self, w: Vec3A, m: Vec3A) -> f32 {
-        let c = w.z.abs();
-        if c == 0.0 {
-            return 0.0;
-        }
-        self.g1(w) * w.dot(m).max(0.0) * self.d(m) / c
+        Microfacet::Ggx(*self).d_visible(w, m)
     }
 
     /// A visible normal from w (on w's side of the macro surface) for the uniform sample u.
