@@ -275,7 +275,7 @@ fn variant(dir: &Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
 }
 
 /// What lancer approximates renders as the lancer scene the note describes: pbrt's
-/// `screenwindow` (here the default window, so the image is the same) and triangle filter
+/// `screenwindow` (the default window; a centred one as a fov; off-centre ones noted) and triangle filter
 /// (lancer's tent of radius 1); and Mitsuba's default Beckmann distribution, which lancer
 /// has.
 #[test]
@@ -293,14 +293,27 @@ fn approximations_are_noted_and_render_as_described() {
         ],
     );
     let toml = variant(&dir, "p_xform.toml", &[("filter = \"box\"", "filter = \"tent\"")]);
-    same(
-        &pbrt,
-        &toml,
-        &[
-            "screenwindow is not supported",
-            "the triangle filter is rendered with lancer's tent",
-        ],
+    same(&pbrt, &toml, &["the triangle filter is rendered with lancer's tent"]);
+    // A centred screenwindow half the default size is a narrower fov: 2·atan(tan(20°)/2); an
+    // off-centre one is noted.
+    let pbrt = variant(
+        &dir,
+        "p_xform.pbrt",
+        &[(
+            "\"float fov\" 40",
+            "\"float fov\" 40 \"float screenwindow\" [-0.5 0.5 -0.5 0.5]",
+        )],
     );
+    let toml = variant(&dir, "p_xform.toml", &[("fov = 40.0", "fov = 20.62820963123639")]);
+    same(&pbrt, &toml, &[]);
+    let pbrt = variant(
+        &dir,
+        "p_xform.pbrt",
+        &[("\"float fov\" 40", "\"float fov\" 40 \"float screenwindow\" [0 1 -1 1]")],
+    );
+    assert!(notes(&pbrt)
+        .iter()
+        .any(|n| n.contains("an off-centre or stretched screenwindow")));
     // Mitsuba's default distribution for rough BSDFs is Beckmann, lancer's is GGX.
     let xml = variant(
         &dir,

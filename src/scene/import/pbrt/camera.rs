@@ -37,9 +37,35 @@ impl Parser<'_> {
             t.set("aperture_radius", num(lens));
             t.set("focus_distance", num(focus));
         }
-        if let Some(sw) = p.get("screenwindow") {
-            self.notes
-                .note(sw.origin.clone(), "screenwindow is not supported: the image is centred");
+        if let Some((v, sw)) = p.nums("screenwindow") {
+            // pbrt's default window spans [−a, a] × [−1, 1] (a = width/height ≥ 1; else
+            // [−1, 1] × [−1/a, 1/a]), the fov across its shorter side. A centred window s times
+            // as large is the same image at tan(fov′/2) = s·tan(fov/2).
+            let (w, h) = self.film_size();
+            let aspect = w / h;
+            let (dx, dy) = if aspect > 1.0 {
+                (aspect, 1.0)
+            } else {
+                (1.0, 1.0 / aspect)
+            };
+            let zoom = match v.as_slice() {
+                [x0, x1, y0, y1] if x0 + x1 == 0.0 && y0 + y1 == 0.0 && *x1 > 0.0 => {
+                    let (sx, sy) = (x1 / dx, y1 / dy);
+                    ((sx - sy).abs() <= 1e-9 * sx).then_some(sx)
+                }
+                _ => None,
+            };
+            match zoom {
+                Some(1.0) => {}
+                Some(s) if (2.0 * (s * (fov.to_radians() / 2.0).tan()).atan()).to_degrees() < 179.0 => {
+                    let wide = (2.0 * (s * (fov.to_radians() / 2.0).tan()).atan()).to_degrees();
+                    t.set("fov", num(wide));
+                }
+                _ => self.notes.note(
+                    sw.origin.clone(),
+                    "an off-centre or stretched screenwindow is not supported: the default window is used",
+                ),
+            }
         }
         for k in [
             "frameaspectratio",
@@ -57,6 +83,19 @@ impl Parser<'_> {
         p.finish(self);
         self.out.camera = Some(t);
         Ok(())
+    }
+
+    /// The film's width and height as far as the scene has said (pbrt's default 1280 × 720).
+    fn film_size(&self) -> (f64, f64) {
+        let get = |k: &str, d: f64| {
+            self.out
+                .film
+                .as_ref()
+                .and_then(|f| f.entries.iter().find(|(n, _)| n == k))
+                .and_then(|(_, v)| v.parse::<f64>().ok())
+                .unwrap_or(d)
+        };
+        (get("width", 1280.0), get("height", 720.0))
     }
 
     pub(super) fn film(&mut self, kind: &str, ps: &[Param], at: &Origin) -> R<()> {
