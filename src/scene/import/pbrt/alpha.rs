@@ -17,7 +17,7 @@ impl Parser<'_> {
                 let Some((file, _)) = p.string("filename")? else {
                     return err(at, "an imagemap needs a \"string filename\"");
                 };
-                let to_uv = super::material::uv_mapping(&p)?
+                let to_uv = super::texture::uv_mapping(&p)?
                     .map(|m| format!(", to_uv = {m}"))
                     .unwrap_or_default();
                 self.uv_mapping_kind(&p, at)?;

@@ -17,6 +17,7 @@ mod light;
 mod material;
 mod params;
 mod shape;
+mod texture;
 
 use super::toml_out::{Origin, SceneOut};
 use super::xform::M4;
