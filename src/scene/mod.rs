@@ -16,6 +16,7 @@ mod limits;
 mod load;
 mod load_implicit;
 mod load_material;
+mod load_mesh;
 mod load_opacity;
 mod material_desc;
 pub mod opacity_desc;
