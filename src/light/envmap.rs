@@ -329,11 +329,21 @@ mod tests {
         }
         assert!((integral / n as f64 - 1.0).abs() < 0.02, "{}", integral / n as f64);
         // Importance-sampled estimate of ∫ L dω equals the uniform one (4π × average).
+        // Directions on a cell border may round into the neighbour cell: pdfs near 0 are
+        // compared against 1.
+        check_importance_sampling(&env, &mut rng, n, 1.0, 0.01);
+    }
+
+    /// An equal-area map of n × n pixels from `f(x, y)`, under `to_world`.
+    /// `n` light samples: unit directions, pdfs that agree with `pdf_li` (within 10⁻³ of
+    /// max(pdf, `pdf_floor`), all but 0.1 % of them), and an importance-sampled ∫ L dω equal to
+    /// 4π × the map's average within 5 standard errors + `rel` of it.
+    fn check_importance_sampling(env: &EnvMap, rng: &mut Rng, n: usize, pdf_floor: f32, rel: f64) {
         let (mut est, mut est2, mut mismatched) = (0.0f64, 0.0f64, 0);
         for _ in 0..n {
             let s = env.sample_li(rng.uniform2(), &Wavelengths::Rgb).unwrap();
-            // Directions on a cell border may round into the neighbour cell: allow a few.
-            if (s.pdf - env.pdf_li(s.wi)).abs() > 1e-3 * s.pdf.max(1.0) {
+            assert!((s.wi.length() - 1.0).abs() < 1e-5);
+            if (s.pdf - env.pdf_li(s.wi)).abs() > 1e-3 * s.pdf.max(pdf_floor) {
                 mismatched += 1;
             }
             let v = (s.li.0.x / s.pdf) as f64;
@@ -347,10 +357,9 @@ mod tests {
         let m = est / n as f64;
         let se = ((est2 / n as f64 - m * m) / n as f64).sqrt();
         let exact = env.average().0.x as f64 * 4.0 * PI as f64;
-        assert!((m - exact).abs() < 5.0 * se + 0.01 * exact, "{m} ± {se} vs {exact}");
+        assert!((m - exact).abs() < 5.0 * se + rel * exact, "{m} ± {se} vs {exact}");
     }
 
-    /// An equal-area map of n × n pixels from `f(x, y)`, under `to_world`.
     fn square(n: u32, to_world: Transform, f: impl Fn(u32, u32) -> [f32; 3]) -> EnvMap {
         let pixels = (0..n * n).map(|i| f(i % n, i / n)).collect();
         let image = Arc::new(Image {
@@ -482,26 +491,8 @@ mod tests {
         let m = integral / n as f64;
         let se = ((integral2 / n as f64 - m * m) / n as f64).sqrt();
         assert!((m - 1.0).abs() < 5.0 * se, "∫ pdf dω = {m} ± {se}");
-        let (mut est, mut est2, mut mismatched) = (0.0f64, 0.0f64, 0);
-        for _ in 0..n {
-            let s = env.sample_li(rng.uniform2(), &Wavelengths::Rgb).unwrap();
-            assert!((s.wi.length() - 1.0).abs() < 1e-5);
-            if (s.pdf - env.pdf_li(s.wi)).abs() > 1e-3 * s.pdf {
-                mismatched += 1;
-            }
-            let v = (s.li.0.x / s.pdf) as f64;
-            est += v;
-            est2 += v * v;
-        }
-        assert!(
-            mismatched < n / 1000,
-            "{mismatched} samples whose pdf disagrees with pdf_li"
-        );
         // ∫ L dω = 4π × the mean pixel (exact for the bilinear lookup, see `average`).
-        let m = est / n as f64;
-        let se = ((est2 / n as f64 - m * m) / n as f64).sqrt();
-        let exact = env.average().0.x as f64 * 4.0 * PI as f64;
-        assert!((m - exact).abs() < 5.0 * se + 1e-3 * exact, "{m} ± {se} vs {exact}");
+        check_importance_sampling(&env, &mut rng, n, 0.0, 1e-3);
     }
 
     #[test]
